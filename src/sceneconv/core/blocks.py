@@ -1,0 +1,135 @@
+"""The parsed form of ASE text: a tree of :class:`Block` (keyword, arguments, children).
+
+Bulk numeric lists (vertices, faces, UVs...) are *not* expanded into child blocks:
+their body stays one string (``raw``) that :mod:`sceneconv.core.numeric` hands to numpy.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Iterator
+
+from sceneconv.core.errors import AseSyntaxError
+
+# Lists whose rows are parsed in bulk. Their bodies never contain braces.
+BULK_KEYWORDS = frozenset(
+    {
+        "MESH_VERTEX_LIST",
+        "MESH_FACE_LIST",
+        "MESH_TVERTLIST",
+        "MESH_TFACELIST",
+        "MESH_CVERTLIST",
+        "MESH_CFACELIST",
+        "MESH_NORMALS",
+        "CONTROL_POS_TRACK",
+        "CONTROL_ROT_TRACK",
+        "CONTROL_SCALE_TRACK",
+    }
+)
+
+_ARG = re.compile(r'"([^"\n]*)"?|(\S+)')
+
+
+class Block:
+    """One ``*KEYWORD args [{ ... }]`` statement.
+
+    ``children`` is ``None`` for a statement without braces and a list otherwise;
+    ``raw`` holds the unparsed body of a bulk list. ``line``/``col`` locate the keyword.
+    """
+
+    __slots__ = ("keyword", "args", "children", "raw", "raw_line", "line", "col", "path")
+
+    def __init__(
+        self,
+        keyword: str,
+        args: str,
+        line: int,
+        col: int,
+        path: str,
+        children: list[Block] | None = None,
+        raw: str | None = None,
+        raw_line: int = 0,
+    ) -> None:
+        self.keyword = keyword
+        self.args = args
+        self.line = line
+        self.col = col
+        self.path = path
+        self.children = children
+        self.raw = raw
+        self.raw_line = raw_line
+
+    def __repr__(self) -> str:
+        n = len(self.children) if self.children is not None else "-"
+        return f"Block({self.keyword!r}, {self.args!r}, line={self.line}, children={n})"
+
+    # -- errors ---------------------------------------------------------------------------
+    def error(self, message: str) -> AseSyntaxError:
+        return AseSyntaxError(message, self.path, self.line, self.col)
+
+    # -- children -------------------------------------------------------------------------
+    def iter(self, keyword: str) -> Iterator[Block]:
+        for child in self.children or ():
+            if child.keyword == keyword:
+                yield child
+
+    def child(self, keyword: str) -> Block | None:
+        return next(self.iter(keyword), None)
+
+    def all(self, keyword: str) -> list[Block]:
+        return list(self.iter(keyword))
+
+    def has(self, keyword: str) -> bool:
+        return self.child(keyword) is not None
+
+    # -- this block's own arguments -------------------------------------------------------
+    def words(self) -> list[str]:
+        """Arguments as tokens; a quoted string is one token without its quotes."""
+        return [q if q is not None and w is None else (w or "") for q, w in _ARG.findall(self.args)]
+
+    def text(self) -> str:
+        """The string argument: the first quoted string, else the bare arguments."""
+        args = self.args.strip()
+        if args.startswith('"'):
+            end = args.find('"', 1)
+            return args[1:end] if end > 0 else args[1:]
+        return args
+
+    def numbers(self, count: int | None = None) -> list[float]:
+        words = self.words()
+        if count is not None and len(words) < count:
+            raise self.error(f"*{self.keyword} needs {count} numbers, found {len(words)}")
+        out = []
+        for w in words[: count if count is not None else len(words)]:
+            try:
+                out.append(float(w.replace(",", ".")) if w.count(",") == 1 else float(w))
+            except ValueError:
+                raise self.error(f"*{self.keyword}: {w!r} is not a number") from None
+        return out
+
+    def number(self) -> float:
+        return self.numbers(1)[0]
+
+    def integer(self) -> int:
+        value = self.number()
+        if not math.isfinite(value) or value != int(value):
+            raise self.error(f"*{self.keyword}: expected an integer, found {self.args.strip()!r}")
+        return int(value)
+
+    # -- a child's arguments (the common case: ``block.get_float("SCENE_FRAMESPEED")``) ---
+    def get_text(self, keyword: str, default: str | None = None) -> str | None:
+        c = self.child(keyword)
+        return c.text() if c is not None else default
+
+    def get_number(self, keyword: str, default: float | None = None) -> float | None:
+        c = self.child(keyword)
+        return c.number() if c is not None else default
+
+    def get_int(self, keyword: str, default: int | None = None) -> int | None:
+        c = self.child(keyword)
+        return c.integer() if c is not None else default
+
+    def get_numbers(self, keyword: str, count: int) -> list[float] | None:
+        c = self.child(keyword)
+        return c.numbers(count) if c is not None else None

@@ -1,0 +1,54 @@
+"""Exception types. Every error about input carries ``path:line:col``.
+
+The library raises; only the CLI prints and chooses exit codes.
+"""
+
+from __future__ import annotations
+
+
+class SceneconvError(Exception):
+    """Base class of every error sceneconv raises on purpose."""
+
+
+class UsageError(SceneconvError):
+    """Bad options: an unknown plugin name, an essential plugin disabled, no inputs."""
+
+
+class PluginError(SceneconvError):
+    """A plugin could not be loaded or misbehaved (wrong hook name, crash)."""
+
+
+class InputError(SceneconvError):
+    """A problem in the input file, located at ``path:line:col``.
+
+    ``str(err)`` is ``"path:line:col: message"``, the form editors and CI logs turn into links.
+    """
+
+    def __init__(self, message: str, path: str | None = None, line: int = 0, col: int = 0) -> None:
+        self.message = message
+        self.path = path
+        self.line = line
+        self.col = col
+        super().__init__(self.location() + message)
+
+    def location(self) -> str:
+        where = self.path or "<input>"
+        if self.line:
+            return f"{where}:{self.line}:{self.col or 1}: "
+        return f"{where}: "
+
+    def with_path(self, path: str) -> InputError:
+        """Return the same error located in ``path`` (the reader does not always know it)."""
+        return type(self)(self.message, path, self.line, self.col)
+
+
+class NotAseError(InputError):
+    """The file is not a 3ds Max ASCII export (e.g. an Adobe Swatch Exchange file)."""
+
+
+class AseSyntaxError(InputError):
+    """The text breaks the ASE grammar in a way that cannot be repaired."""
+
+
+class StrictModeError(InputError):
+    """A recoverable problem, raised because ``--strict`` asked for it."""

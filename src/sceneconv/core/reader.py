@@ -1,0 +1,210 @@
+"""Streaming ASE reader: text stream -> top-level :class:`Block` trees, one at a time.
+
+Two stages, both linear in the input:
+
+1. :func:`_segments` pulls text in chunks and cuts it where the brace depth returns to
+   zero, so only one top-level block (plus a chunk) is ever held in memory.
+2. :func:`parse_segment` turns one segment into blocks with a single compiled regex per
+   statement and an explicit stack (no recursion: 100 000 nested braces cannot overflow
+   anything; they hit :data:`MAX_DEPTH` and a clear error instead).
+
+Recoverable damage (a missing closing brace, a stray token) goes to ``on_problem``;
+only what cannot be repaired raises :class:`~sceneconv.core.errors.AseSyntaxError`.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Iterator
+from pathlib import Path
+from typing import TextIO
+
+from sceneconv.core.blocks import BULK_KEYWORDS, Block
+from sceneconv.core.errors import AseSyntaxError, NotAseError
+from sceneconv.core.source import HEADER, open_ase
+
+#: Called with (message, line, col) for each problem the reader repaired.
+ProblemSink = Callable[[str, int, int], None]
+
+MAX_DEPTH = 200
+CHUNK_CHARS = 1 << 22
+
+# Object blocks that only ever occur at top level (or inside *GROUP). Seeing one inside
+# another block means that block lost its closing brace (MATERIAL_LIST, Blender exporters).
+OBJECT_KEYWORDS = frozenset(
+    {"GEOMOBJECT", "HELPEROBJECT", "SHAPEOBJECT", "CAMERAOBJECT", "LIGHTOBJECT", "GROUP"}
+)
+
+_STATEMENT = re.compile(
+    r"""
+    \*(?P<kw>[A-Za-z0-9_]+)
+      (?P<args>(?:[ \t]*(?:"[^"\n]*"?|[^\s"{}*]+))*)
+  | (?P<open>\{)
+  | (?P<close>\})
+  | (?P<junk>"[^"\n]*"?|[^\s"{}*]+|\*)
+    """,
+    re.VERBOSE,
+)
+_SPACE = re.compile(r"[ \t\r\n\f\v]*")
+_BRACE_OR_STRING = re.compile(r'"[^"\n]*"?|[{}]')
+
+
+def _ignore(message: str, line: int, col: int) -> None:
+    pass
+
+
+def read_blocks(path: str | Path, on_problem: ProblemSink = _ignore) -> Iterator[Block]:
+    """Yield the top-level blocks of the ASE file at ``path``, in file order."""
+    with open_ase(path) as stream:
+        yield from read_stream(stream, str(path), on_problem)
+
+
+def read_stream(stream: TextIO, path: str, on_problem: ProblemSink = _ignore) -> Iterator[Block]:
+    first = True
+    for text, line in _segments(stream):
+        for block in parse_segment(text, line, path, on_problem):
+            if first:
+                first = False
+                if block.keyword != HEADER[1:]:
+                    raise NotAseError(
+                        f"not a 3ds Max ASCII export: the file must start with {HEADER}",
+                        path, block.line, block.col,
+                    )
+            yield block
+    if first:
+        raise NotAseError(f"not a 3ds Max ASCII export: no {HEADER} header", path)
+
+
+def _segments(stream: TextIO) -> Iterator[tuple[str, int]]:
+    """Cut the stream after each ``}`` that closes a top-level block: (text, first line)."""
+    pieces: list[str] = []
+    depth = 0
+    line = 1
+    carry = ""
+    while True:
+        chunk = stream.read(CHUNK_CHARS)
+        eof = not chunk
+        data = carry + chunk
+        # Scan only up to the last newline: a quoted string cannot then straddle two reads.
+        cut = len(data) if eof else data.rfind("\n") + 1
+        carry = data[cut:]
+        start = 0
+        for m in _BRACE_OR_STRING.finditer(data, 0, cut):
+            c = m.group()
+            if c == "{":
+                depth += 1
+            elif c == "}":
+                depth -= 1
+                if depth <= 0:
+                    depth = 0
+                    pieces.append(data[start : m.end()])
+                    text = "".join(pieces)
+                    pieces = []
+                    yield text, line
+                    line += text.count("\n")
+                    start = m.end()
+        pieces.append(data[start:cut])
+        if eof:
+            break
+    text = "".join(pieces)
+    if text.strip():
+        yield text, line
+
+
+def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink) -> list[Block]:
+    """Parse one piece of ASE text into its top-level blocks."""
+    top: list[Block] = []
+    stack: list[Block] = []  # open blocks, innermost last
+    siblings = top
+    pos = 0
+    end = len(text)
+    line = first_line
+    line_start = 0  # offset of the first character of the current line
+    counted = 0  # newlines are counted up to here
+
+    def locate(offset: int) -> tuple[int, int]:
+        nonlocal line, line_start, counted
+        n = text.count("\n", counted, offset)
+        if n:
+            line += n
+            line_start = text.rfind("\n", counted, offset) + 1
+        counted = offset
+        return line, offset - line_start + 1
+
+    def close_all_to(depth: int, why: str) -> None:
+        nonlocal siblings
+        while len(stack) > depth:
+            blk = stack.pop()
+            on_problem(f"*{blk.keyword} opened at line {blk.line} is missing its closing brace"
+                       f" ({why}); closed it", blk.line, blk.col)
+        siblings = stack[-1].children if stack else top  # type: ignore[assignment]
+
+    while True:
+        pos = _SPACE.match(text, pos).end()  # type: ignore[union-attr]
+        if pos >= end:
+            break
+        m = _STATEMENT.match(text, pos)
+        assert m is not None  # the junk alternative matches any non-space character
+        kind = m.lastgroup
+        if kind == "kw" or kind == "args":
+            kw = m.group("kw").upper()
+            ln, col = locate(m.start())
+            if kw in OBJECT_KEYWORDS and stack:
+                # Objects live at top level or directly inside *GROUP.
+                depth = len(stack)
+                while depth and stack[depth - 1].keyword != "GROUP":
+                    depth -= 1
+                if depth < len(stack):
+                    close_all_to(depth, f"*{kw} at line {ln} starts a new object")
+            block = Block(kw, m.group("args"), ln, col, path)
+            siblings.append(block)
+            pos = m.end()
+            after = _SPACE.match(text, pos).end()  # type: ignore[union-attr]
+            if after < end and text[after] == "{":
+                pos = after + 1
+                if kw in BULK_KEYWORDS:
+                    close = text.find("}", pos)
+                    nested = text.find("{", pos, close if close >= 0 else end)
+                    if nested < 0:
+                        if close < 0:
+                            on_problem(f"*{kw} opened at line {ln} is missing its closing brace"
+                                       " (end of file); closed it", ln, col)
+                            close = end
+                        block.raw = text[pos:close]
+                        block.raw_line = locate(pos)[0]
+                        block.children = []
+                        pos = min(close + 1, end)
+                        continue
+                if len(stack) >= MAX_DEPTH:
+                    raise AseSyntaxError(
+                        f"blocks nested deeper than {MAX_DEPTH} levels", path, *locate(after)
+                    )
+                block.children = []
+                stack.append(block)
+                siblings = block.children
+        elif kind == "open":
+            ln, col = locate(pos)
+            on_problem("'{' without a keyword before it; kept its contents", ln, col)
+            if len(stack) >= MAX_DEPTH:
+                raise AseSyntaxError(f"blocks nested deeper than {MAX_DEPTH} levels", path, ln, col)
+            block = Block("", "", ln, col, path, children=[])
+            siblings.append(block)
+            stack.append(block)
+            siblings = block.children  # type: ignore[assignment]
+            pos = m.end()
+        elif kind == "close":
+            if stack:
+                stack.pop()
+                siblings = stack[-1].children if stack else top  # type: ignore[assignment]
+            else:
+                on_problem("unmatched '}' ignored", *locate(pos))
+            pos = m.end()
+        else:
+            ln, col = locate(pos)
+            token = m.group()
+            shown = token if len(token) <= 40 else token[:37] + "..."
+            on_problem(f"unexpected text {shown!r} ignored", ln, col)
+            pos = m.end()
+    if stack:
+        close_all_to(0, "end of file")
+    return top
