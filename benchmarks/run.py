@@ -1,0 +1,311 @@
+#!/usr/bin/env python3
+"""Benchmark `sceneconv convert` against `assimp export ... -f obj` on large .ASE files.
+
+For each generated file (see generate.py) both tools are run --repeat times in the same
+run; the best wall time and the peak RSS of the child process (os.wait4 rusage,
+ru_maxrss in KiB on Linux) are reported, plus user+sys CPU of the best run.
+
+    python benchmarks/run.py                 # full size (~70 MB per file)
+    python benchmarks/run.py --scale 0.1     # quick run
+    python benchmarks/run.py --json results.json
+
+sceneconv is run as `[sys.executable, "-m", "sceneconv", "convert", FILE, "-o", OUT.ma]`,
+so it must be importable by the interpreter running this script (e.g. `pip install -e .`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import importlib.util
+import json
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+HERE = Path(__file__).resolve().parent
+GENERATOR = HERE / "generate.py"
+FILES = ("big_mesh", "many_objects")  # must match FILES
+DEFAULT_SEED = 20240521  # must match DEFAULT_SEED
+TOOLS = ("sceneconv", "assimp")
+
+# NOTE on memory numbers: on Linux a child's ru_maxrss starts from the *parent's* peak RSS
+# (subprocess uses vfork, and exec records the old mm's high-water mark).  This script
+# therefore never imports numpy or generates files in-process (generate.py runs as a
+# subprocess), and it reports that floor (`spawn_rss_floor_mib`, measured on /bin/true).
+
+
+def generator_hash() -> str:  # same as generate.generator_hash()
+    return hashlib.sha256(GENERATOR.read_bytes()).hexdigest()[:16]
+
+
+def load_manifest(work: Path) -> dict:
+    try:
+        return json.loads((work / "manifest.json").read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def is_up_to_date(work: Path, name: str, scale: float, seed: int) -> bool:
+    info = load_manifest(work).get(name)
+    path = work / f"{name}.ase"
+    if not info or not path.exists():
+        return False
+    return (info.get("scale") == scale and info.get("seed") == seed
+            and info.get("generator") == generator_hash()
+            and info.get("bytes") == path.stat().st_size)
+
+
+def run_generator(work: Path, scale: float, seed: int, names: list[str]) -> None:
+    cmd = [sys.executable, str(GENERATOR), "--out-dir", str(work), "--scale", repr(scale),
+           "--seed", str(seed)]
+    for n in names:
+        cmd += ["--only", n]
+    subprocess.run(cmd, check=True)
+
+
+def check_sceneconv() -> str | None:
+    """Return an error message if `python -m sceneconv` cannot work, else None."""
+    hint = ("Install the project first, e.g. `pip install -e .` from the repository root, "
+            "or benchmark only assimp with `--tools assimp`.")
+    try:
+        spec = importlib.util.find_spec("sceneconv")
+        if spec is None:
+            raise ModuleNotFoundError("No module named 'sceneconv'")
+        where = ", ".join(spec.submodule_search_locations or [spec.origin or "?"])
+        if importlib.util.find_spec("sceneconv.__main__") is None:
+            return (f"found a 'sceneconv' package at {where} but it has no __main__ module, "
+                    f"so `{sys.executable} -m sceneconv` cannot run (not implemented/installed "
+                    f"yet?). {hint}")
+    except Exception as exc:  # ImportError, or an error raised while importing the package
+        return (f"cannot import 'sceneconv' with {sys.executable}: "
+                f"{exc.__class__.__name__}: {exc}. {hint}")
+    return None
+
+
+def check_assimp() -> str | None:
+    if shutil.which("assimp") is None:
+        return "the `assimp` binary is not on PATH (Debian/Ubuntu: apt-get install assimp-utils)"
+    return None
+
+
+def assimp_version() -> str | None:
+    try:
+        out = subprocess.run(["assimp", "version"], capture_output=True, text=True, timeout=30)
+    except (OSError, subprocess.SubprocessError):
+        return None
+    for line in out.stdout.splitlines():
+        if "Version" in line:
+            return line.strip()
+    return None
+
+
+def measure(cmd: list[str], log_path: Path, timeout: float | None) -> dict:
+    """Run cmd once; return wall time, child rusage and exit status."""
+    with open(log_path, "wb") as log:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, stdin=subprocess.DEVNULL, stdout=log, stderr=subprocess.STDOUT)
+        timed_out = threading.Event()
+
+        def _kill():
+            timed_out.set()
+            try:
+                proc.kill()
+            except ProcessLookupError:
+                pass
+
+        timer = threading.Timer(timeout, _kill) if timeout else None
+        if timer:
+            timer.start()
+        try:
+            _, status, ru = os.wait4(proc.pid, 0)
+        finally:
+            if timer:
+                timer.cancel()
+        wall = time.perf_counter() - t0
+    proc.returncode = os.waitstatus_to_exitcode(status)  # keep Popen from re-waiting
+    return {
+        "wall_s": wall,
+        "user_s": ru.ru_utime,
+        "sys_s": ru.ru_stime,
+        "maxrss_mib": ru.ru_maxrss / 1024.0,  # KiB on Linux
+        "returncode": proc.returncode,
+        "timed_out": timed_out.is_set(),
+    }
+
+
+def tool_cmd(tool: str, src: Path, out_dir: Path) -> tuple[list[str], Path]:
+    stem = src.stem
+    if tool == "sceneconv":
+        out = out_dir / f"{stem}.sceneconv.ma"
+        return [sys.executable, "-m", "sceneconv", "convert", str(src), "-o", str(out)], out
+    out = out_dir / f"{stem}.assimp.obj"
+    return ["assimp", "export", str(src), str(out), "-f", "obj"], out
+
+
+def bench_tool(tool: str, src: Path, out_dir: Path, repeat: int, timeout: float | None) -> dict:
+    cmd, out = tool_cmd(tool, src, out_dir)
+    for old in out_dir.glob(f"{src.stem}.{tool}.*.log"):
+        old.unlink()
+    runs = []
+    for k in range(repeat):
+        if out.exists():
+            out.unlink()
+        log = out_dir / f"{src.stem}.{tool}.{k}.log"
+        r = measure(cmd, log, timeout)
+        r["output_bytes"] = out.stat().st_size if out.exists() else None
+        runs.append(r)
+        status = ("TIMEOUT" if r["timed_out"] else
+                  "ok" if r["returncode"] == 0 else f"exit {r['returncode']}")
+        print(f"  {tool:9s} run {k + 1}/{repeat}: {r['wall_s']:8.2f} s  "
+              f"{r['maxrss_mib']:8.1f} MiB  {status}", flush=True)
+        if r["returncode"] != 0:
+            tail = log.read_text(errors="replace").strip().splitlines()[-15:]
+            print("    " + "\n    ".join(tail) if tail else "    (no output)", flush=True)
+            break  # a failing tool is not retried
+    ok = [r for r in runs if r["returncode"] == 0]
+    best = min(ok, key=lambda r: r["wall_s"]) if ok else None
+    return {
+        "command": cmd,
+        "ok": bool(ok) and len(ok) == len(runs),
+        "best_wall_s": best["wall_s"] if best else None,
+        "best_cpu_s": (best["user_s"] + best["sys_s"]) if best else None,
+        "peak_rss_mib": max(r["maxrss_mib"] for r in runs),
+        "output_bytes": best["output_bytes"] if best else None,
+        "runs": runs,
+    }
+
+
+def _fmt(v, spec: str, width: int) -> str:
+    return (format(v, spec) if v is not None else "n/a").rjust(width)
+
+
+def print_table(results: list[dict], floor: float) -> None:
+    hdr = ["file", "MB", "objects", "faces", "sceneconv s", "assimp s", "ratio",
+           "sceneconv MiB", "assimp MiB"]
+    widths = [16, 7, 8, 8, 12, 10, 7, 14, 11]
+    print()
+    print("  ".join(h.rjust(w) if i else h.ljust(w) for i, (h, w) in enumerate(zip(hdr, widths))))
+    print("  ".join("-" * w for w in widths))
+    for res in results:
+        sc = res["tools"].get("sceneconv", {})
+        aa = res["tools"].get("assimp", {})
+        s_t, a_t = sc.get("best_wall_s"), aa.get("best_wall_s")
+        ratio = res.get("ratio_sceneconv_over_assimp")
+        cells = [
+            res["file"].ljust(widths[0]),
+            _fmt(res["bytes"] / 1e6, ".1f", widths[1]),
+            _fmt(res["objects"], "d", widths[2]),
+            _fmt(res["faces"], "d", widths[3]),
+            _fmt(s_t, ".2f", widths[4]),
+            _fmt(a_t, ".2f", widths[5]),
+            _fmt(ratio, ".2f", widths[6]),
+            _fmt(sc.get("peak_rss_mib"), ".1f", widths[7]),
+            _fmt(aa.get("peak_rss_mib"), ".1f", widths[8]),
+        ]
+        print("  ".join(cells))
+    print("\n(best wall time of --repeat runs; ratio = sceneconv / assimp; MiB = max ru_maxrss"
+          f" of the child over runs, which cannot go below the {floor:.1f} MiB spawn floor)")
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description="Benchmark sceneconv vs assimp on large .ASE files.")
+    ap.add_argument("--work-dir", default=str(HERE / "_work"),
+                    help="where inputs and outputs go (default: benchmarks/_work)")
+    ap.add_argument("--scale", type=float, default=1.0,
+                    help="input size multiplier (1.0 = ~70 MB per file; 0.1 for a quick run)")
+    ap.add_argument("--seed", type=int, default=DEFAULT_SEED)
+    ap.add_argument("--repeat", type=int, default=3, help="runs per tool and file (best is kept)")
+    ap.add_argument("--files", nargs="+", choices=FILES, default=list(FILES))
+    ap.add_argument("--tools", default=",".join(TOOLS),
+                    help="comma-separated subset of: sceneconv,assimp (default: both)")
+    ap.add_argument("--timeout", type=float, default=900.0,
+                    help="kill a single run after this many seconds (0 = no limit)")
+    ap.add_argument("--regenerate", action="store_true", help="regenerate inputs even if up to date")
+    ap.add_argument("--keep-outputs", action="store_true",
+                    help="keep converted .ma/.obj outputs (deleted by default, inputs are kept)")
+    ap.add_argument("--json", metavar="PATH", help="also write results as JSON ('-' = stdout)")
+    args = ap.parse_args(argv)
+
+    tools = [t.strip() for t in args.tools.split(",") if t.strip()]
+    unknown = sorted(set(tools) - set(TOOLS))
+    if unknown or not tools:
+        ap.error(f"--tools: unknown tool(s) {unknown}; choose from {list(TOOLS)}")
+    if args.repeat < 1:
+        ap.error("--repeat must be >= 1")
+    if args.scale <= 0:
+        ap.error("--scale must be > 0")
+
+    errors = []
+    if "sceneconv" in tools and (msg := check_sceneconv()):
+        errors.append(f"sceneconv: {msg}")
+    if "assimp" in tools and (msg := check_assimp()):
+        errors.append(f"assimp: {msg}")
+    if errors:
+        print("run.py: cannot benchmark:\n  " + "\n  ".join(errors), file=sys.stderr)
+        return 2
+
+    work = Path(args.work_dir)
+    out_dir = work / "out"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    stale = [f for f in args.files
+             if args.regenerate or not is_up_to_date(work, f, args.scale, args.seed)]
+    if stale:
+        print(f"generating {', '.join(stale)} (scale {args.scale}) into {work} ...", flush=True)
+        run_generator(work, args.scale, args.seed, stale)
+    manifest = load_manifest(work)
+
+    timeout = args.timeout or None
+    floor = measure(["/bin/true"], out_dir / "true.log", timeout)["maxrss_mib"]
+    print(f"spawn RSS floor (ru_maxrss of /bin/true started by this script): {floor:.1f} MiB")
+    results = []
+    for name in args.files:
+        info = manifest[name]
+        src = work / info["file"]
+        print(f"\n{src.name}: {info['bytes'] / 1e6:.1f} MB, {info['objects']} objects, "
+              f"{info['vertices']} vertices, {info['faces']} faces", flush=True)
+        res = {"file": src.name, **{k: info[k] for k in
+                                    ("bytes", "objects", "vertices", "faces", "scale", "seed")},
+               "tools": {}}
+        for tool in tools:
+            res["tools"][tool] = bench_tool(tool, src, out_dir, args.repeat, timeout)
+        if not args.keep_outputs:
+            for p in out_dir.glob(f"{src.stem}.*"):
+                if p.suffix != ".log":
+                    p.unlink()
+        s_t = res["tools"].get("sceneconv", {}).get("best_wall_s")
+        a_t = res["tools"].get("assimp", {}).get("best_wall_s")
+        res["ratio_sceneconv_over_assimp"] = s_t / a_t if s_t is not None and a_t else None
+        results.append(res)
+
+    print_table(results, floor)
+    failed = [f"{r['file']}:{t}" for r in results for t, v in r["tools"].items() if not v["ok"]]
+    if failed:
+        print(f"\nFAILED: {', '.join(failed)} (logs in {out_dir})")
+
+    if args.json:
+        doc = {
+            "python": sys.version.split()[0],
+            "platform": platform.platform(),
+            "repeat": args.repeat,
+            "scale": args.scale,
+            "spawn_rss_floor_mib": floor,
+            "assimp_version": assimp_version() if "assimp" in tools else None,
+            "results": results,
+        }
+        text = json.dumps(doc, indent=2) + "\n"
+        if args.json == "-":
+            sys.stdout.write(text)
+        else:
+            Path(args.json).write_text(text)
+            print(f"results written to {args.json}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
