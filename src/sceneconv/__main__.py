@@ -1,0 +1,3 @@
+from sceneconv.cli import main
+
+raise SystemExit(main())

@@ -1,0 +1,289 @@
+"""``sceneconv`` command line: convert, info, plugins.
+
+Only this module prints and chooses exit codes; everything else raises. Progress and
+messages go to stderr, ``--json`` documents to stdout.
+"""
+
+from __future__ import annotations
+
+import argparse
+import enum
+import glob
+import json
+import os
+import sys
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from rich.console import Console
+from rich.table import Table
+
+from sceneconv import __version__
+from sceneconv.core.context import Options
+from sceneconv.core.convert import convert_file, failure_report, read_scene
+from sceneconv.core.errors import InputError, PluginError, SceneconvError, UsageError
+from sceneconv.core.manager import SceneconvPluginManager, make_plugin_manager
+from sceneconv.core.report import ConversionReport
+
+JSON_VERSION = 1
+
+
+class ExitCode(enum.IntEnum):
+    OK = 0
+    CONVERSION_FAILED = 1
+    USAGE_ERROR = 2
+    INTERNAL_ERROR = 3
+    INTERRUPTED = 130
+
+
+def _names(values: list[str] | None) -> list[str]:
+    out: list[str] = []
+    for v in values or ():
+        out.extend(x.strip() for x in v.split(",") if x.strip())
+    return out
+
+
+def _plugin_flags(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--enable", action="append", metavar="NAME",
+                   help="turn on an opt-in plugin (repeatable, or comma-separated)")
+    p.add_argument("--disable", action="append", metavar="NAME",
+                   help="block a plugin before it loads (repeatable, or comma-separated)")
+
+
+def _build_parser(pm: SceneconvPluginManager | None) -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="sceneconv", description="Convert 3ds Max ASCII Scene Export (.ase) to Maya ASCII (.ma).")
+    parser.add_argument("--version", action="version", version=f"sceneconv {__version__}")
+    sub = parser.add_subparsers(dest="verb", required=True, metavar="{convert,info,plugins}")
+
+    conv = sub.add_parser("convert", help="convert .ase files to .ma")
+    conv.add_argument("inputs", nargs="+", metavar="INPUT",
+                      help=".ase files, folders (searched recursively) or glob patterns")
+    conv.add_argument("-o", "--output", metavar="FILE.ma", help="output file (one input only)")
+    conv.add_argument("--out-dir", metavar="DIR", help="write outputs here (folder trees mirrored)")
+    conv.add_argument("--up-axis", choices=("y", "z"), default="y",
+                      help="y (default): rotate Max's Z-up scene to Maya's Y-up; z: keep Max axes")
+    conv.add_argument("--strict", action="store_true",
+                      help="treat every repaired or skipped problem as an error")
+    conv.add_argument("--skip-existing", action="store_true", help="leave existing outputs alone")
+    conv.add_argument("--json", action="store_true", help="one JSON document on stdout")
+    conv.add_argument("-q", "--quiet", action="store_true", help="only errors on stderr")
+    _plugin_flags(conv)
+    if pm is not None:
+        for impl in pm.hook.sceneconv_add_options.get_hookimpls():
+            group = conv.add_argument_group(f"plugin {impl.plugin_name}")
+            impl.function(group=group)
+
+    info = sub.add_parser("info", help="what an .ase file holds and which plugin reads what")
+    info.add_argument("input", metavar="INPUT")
+    info.add_argument("--json", action="store_true")
+    _plugin_flags(info)
+
+    plugins = sub.add_parser("plugins", help="list plugins")
+    plugins.add_argument("--json", action="store_true")
+    _plugin_flags(plugins)
+    return parser
+
+
+def _is_ase(path: Path) -> bool:
+    return path.suffix.lower() == ".ase"
+
+
+def expand_inputs(inputs: Sequence[str]) -> list[tuple[Path, Path]]:
+    """Files, folders and globs -> sorted unique (file, path relative to its root)."""
+    found: dict[Path, Path] = {}
+    for arg in inputs:
+        p = Path(arg)
+        if p.is_dir():
+            for f in sorted(p.rglob("*")):
+                if f.is_file() and _is_ase(f):
+                    found.setdefault(f, f.relative_to(p))
+        elif p.is_file():
+            found.setdefault(p, Path(p.name))
+        elif any(ch in arg for ch in "*?["):
+            matches = [Path(m) for m in sorted(glob.glob(arg, recursive=True))]
+            for f in matches:
+                if f.is_file() and _is_ase(f):
+                    found.setdefault(f, Path(f.name))
+            if not matches:
+                raise UsageError(f"no file matches {arg!r}")
+        else:
+            raise UsageError(f"no such file or folder: {arg}")
+    if not found:
+        raise UsageError("no .ase files found in the given inputs")
+    return sorted(found.items())
+
+
+def _outputs(args: argparse.Namespace, files: list[tuple[Path, Path]]) -> list[tuple[Path, Path]]:
+    if args.output:
+        if len(files) != 1:
+            raise UsageError("-o/--output takes one input; use --out-dir for several")
+        return [(files[0][0], Path(args.output))]
+    if args.out_dir:
+        return [(f, Path(args.out_dir) / rel.with_suffix(".ma")) for f, rel in files]
+    return [(f, f.with_suffix(".ma")) for f, _ in files]
+
+
+def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console) -> int:
+    pairs = _outputs(args, expand_inputs(args.inputs))
+    known = {"inputs", "output", "out_dir", "up_axis", "strict", "skip_existing", "json",
+             "quiet", "enable", "disable", "verb"}
+    plugin_opts = {k: v for k, v in vars(args).items() if k not in known}
+    options = Options(up_axis=args.up_axis, strict=args.strict, plugin=plugin_opts)
+    reports: list[ConversionReport] = []
+    code = ExitCode.OK
+    for src, dst in pairs:
+        if args.skip_existing and dst.exists():
+            continue
+        try:
+            report = convert_file(src, dst, pm, options)
+        except InputError as exc:
+            err.print(f"[red]error[/red] {exc}", markup=True, highlight=False, soft_wrap=True)
+            reports.append(failure_report(src, exc))
+            code = max(code, ExitCode.CONVERSION_FAILED)
+            continue
+        except PluginError as exc:
+            err.print(f"[red]internal error[/red] {exc}", highlight=False, soft_wrap=True)
+            reports.append(failure_report(src, exc))
+            code = ExitCode.INTERNAL_ERROR
+            continue
+        except OSError as exc:
+            err.print(f"[red]error[/red] {src}: cannot write {dst}: {exc.strerror or exc}",
+                      highlight=False, soft_wrap=True)
+            reports.append(failure_report(src, exc))
+            code = max(code, ExitCode.CONVERSION_FAILED)
+            continue
+        reports.append(report)
+        if not args.quiet:
+            _print_summary(report, err)
+    if args.json:
+        doc = {"sceneconv": __version__, "format": JSON_VERSION, "command": "convert",
+               "ok": code == ExitCode.OK, "exit_code": int(code),
+               "files": [r.to_dict() for r in reports]}
+        print(json.dumps(doc, indent=2))
+    return int(code)
+
+
+def _print_summary(report: ConversionReport, err: Console) -> None:
+    s = report.stats
+    err.print(f"[green]wrote[/green] {report.output}  ({s.get('nodes', 0)} nodes, "
+              f"{s.get('meshes', 0)} meshes, {s.get('faces', 0)} faces, {report.seconds:.2f} s)",
+              highlight=False, soft_wrap=True)
+    for p in report.problems[:20]:
+        err.print(f"  [yellow]warning[/yellow] {p}", highlight=False, soft_wrap=True)
+    if len(report.problems) > 20:
+        err.print(f"  ... and {len(report.problems) - 20} more warnings (see --json)")
+    roots = report.unhandled_roots()
+    if roots:
+        err.print(f"  {len(report.unhandled)} keyword path(s) no plugin handled:")
+        for u in roots:
+            err.print(f"    {u.path}  x{u.count}  (first {report.input}:{u.first_line})",
+                      highlight=False, soft_wrap=True)
+
+
+def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) -> int:
+    ctx = read_scene(args.input, pm)
+    scene = ctx.scene
+    nodes = [{"name": n.name, "maya_name": n.maya_name, "kind": n.kind,
+              "parent": n.parent.name if n.parent else None, "shape": n.shape_type,
+              "vertices": len(n.mesh.points) if n.mesh else 0,
+              "faces": int(n.mesh.face_valid.sum()) if n.mesh else 0} for n in scene.nodes]
+    claims = pm.handler_registry().claims()
+    report = ctx.report
+    doc: dict[str, Any] = {
+        "sceneconv": __version__, "format": JSON_VERSION, "command": "info", "input": args.input,
+        "scene": {"first_frame": scene.info.first_frame, "last_frame": scene.info.last_frame,
+                  "frame_speed": scene.info.frame_speed,
+                  "ticks_per_frame": scene.info.ticks_per_frame},
+        "nodes": nodes, "stats": report.stats,
+        "handled": [{"path": p, "plugin": pl} for p, pl in claims],
+        "unhandled": report.to_dict()["unhandled"],
+        "problems": [p.to_dict() for p in report.problems],
+    }
+    if args.json:
+        print(json.dumps(doc, indent=2))
+        return 0
+    table = Table(title=f"{args.input}: {len(nodes)} nodes")
+    for col in ("node", "kind", "parent", "shape", "vertices", "faces"):
+        table.add_column(col)
+    for n in nodes:
+        table.add_row(n["name"], n["kind"], n["parent"] or "", n["shape"] or "",
+                      str(n["vertices"]), str(n["faces"]))
+    out.print(table)
+    t2 = Table(title="keyword paths and their plugins")
+    t2.add_column("path")
+    t2.add_column("plugin")
+    for p, pl in claims:
+        t2.add_row(p, pl)
+    out.print(t2)
+    if report.unhandled:
+        t3 = Table(title="not handled by any plugin")
+        for col in ("path", "count", "first line"):
+            t3.add_column(col)
+        for u in report.unhandled.values():
+            t3.add_row(u.path, str(u.count), f"{args.input}:{u.first_line}")
+        out.print(t3)
+    return 0
+
+
+def _plugins(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) -> int:
+    pm.handler_registry()
+    infos = sorted(pm.infos.values(), key=lambda i: i.name)
+    if args.json:
+        print(json.dumps({"sceneconv": __version__, "format": JSON_VERSION, "command": "plugins",
+                          "plugins": [i.to_dict() for i in infos]}, indent=2))
+        return 0
+    table = Table(title="sceneconv plugins")
+    for col in ("name", "source", "version", "status", "keyword paths"):
+        table.add_column(col)
+    for i in infos:
+        status = "enabled" if i.enabled else i.reason or "disabled"
+        table.add_row(i.name, i.source, i.version, status, "\n".join(i.claims))
+    out.print(table)
+    return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    err = Console(stderr=True)
+    out = Console()
+    # Pass 1: only the plugin-selecting flags, so plugins can add their own options.
+    pre = argparse.ArgumentParser(add_help=False)
+    _plugin_flags(pre)
+    known, _ = pre.parse_known_args(argv)
+    try:
+        pm = make_plugin_manager(disable=_names(known.disable), enable=_names(known.enable))
+    except UsageError as exc:
+        err.print(f"sceneconv: error: {exc}", highlight=False, soft_wrap=True)
+        return int(ExitCode.USAGE_ERROR)
+    except SceneconvError as exc:
+        err.print(f"sceneconv: plugin error: {exc}", highlight=False, soft_wrap=True)
+        return int(ExitCode.INTERNAL_ERROR)
+    parser = _build_parser(pm)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
+        return int(exc.code or 0)
+    try:
+        if args.verb == "convert":
+            return _convert(args, pm, err)
+        if args.verb == "info":
+            return _info(args, pm, out)
+        return _plugins(args, pm, out)
+    except UsageError as exc:
+        err.print(f"sceneconv: error: {exc}", highlight=False, soft_wrap=True)
+        return int(ExitCode.USAGE_ERROR)
+    except InputError as exc:
+        err.print(f"[red]error[/red] {exc}", highlight=False, soft_wrap=True)
+        return int(ExitCode.CONVERSION_FAILED)
+    except KeyboardInterrupt:
+        err.print("interrupted")
+        return int(ExitCode.INTERRUPTED)
+    except Exception as exc:  # noqa: BLE001 - the CLI's last line: no traceback for users
+        err.print(f"sceneconv: internal error: {type(exc).__name__}: {exc}"
+                  + ("" if os.environ.get("SCENECONV_DEBUG") else
+                     " (set SCENECONV_DEBUG=1 for a traceback)"), highlight=False, soft_wrap=True)
+        if os.environ.get("SCENECONV_DEBUG"):
+            raise
+        return int(ExitCode.INTERNAL_ERROR)

@@ -1,0 +1,66 @@
+"""The one place that knows how 3ds Max axes become Maya axes.
+
+Max is Z-up, Maya Y-up. By default a Max point (x, y, z) becomes the Maya point
+(x, z, -y): a rotation of -90 degrees about X, never a mirror. ``--up-axis z`` keeps
+Max's axes (and the scene asks Maya to be Z-up).
+
+All matrices are 4x4, row-vector convention (``p' = p @ M``), which both programs share.
+
+Every node has a *frame*: the axes its local space uses in Maya.
+- ``converted`` (meshes, helpers): local axes are converted too, so a Max box with an
+  identity transform stays an identity transform in Maya and its points are rotated.
+- ``native`` (cameras, lights): local axes stay Max's, so "looks down local -Z, +Y up"
+  holds in both programs; the node's Maya transform absorbs the rotation.
+
+With ``F`` the node's frame matrix, its Maya world matrix is ``F @ W @ C`` (``W`` = Max
+world matrix, ``C`` = axis change), and its Maya local matrix follows from that for any
+parent; :meth:`Axes.local` is that formula, used for static and animated transforms alike.
+"""
+
+from __future__ import annotations
+
+from typing import Literal
+
+import numpy as np
+
+UpAxis = Literal["y", "z"]
+
+_Z_TO_Y = np.array(
+    [[1.0, 0.0, 0.0, 0.0], [0.0, 0.0, -1.0, 0.0], [0.0, 1.0, 0.0, 0.0], [0.0, 0.0, 0.0, 1.0]]
+)
+
+
+class Axes:
+    def __init__(self, up: UpAxis = "y") -> None:
+        if up not in ("y", "z"):
+            raise ValueError(f"up axis must be 'y' or 'z', not {up!r}")
+        self.up: UpAxis = up
+        self.change = _Z_TO_Y.copy() if up == "y" else np.eye(4)  # C
+        self.change_inv = self.change.T.copy()  # C is a rotation: C^-1 = C^T
+
+    def frame(self, native: bool) -> np.ndarray:
+        """F: the matrix taking a node's Maya-local axes to its Max-local axes."""
+        return np.eye(4) if native else self.change_inv
+
+    def world(self, max_world: np.ndarray, native: bool = False) -> np.ndarray:
+        """Maya world matrix of a node whose Max world matrix is ``max_world``."""
+        return self.frame(native) @ max_world @ self.change
+
+    def local(
+        self, max_local: np.ndarray, native: bool = False, parent_native: bool | None = None
+    ) -> np.ndarray:
+        """Maya local matrix from a Max parent-relative matrix.
+
+        ``parent_native`` is ``None`` when the parent is the scene root. Works on one
+        (4, 4) matrix or a stack (K, 4, 4) of animation samples.
+        """
+        right = self.change if parent_native is None else np.linalg.inv(self.frame(parent_native))
+        return self.frame(native) @ max_local @ right
+
+    def points(self, max_points: np.ndarray) -> np.ndarray:
+        """Max world points (N, 3) -> Maya world points."""
+        return max_points @ self.change[:3, :3]
+
+    def vectors_to_local(self, max_local_vectors: np.ndarray, native: bool = False) -> np.ndarray:
+        """Directions in a node's Max-local space (normals) -> its Maya-local space."""
+        return max_local_vectors @ np.linalg.inv(self.frame(native))[:3, :3]

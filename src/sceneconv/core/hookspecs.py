@@ -1,0 +1,108 @@
+"""The plugin API. Every hook a plugin may implement, with what it receives.
+
+A plugin is a module (or any object) with functions named like these hooks and marked
+with :data:`sceneconv.hookimpl`. Built-in plugins use exactly this API, and are loaded
+exactly like third-party ones: from the ``sceneconv`` entry-point group.
+
+Life of one conversion (hooks in call order):
+
+1. ``sceneconv_register_handlers`` once per plugin manager: claim keyword paths.
+2. ``sceneconv_begin`` once per file, before the first block.
+3. the event loop: every top-level block, as soon as the reader has it, goes to the
+   handlers of its path, then its children to theirs (see :mod:`sceneconv.core.dispatch`).
+4. ``sceneconv_scene_built`` once the file is read: cross-block fix-ups.
+5. ``sceneconv_emit``: write the Maya fragments.
+6. ``sceneconv_finish``: add counts or notes to the report.
+
+Plugins that need options add them in ``sceneconv_add_options``; their values arrive in
+``ctx.options.plugin`` under the argparse ``dest`` name.
+"""
+
+from __future__ import annotations
+
+import argparse
+from typing import TYPE_CHECKING
+
+import pluggy
+
+if TYPE_CHECKING:
+    from sceneconv.core.context import ConvertContext
+    from sceneconv.core.dispatch import HandlerRegistry
+    from sceneconv.core.model import Scene
+    from sceneconv.core.report import ConversionReport
+    from sceneconv.core.writer import MaWriter
+
+hookspec = pluggy.HookspecMarker("sceneconv")
+
+
+@hookspec
+def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
+    """Add command-line options to ``sceneconv convert``.
+
+    :param group: an argparse argument group named after the plugin. Prefix long option
+        names with the plugin's name or feature (``--bake-animation``,
+        ``--texture-root``) and give every option a default: the library API passes
+        options as a dict and a missing key must mean that default.
+    """
+
+
+@hookspec
+def sceneconv_register_handlers(register: HandlerRegistry) -> None:
+    """Claim ASE keyword paths.
+
+    :param register: call ``register(path, func, consumes=(), order=0)``. ``path`` is a
+        keyword path without stars on the keywords (``"GEOMOBJECT/MESH"``), or
+        ``"*/SUFFIX"`` for a block under any parent (``"*/TM_ANIMATION"``).
+        ``func(block, ctx)`` is called with the :class:`~sceneconv.core.blocks.Block`
+        and the :class:`~sceneconv.core.context.ConvertContext`. ``consumes`` lists child
+        keywords ``func`` reads itself (they are then not dispatched further and not
+        reported as unhandled). Among handlers of one path, lower ``order`` runs first.
+
+    A handler that creates the thing its sub-blocks belong to stores it in
+    ``ctx.scope`` (the hierarchy plugin sets ``ctx.scope["node"]``), so handlers of
+    sub-paths find it without importing each other.
+    """
+
+
+@hookspec
+def sceneconv_begin(ctx: ConvertContext) -> None:
+    """A new file is about to be read. Initialise per-file state in ``ctx.state``.
+
+    :param ctx: the conversion context (path, options, report, scene, names, axes).
+    """
+
+
+@hookspec
+def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
+    """Every block has been dispatched. Resolve what needs the whole file.
+
+    The hierarchy plugin runs first (``tryfirst``): it links parents, breaks cycles and
+    assigns every node its unique Maya name (``node.maya_name``). Plugins that name Maya
+    nodes of their own do it here too, through ``ctx.names.claim``.
+
+    :param scene: the :class:`~sceneconv.core.model.Scene` handlers filled.
+    :param ctx: the conversion context.
+    """
+
+
+@hookspec
+def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
+    """Write the Maya ASCII fragments for the part of ``scene`` this plugin owns.
+
+    Use :class:`~sceneconv.core.writer.MaWriter` calls only (``create_node``, ``set``,
+    ``connect``...): the writer quotes strings, checks names and orders sections, so
+    the output is deterministic and safe whatever the input contained.
+
+    :param scene: the resolved scene.
+    :param writer: the ordered writer for this file.
+    :param ctx: the conversion context.
+    """
+
+
+@hookspec
+def sceneconv_finish(report: ConversionReport, ctx: ConvertContext) -> None:
+    """The file is written (or the dry run done). Add counts to ``report.stats``.
+
+    :param report: this file's report.
+    :param ctx: the conversion context.
+    """

@@ -1,0 +1,123 @@
+"""The one module that decides what text reaches a ``.ma`` file.
+
+A ``.ma`` file is a MEL script Maya runs on open, so two rules make injection
+impossible, whatever the ASE file contains:
+
+* every string literal goes through :func:`quote` (backslash, quote, newline, tab and
+  all other control characters escaped or replaced);
+* every node name goes through :class:`NameRegistry` (only ``[A-Za-z0-9_]``, no leading
+  digit, unique, never one of Maya's default node names), and the writer refuses any
+  name or attribute path that does not match :data:`NODE_NAME` / :data:`ATTR_PATH`.
+"""
+
+from __future__ import annotations
+
+import re
+
+import numpy as np
+
+NODE_NAME = re.compile(r":?[A-Za-z_][A-Za-z0-9_]*\Z")
+ATTR_PATH = re.compile(r"\.?[A-Za-z_][A-Za-z0-9_]*(\[\d+(:\d+)?\])?(\.[A-Za-z_][A-Za-z0-9_]*(\[\d+(:\d+)?\])?)*\Z")
+PLUG = re.compile(r":?[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*(\[\d+\])?)+\Z")
+
+# Nodes that exist in every Maya scene (DAE2MA's reserved list plus Maya's startup nodes).
+RESERVED = frozenset(
+    """default defaultShaderList1 renderPartition initialShadingGroup initialMaterialInfo
+    lightList1 defaultLightSet lightLinker1 defaultTextureList1 lambert1 particleCloud1
+    shaderGlow1 initialParticleSE layerManager defaultLayer defaultObjectSet dof1
+    dynController1 globalCacheControl hardwareRenderGlobals defaultHardwareRenderGlobals
+    ikSystem ikSCsolver ikRPsolver ikSplineSolver hikSolver characterPartition
+    defaultRenderLayer renderLayerManager strokeGlobals time1 persp perspShape top topShape
+    side sideShape front frontShape int float string defaultRenderGlobals defaultResolution
+    defaultRenderingList1 defaultRenderUtilityList1 defaultColorMgtGlobals standardSurface1
+    hardwareRenderingGlobals renderGlobalsList1 postProcessList1 sequenceManager1
+    shapeEditorManager poseInterpolatorManager sceneConfigurationScriptNode
+    uiConfigurationScriptNode world""".split()
+)
+
+_ESCAPES = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\t": "\\t", "\r": "\\r"}
+_UNSAFE = re.compile(r'[\\"\x00-\x1f\x7f]')
+
+
+def quote(text: str) -> str:
+    """A MEL string literal holding ``text``. Control characters other than newline,
+    tab and CR become ``?``; non-ASCII characters are kept (the file is UTF-8)."""
+    return '"' + _UNSAFE.sub(lambda m: _ESCAPES.get(m.group(), "?"), text) + '"'
+
+
+def sanitize(name: str) -> str:
+    """A legal Maya name for ``name`` (not yet unique): illegal characters -> ``_``."""
+    clean = re.sub(r"[^A-Za-z0-9_]", "_", name)
+    if not clean or clean[0].isdigit():
+        clean = "_" + clean
+    return clean
+
+
+class NameRegistry:
+    """Hands out legal, globally unique Maya node names, deterministically."""
+
+    def __init__(self) -> None:
+        self._taken: set[str] = set()
+
+    def claim(self, wanted: str) -> str:
+        base = sanitize(wanted)
+        name = base
+        n = 1
+        while name in self._taken or name in RESERVED:
+            name = f"{base}_{n}"
+            n += 1
+        self._taken.add(name)
+        return name
+
+    def __contains__(self, name: str) -> bool:
+        return name in self._taken
+
+
+def check_name(name: str) -> str:
+    if not NODE_NAME.match(name):
+        raise ValueError(f"illegal Maya node name {name!r}")
+    return name
+
+
+def check_attr(attr: str) -> str:
+    if not ATTR_PATH.match(attr):
+        raise ValueError(f"illegal attribute path {attr!r}")
+    return attr
+
+
+def check_plug(plug: str) -> str:
+    if not PLUG.match(plug):
+        raise ValueError(f"illegal plug {plug!r}")
+    return plug
+
+
+def number(value: float) -> str:
+    """One number as Maya writes it: integers plain, floats with 10 significant digits."""
+    v = float(value)
+    if v != v or v in (float("inf"), float("-inf")):
+        raise ValueError("NaN or infinity cannot be written to a .ma file")
+    if v == int(v) and abs(v) < 1e15:
+        return str(int(v))
+    return f"{v:.10g}"
+
+
+def numbers(values: np.ndarray | list[float] | tuple[float, ...]) -> str:
+    """Many numbers, space-separated, in one formatting call (fast for big arrays)."""
+    arr = np.asarray(values, dtype=np.float64).ravel()
+    if not np.isfinite(arr).all():
+        raise ValueError("NaN or infinity cannot be written to a .ma file")
+    arr = arr + 0.0  # -0.0 -> 0.0
+    if not arr.size:
+        return ""
+    return ("%.10g " * arr.size % tuple(arr.tolist()))[:-1]
+
+
+def integers(values: np.ndarray | list[int]) -> str:
+    arr = np.asarray(values, dtype=np.int64).ravel()
+    if not arr.size:
+        return ""
+    return ("%d " * arr.size % tuple(arr.tolist()))[:-1]
+
+
+def boolean(value: bool) -> str:
+    return "yes" if value else "no"

@@ -1,0 +1,127 @@
+"""The intermediate scene that handlers fill and emitters read.
+
+Names here are ASE names; Maya names are assigned once (``Node.maya_name``) by the
+hierarchy plugin. Matrices are Max world matrices (row vectors) until emit time, where
+:mod:`sceneconv.core.axes` converts them. Bulk data are numpy arrays.
+
+Per-face and per-corner arrays of a :class:`Mesh` are indexed like the ASE face list
+(by the face's own index) and stay aligned: faces found invalid are only *masked*
+(``face_valid``), so plugins that add UVs, colours or normals never have to re-index.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+@dataclass(slots=True)
+class SceneInfo:
+    first_frame: int = 0
+    last_frame: int = 100
+    frame_speed: int = 30
+    ticks_per_frame: int = 160
+    file_name: str = ""
+    comment: str = ""
+    ambient: tuple[float, float, float] | None = None
+    background: tuple[float, float, float] | None = None
+
+
+@dataclass(slots=True)
+class UVSet:
+    """One UV set: coordinates (N, 2) and per-face corner indices (F, 3) into them (-1 = none)."""
+
+    name: str
+    uvs: np.ndarray
+    faces: np.ndarray
+
+
+@dataclass(slots=True)
+class ColorSet:
+    name: str
+    colors: np.ndarray  # (N, 3) or (N, 4)
+    faces: np.ndarray  # (F, 3) indices into colors (-1 = none)
+
+
+@dataclass(slots=True)
+class FaceGroup:
+    """Faces of one mesh assigned to one shading engine (``faces`` None = the whole mesh)."""
+
+    shading_engine: str
+    faces: np.ndarray | None = None
+
+
+@dataclass(slots=True, eq=False)
+class Mesh:
+    points: np.ndarray  # (V, 3) Max WORLD space, as the file gives them
+    faces: np.ndarray  # (F, 3) vertex indices, file corner order
+    face_valid: np.ndarray  # (F,) bool
+    smoothing: np.ndarray  # (F,) uint64 smoothing-group bit mask
+    material_ids: np.ndarray  # (F,) int64 MESH_MTLID
+    uv_sets: list[UVSet] = field(default_factory=list)
+    color_sets: list[ColorSet] = field(default_factory=list)
+    normals: np.ndarray | None = None  # (F, 3, 3) per corner, Max OBJECT space
+    face_groups: list[FaceGroup] = field(default_factory=list)
+
+    @property
+    def num_faces(self) -> int:
+        return int(self.faces.shape[0])
+
+
+@dataclass(slots=True, eq=False)
+class Node:
+    """A Max node: GEOMOBJECT, HELPEROBJECT, CAMERAOBJECT, LIGHTOBJECT, SHAPEOBJECT, GROUP."""
+
+    name: str
+    kind: str  # the ASE block keyword, e.g. "GEOMOBJECT"
+    line: int
+    path: str = ""
+    parent_name: str | None = None
+    world: np.ndarray = field(default_factory=lambda: np.eye(4))  # Max NODE_TM (row vectors)
+    target_world: np.ndarray | None = None  # the "<name>.Target" NODE_TM, if any
+    has_tm: bool = False
+    native_axes: bool = False  # True: keep Max's local axes (cameras, lights look down -Z)
+    parent: Node | None = None
+    children: list[Node] = field(default_factory=list)
+    maya_name: str = ""
+    shape_type: str | None = None  # Maya shape created under the transform, if any
+    shape_name: str = ""
+    mesh: Mesh | None = None
+    extras: dict[str, Any] = field(default_factory=dict)  # "plugin.key" -> data
+
+    @property
+    def mirrored(self) -> bool:
+        return bool(np.linalg.det(self.world[:3, :3]) < 0)
+
+    def local_max(self) -> np.ndarray:
+        """Parent-relative Max matrix: world @ parent_world^-1 (row vectors)."""
+        if self.parent is None:
+            return self.world
+        return self.world @ np.linalg.inv(self.parent.world)
+
+    def ancestors(self) -> list[Node]:
+        out, p = [], self.parent
+        while p is not None:
+            out.append(p)
+            p = p.parent
+        return out
+
+
+@dataclass(slots=True, eq=False)
+class Scene:
+    info: SceneInfo = field(default_factory=SceneInfo)
+    nodes: list[Node] = field(default_factory=list)  # file order
+    materials: dict[int, Any] = field(default_factory=dict)  # MATERIAL index -> plugin data
+    extras: dict[str, Any] = field(default_factory=dict)
+
+    def add_node(self, node: Node) -> Node:
+        self.nodes.append(node)
+        return node
+
+    def nodes_of_kind(self, kind: str) -> list[Node]:
+        return [n for n in self.nodes if n.kind == kind]
+
+    def by_name(self, name: str) -> list[Node]:
+        return [n for n in self.nodes if n.name == name]

@@ -1,0 +1,216 @@
+"""Bulk numeric lists -> numpy arrays, fast path first, exact positions on failure.
+
+Fast path: the whole body of a list goes through one C-level call
+(``np.fromstring`` / one regex ``findall``). Only when that fails or the row count does
+not add up does the slow path walk the body line by line, so a bad row costs its
+``path:line:col`` and is skipped (reported), never a silent shift of every later row.
+"""
+
+from __future__ import annotations
+
+import math
+import re
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from sceneconv.core.blocks import Block
+
+#: (message, line, col)
+Problem = Callable[[str, int, int], None]
+
+
+def _lines(block: Block) -> list[tuple[int, int, str]]:
+    """(line, col offset, text) of every non-empty line in a bulk body."""
+    out = []
+    for i, text in enumerate((block.raw or "").split("\n")):
+        if text.strip():
+            out.append((block.raw_line + i, 0, text))
+    return out
+
+
+def rows(block: Block, keyword: str, width: int, problem: Problem) -> np.ndarray:
+    """Rows ``*KEYWORD c0 c1 ... c{width-1}`` of a bulk list -> float64 array (N, width).
+
+    Column 0 is normally the row's own index. Rows that cannot be read are reported
+    through ``problem`` and skipped.
+    """
+    body = block.raw or ""
+    marker = "*" + keyword
+    n = body.count(marker)
+    if n == body.count("*"):
+        try:
+            flat = np.fromstring(body.replace(marker, " "), sep=" ")  # noqa: NPY201
+        except ValueError:
+            flat = None
+        if flat is not None and flat.size == n * width:
+            return flat.reshape(n, width)
+    return _rows_slow(block, (keyword,), width, problem)[1]
+
+
+def tagged_rows(
+    block: Block, keywords: tuple[str, ...], width: int, problem: Problem
+) -> tuple[np.ndarray, np.ndarray]:
+    """Like :func:`rows` for lists that mix several row keywords (``MESH_NORMALS``).
+
+    Returns (kind, values): ``kind[i]`` is the index in ``keywords`` of row i.
+    """
+    body = block.raw or ""
+    pattern = re.compile(r"\*(" + "|".join(map(re.escape, keywords)) + r")\b")
+    names = pattern.findall(body)
+    if len(names) == body.count("*"):
+        stripped = pattern.sub(" ", body)
+        try:
+            flat = np.fromstring(stripped, sep=" ")  # noqa: NPY201
+        except ValueError:
+            flat = None
+        if flat is not None and flat.size == len(names) * width:
+            lookup = {k: i for i, k in enumerate(keywords)}
+            kind = np.fromiter((lookup[k] for k in names), dtype=np.int8, count=len(names))
+            return kind, flat.reshape(len(names), width)
+    return _rows_slow(block, keywords, width, problem)
+
+
+def _rows_slow(
+    block: Block, keywords: tuple[str, ...], width: int, problem: Problem
+) -> tuple[np.ndarray, np.ndarray]:
+    kinds: list[int] = []
+    values: list[list[float]] = []
+    upper = [k.upper() for k in keywords]
+    for line, _, text in _lines(block):
+        parts = text.split()
+        col = text.find(parts[0]) + 1
+        head = parts[0].lstrip("*").upper()
+        if not parts[0].startswith("*") or head not in upper:
+            problem(f"unexpected {parts[0][:40]!r} in *{block.keyword}; row skipped", line, col)
+            continue
+        nums: list[float] = []
+        bad = None
+        for tok in parts[1 : 1 + width]:
+            try:
+                nums.append(float(tok.rstrip(":")))
+            except ValueError:
+                bad = tok
+                break
+        if bad is not None or len(nums) < width:
+            what = f"{bad[:40]!r} is not a number" if bad is not None else (
+                f"needs {width} numbers, found {len(nums)}")
+            problem(f"*{head}: {what}; row skipped", line, col)
+            continue
+        kinds.append(upper.index(head))
+        values.append(nums)
+    arr = np.array(values, dtype=np.float64).reshape(len(values), width)
+    return np.array(kinds, dtype=np.int8), arr
+
+
+def by_index(
+    table: np.ndarray, declared: int | None, what: str, block: Block, problem: Problem
+) -> tuple[np.ndarray, np.ndarray]:
+    """Place rows by their leading index (authoritative), checked against the count.
+
+    Returns (values (N, width-1), present (N,) bool). ``N`` is the declared count when the
+    rows fit in it, but never more than the rows really present allow: memory follows
+    the file's content, not the count it claims.
+    """
+    idx_f = table[:, 0] if len(table) else np.zeros(0)
+    ok = np.isfinite(idx_f) & (idx_f == np.floor(idx_f)) & (idx_f >= 0)
+    if declared is not None:
+        ok &= idx_f < declared
+    if not ok.all():
+        bad = int((~ok).sum())
+        limit = f" (declared {declared})" if declared is not None else ""
+        problem(f"{bad} {what} row(s) with an invalid or out-of-range index{limit} skipped",
+                block.line, block.col)
+    idx = idx_f[ok].astype(np.int64)
+    vals = table[ok, 1:]
+    size = int(idx.max()) + 1 if len(idx) else 0
+    if declared is not None and len(table) != declared:
+        problem(f"*{block.keyword} declares {declared} {what} row(s) but has {len(table)}",
+                block.line, block.col)
+    out = np.zeros((size, vals.shape[1]), dtype=np.float64)
+    present = np.zeros(size, dtype=bool)
+    if len(np.unique(idx)) != len(idx):
+        problem(f"duplicate {what} indices in *{block.keyword}; the last row wins",
+                block.line, block.col)
+    out[idx] = vals
+    present[idx] = True
+    if size and not present.all():
+        problem(f"{int((~present).sum())} {what} index(es) missing in *{block.keyword}",
+                block.line, block.col)
+    return out, present
+
+
+@dataclass(slots=True)
+class FaceTable:
+    """``*MESH_FACE_LIST`` as arrays, rows in file order (index not yet applied)."""
+
+    index: np.ndarray  # (F,) int64
+    abc: np.ndarray  # (F, 3) int64 vertex indices
+    smoothing: np.ndarray  # (F,) uint64 bit mask, bit g-1 for group g; 0 = none
+    mtlid: np.ndarray  # (F,) int64, 0 where missing
+
+
+_FACE = re.compile(
+    r"\*MESH_FACE[ \t]+(-?\d+)[ \t]*:?[ \t]*"
+    r"A:[ \t]*(-?\d+)[ \t]+B:[ \t]*(-?\d+)[ \t]+C:[ \t]*(-?\d+)"
+    r"(?:[ \t]+AB:[ \t]*-?\d+[ \t]+BC:[ \t]*-?\d+[ \t]+CA:[ \t]*-?\d+)?"
+    r"(?:[ \t]*\*MESH_SMOOTHING[ \t]*([\d, \t]*?))?"
+    r"(?:[ \t]*\*MESH_MTLID[ \t]+(-?\d+))?[ \t]*(?:\n|$)",
+    re.IGNORECASE,
+)
+
+
+def smoothing_mask(text: str) -> int:
+    """``"1,3"`` -> 0b101. Groups are 1-based; empty and ``0`` mean "no group"."""
+    mask = 0
+    for part in re.split(r"[,\s]+", text.strip()):
+        if part.isdigit():
+            g = int(part)
+            if 1 <= g <= 64:
+                mask |= 1 << (g - 1)
+    return mask
+
+
+def faces(block: Block, problem: Problem) -> FaceTable:
+    body = block.raw or ""
+    found = _FACE.findall(body)
+    if len(found) != body.upper().count("*MESH_FACE"):
+        found = _faces_slow(block, problem)
+    if not found:
+        empty = np.zeros(0, dtype=np.int64)
+        return FaceTable(empty, np.zeros((0, 3), np.int64), empty.astype(np.uint64), empty)
+    cols = np.array(found, dtype=str)
+    ints = cols[:, :4].astype(np.int64)
+    uniq, inverse = np.unique(cols[:, 4], return_inverse=True)
+    masks = np.array([smoothing_mask(u) for u in uniq], dtype=np.uint64)
+    mt = cols[:, 5]
+    mtlid = np.where(mt == "", "0", mt).astype(np.int64)
+    return FaceTable(ints[:, 0], ints[:, 1:4], masks[inverse.reshape(-1)], mtlid)
+
+
+def _faces_slow(block: Block, problem: Problem) -> list[tuple[str, ...]]:
+    out = []
+    for line, _, text in _lines(block):
+        m = _FACE.match(text.strip() + "\n")
+        if m is None:
+            col = len(text) - len(text.lstrip()) + 1
+            problem(f"unreadable *MESH_FACE row {text.strip()[:60]!r}; face skipped", line, col)
+            continue
+        out.append(m.groups(default=""))
+    return out
+
+
+def finite_or_zero(values: np.ndarray, what: str, block: Block, problem: Problem) -> np.ndarray:
+    """Replace NaN/inf (q3map2 writes ``nan`` UVs; ``1e999`` overflows) by 0, reporting it."""
+    bad = ~np.isfinite(values)
+    if bad.any():
+        rows_bad = int(bad.any(axis=-1).sum()) if values.ndim > 1 else int(bad.sum())
+        problem(f"{rows_bad} {what} with NaN or infinite values set to 0 in *{block.keyword}",
+                block.line, block.col)
+        values = np.where(bad, 0.0, values)
+    return values
+
+
+def is_int(x: float) -> bool:
+    return math.isfinite(x) and x == int(x)

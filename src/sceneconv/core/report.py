@@ -1,0 +1,77 @@
+"""What one conversion did: problems repaired or skipped, keywords nobody handled, counts."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+REPORT_VERSION = 1
+
+
+@dataclass(slots=True)
+class Problem:
+    message: str
+    path: str
+    line: int = 0
+    col: int = 0
+    severity: str = "warning"  # "warning": repaired or skipped; "error": the file failed
+
+    def location(self) -> str:
+        return f"{self.path}:{self.line}:{self.col or 1}" if self.line else self.path
+
+    def __str__(self) -> str:
+        return f"{self.location()}: {self.message}"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"severity": self.severity, "message": self.message, "path": self.path,
+                "line": self.line, "col": self.col}
+
+
+@dataclass(slots=True)
+class Unhandled:
+    path: str  # keyword path, e.g. "GEOMOBJECT/MESH/MESH_CVERTLIST"
+    count: int
+    first_line: int
+
+
+@dataclass(slots=True)
+class ConversionReport:
+    input: str
+    output: str | None = None
+    ok: bool = False
+    problems: list[Problem] = field(default_factory=list)
+    unhandled: dict[str, Unhandled] = field(default_factory=dict)
+    stats: dict[str, int] = field(default_factory=dict)
+    plugins: list[str] = field(default_factory=list)
+    error: Problem | None = None
+    seconds: float = 0.0
+
+    def count(self, key: str, n: int = 1) -> None:
+        self.stats[key] = self.stats.get(key, 0) + n
+
+    def note_unhandled(self, path: str, line: int) -> None:
+        entry = self.unhandled.get(path)
+        if entry is None:
+            self.unhandled[path] = Unhandled(path, 1, line)
+        else:
+            entry.count += 1
+
+    def unhandled_roots(self) -> list[Unhandled]:
+        """Unhandled paths whose parent path was handled: the summary a person reads."""
+        return [u for p, u in self.unhandled.items() if p.rpartition("/")[0] not in self.unhandled]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "input": self.input,
+            "output": self.output,
+            "ok": self.ok,
+            "seconds": round(self.seconds, 4),
+            "error": self.error.to_dict() if self.error else None,
+            "problems": [p.to_dict() for p in self.problems],
+            "unhandled": [
+                {"path": u.path, "count": u.count, "first": f"{self.input}:{u.first_line}"}
+                for u in self.unhandled.values()
+            ],
+            "stats": dict(sorted(self.stats.items())),
+            "plugins": self.plugins,
+        }

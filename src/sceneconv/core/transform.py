@@ -1,0 +1,86 @@
+"""Matrix <-> Maya transform attributes (translate, rotate XYZ in degrees, scale, shear).
+
+Maya composes a transform (pivots at 0, row vectors) as ``S @ SH @ R @ T`` with
+``R = Rx @ Ry @ Rz`` for rotate order xyz, and the shear matrix
+``[[1,0,0],[xy,1,0],[xz,yz,1]]``. :func:`decompose` inverts that exactly, including
+mirrors (a negative scale on X) and shear (nested non-uniform scales), so no input
+matrix is approximated.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True, slots=True)
+class TRS:
+    translate: tuple[float, float, float]
+    rotate: tuple[float, float, float]  # degrees, rotate order xyz
+    scale: tuple[float, float, float]
+    shear: tuple[float, float, float]  # xy, xz, yz
+
+
+def rotation_xyz(rx: float, ry: float, rz: float) -> np.ndarray:
+    """3x3 row-vector rotation for Maya's xyz order, angles in degrees."""
+    x, y, z = np.radians([rx, ry, rz])
+    cx, sx, cy, sy, cz, sz = np.cos(x), np.sin(x), np.cos(y), np.sin(y), np.cos(z), np.sin(z)
+    mx = np.array([[1, 0, 0], [0, cx, sx], [0, -sx, cx]])
+    my = np.array([[cy, 0, -sy], [0, 1, 0], [sy, 0, cy]])
+    mz = np.array([[cz, sz, 0], [-sz, cz, 0], [0, 0, 1]])
+    return mx @ my @ mz
+
+
+def euler_xyz(rot: np.ndarray) -> np.ndarray:
+    """Row-vector rotation matrices (..., 3, 3) -> xyz Euler angles in degrees (..., 3).
+
+    Inverse of :func:`rotation_xyz`; ``ry`` in [-90, 90].
+    """
+    r = np.asarray(rot, dtype=np.float64)
+    # For R = Rx Ry Rz (row vectors): R[0,2] = -sin(y), R[0,0] = cy cz, R[0,1] = cy sz,
+    # R[1,2] = sx cy, R[2,2] = cx cy.
+    sy = np.clip(-r[..., 0, 2], -1.0, 1.0)
+    ry = np.arcsin(sy)
+    cy = np.sqrt(r[..., 0, 0] ** 2 + r[..., 0, 1] ** 2)
+    regular = cy > 1e-9
+    rx = np.where(regular, np.arctan2(r[..., 1, 2], r[..., 2, 2]), np.arctan2(-r[..., 2, 1], r[..., 1, 1]))
+    rz = np.where(regular, np.arctan2(r[..., 0, 1], r[..., 0, 0]), 0.0)
+    return np.degrees(np.stack([rx, ry, rz], axis=-1))
+
+
+def compose(trs: TRS) -> np.ndarray:
+    s = np.diag(trs.scale)
+    xy, xz, yz = trs.shear
+    sh = np.array([[1.0, 0, 0], [xy, 1, 0], [xz, yz, 1]])
+    m = np.eye(4)
+    m[:3, :3] = s @ sh @ rotation_xyz(*trs.rotate)
+    m[3, :3] = trs.translate
+    return m
+
+
+def decompose(matrix: np.ndarray) -> TRS:
+    """4x4 row-vector affine matrix -> Maya t, r, s, sh (exact for any invertible matrix)."""
+    m = np.asarray(matrix, dtype=np.float64)
+    lin = m[:3, :3]
+    # lin = L @ R with L lower triangular (= S @ SH): an LQ decomposition, i.e. QR of lin^T.
+    q, u = np.linalg.qr(lin.T)
+    signs = np.sign(np.diag(u))
+    signs[signs == 0] = 1.0
+    q = q * signs  # make the diagonal of u positive
+    u = (u.T * signs).T
+    if np.linalg.det(q) < 0:  # mirrored: put the reflection into scale X
+        q[:, 0] = -q[:, 0]
+        u[0, :] = -u[0, :]
+    lower = u.T
+    rot = q.T
+    sx, sy, sz = lower[0, 0], lower[1, 1], lower[2, 2]
+    shear = (lower[1, 0] / sy if sy else 0.0, lower[2, 0] / sz if sz else 0.0,
+             lower[2, 1] / sz if sz else 0.0)
+    r = euler_xyz(rot)
+    return TRS(
+        translate=(float(m[3, 0]), float(m[3, 1]), float(m[3, 2])),
+        rotate=(float(r[0]), float(r[1]), float(r[2])),
+        scale=(float(sx), float(sy), float(sz)),
+        shear=tuple(float(v) for v in shear),  # type: ignore[arg-type]
+    )

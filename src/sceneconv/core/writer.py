@@ -1,0 +1,283 @@
+"""Ordered Maya ASCII writer and the atomic file write.
+
+Plugins never produce text themselves: they call :class:`MaWriter` methods with names,
+attribute paths and values. The writer validates names and paths, quotes strings
+(:mod:`sceneconv.core.mel`), and renders the sections in the order Maya requires:
+header, requires, currentUnit, fileInfo, nodes (every DAG parent before its children),
+default-node ``select -ne`` blocks, script nodes, connections, footer. Rendering is
+deterministic: the same calls give byte-identical files.
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+import numpy as np
+
+from sceneconv.core import mel
+
+MAYA_VERSION = "2018"
+_DATA_BODY = re.compile(r"[0-9A-Za-z_ \t\n.+\-]*\Z")
+Value = float | int | bool | str
+
+
+def _values(values: Iterable[Value]) -> str:
+    out = []
+    for v in values:
+        if isinstance(v, bool):
+            out.append(mel.boolean(v))
+        elif isinstance(v, (int, float, np.integer, np.floating)):
+            out.append(mel.number(float(v)))
+        else:
+            raise TypeError(f"use set_string for text values, got {v!r}")
+    return " ".join(out)
+
+
+class NodeBlock:
+    """The ``createNode`` (or ``select -ne``) statement of one node and its attribute lines."""
+
+    def __init__(self, head: str, name: str, node_type: str, parent: str | None) -> None:
+        self.head = head
+        self.name = name
+        self.type = node_type
+        self.parent = parent
+        self.lines: list[str] = []
+
+    def set(self, attr: str, *values: Value, type: str | None = None,
+            size: int | None = None, keyable: bool | None = None) -> NodeBlock:
+        """``setAttr [-k on|off] [-s N] "attr" [-type "t"] values;``"""
+        flags = ""
+        if keyable is not None:
+            flags += f" -k {'on' if keyable else 'off'}"
+        if size is not None:
+            flags += f" -s {int(size)}"
+        typed = f" -type {mel.quote(type)}" if type else ""
+        self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed} {_values(values)};'
+                          if values else f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed};')
+        return self
+
+    def set_string(self, attr: str, text: str) -> NodeBlock:
+        self.lines.append(f'\tsetAttr "{mel.check_attr(attr)}" -type "string" {mel.quote(text)};')
+        return self
+
+    def set_array(self, attr: str, values: np.ndarray, type: str | None = None,
+                  integer: bool = False, start: int = 0) -> NodeBlock:
+        """A multi attribute from an (N, width) array: ``setAttr -s N ".attr[0:N-1]" ...``.
+
+        One element per line, as Maya breaks long lines.
+        """
+        arr = np.asarray(values)
+        n = arr.shape[0]
+        if n == 0:
+            return self
+        width = int(np.prod(arr.shape[1:])) if arr.ndim > 1 else 1
+        fmt = mel.integers if integer else mel.numbers
+        body = fmt(arr.reshape(-1))
+        if width > 1 and n > 1:
+            parts = body.split(" ")
+            body = "\n\t\t".join(" ".join(parts[i : i + width]) for i in range(0, len(parts), width))
+        typed = f' -type "{type}"' if type else ""
+        base = mel.check_attr(attr)
+        self.lines.append(f'\tsetAttr -s {n} "{base}[{start}:{start + n - 1}]"{typed}\n\t\t{body};')
+        return self
+
+    def set_data(self, attr: str, type: str, body: str, size: int | None = None,
+                 capacity: int | None = None) -> NodeBlock:
+        """A typed data value whose syntax is numbers and bare words (``polyFaces``,
+        ``dataPolyComponent``...). The body may contain no quotes or semicolons."""
+        if not _DATA_BODY.match(body):
+            raise ValueError(f"unsafe characters in {type} data for {attr}")
+        flags = (f" -s {int(size)}" if size is not None else "") + (
+            f" -ch {int(capacity)}" if capacity is not None else "")
+        self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}" -type "{type}" {body};')
+        return self
+
+    def set_component_list(self, attr: str, components: Sequence[str]) -> NodeBlock:
+        for c in components:
+            if not re.fullmatch(r"[a-z]+\[\d+(:\d+)?\]|[a-z]+\[\*\]", c):
+                raise ValueError(f"illegal component {c!r}")
+        items = " ".join(f'"{c}"' for c in components)
+        self.lines.append(
+            f'\tsetAttr "{mel.check_attr(attr)}" -type "componentList" {len(components)} {items};')
+        return self
+
+    def add_string_attr(self, long_name: str, short_name: str) -> NodeBlock:
+        mel.check_attr(long_name)
+        mel.check_attr(short_name)
+        self.lines.append(f'\taddAttr -ci true -sn "{short_name}" -ln "{long_name}" -dt "string";')
+        return self
+
+    def add_attr(self, long_name: str, short_name: str, attr_type: str,
+                 minimum: float | None = None, maximum: float | None = None,
+                 default: float | None = None, keyable: bool = False) -> NodeBlock:
+        mel.check_attr(long_name)
+        mel.check_attr(short_name)
+        if not re.fullmatch(r"[A-Za-z0-9]+", attr_type):
+            raise ValueError(f"illegal attribute type {attr_type!r}")
+        extra = "".join(
+            f" -{flag} {mel.number(v)}" for flag, v in (("dv", default), ("min", minimum),
+                                                       ("max", maximum)) if v is not None)
+        k = " -k true" if keyable else ""
+        self.lines.append(
+            f'\taddAttr -ci true{k} -sn "{short_name}" -ln "{long_name}"{extra} -at "{attr_type}";')
+        return self
+
+    def render(self) -> str:
+        return "\n".join([self.head, *self.lines])
+
+
+class MaWriter:
+    """Collects MA fragments from plugins and renders them in Maya's section order."""
+
+    def __init__(self, name: str, application: str = "sceneconv") -> None:
+        self.name = re.sub(r"[^A-Za-z0-9_.\-]", "_", name)
+        self._requires: dict[str, str] = {"maya": MAYA_VERSION}
+        self._units: dict[str, str] = {"l": "centimeter", "a": "degree", "t": "film"}
+        self._file_info: dict[str, str] = {"application": application}
+        self._dag: dict[str, NodeBlock] = {}
+        self._dg: dict[str, NodeBlock] = {}
+        self._defaults: dict[str, NodeBlock] = {}
+        self._scripts: list[NodeBlock] = []
+        self._connections: list[str] = []
+        self._connected: set[tuple[str, str]] = set()
+        self._relationships: list[str] = []
+
+    # -- file-level statements -------------------------------------------------------
+    def requires(self, plugin: str, version: str) -> None:
+        if not re.fullmatch(r"[A-Za-z0-9_.\-]+", plugin + version):
+            raise ValueError(f"illegal requires {plugin!r} {version!r}")
+        self._requires.setdefault(plugin, version)
+
+    def units(self, linear: str | None = None, angle: str | None = None,
+              time: str | None = None) -> None:
+        for key, value in (("l", linear), ("a", angle), ("t", time)):
+            if value is not None:
+                if not re.fullmatch(r"[A-Za-z0-9]+", value):
+                    raise ValueError(f"illegal unit {value!r}")
+                self._units[key] = value
+
+    @property
+    def time_unit(self) -> str:
+        return self._units["t"]
+
+    def file_info(self, key: str, value: str) -> None:
+        self._file_info[key] = value
+
+    # -- nodes -----------------------------------------------------------------------
+    def create_node(self, node_type: str, name: str, parent: str | None = None,
+                    dag: bool | None = None, shared: bool = False) -> NodeBlock:
+        """``createNode type -n name [-p parent]``. DAG nodes (with a parent, or ``dag=True``)
+        are written parents first; others in call order after them."""
+        if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", node_type):
+            raise ValueError(f"illegal node type {node_type!r}")
+        mel.check_name(name)
+        if name in self._dag or name in self._dg:
+            raise ValueError(f"node {name!r} created twice")
+        head = f'createNode {node_type}{" -s" if shared else ""} -n "{name}"'
+        if parent is not None:
+            head += f' -p "{mel.check_name(parent)}"'
+        block = NodeBlock(head + ";", name, node_type, parent)
+        is_dag = dag if dag is not None else parent is not None
+        (self._dag if is_dag else self._dg)[name] = block
+        return block
+
+    def node(self, name: str) -> NodeBlock:
+        """The block of a node created earlier (to add attributes from another plugin)."""
+        return self._dag.get(name) or self._dg[name]
+
+    def has_node(self, name: str) -> bool:
+        return name in self._dag or name in self._dg
+
+    def select_default(self, default_node: str) -> NodeBlock:
+        """``select -ne :node;`` to set attributes on a node every scene has."""
+        if not default_node.startswith(":"):
+            default_node = ":" + default_node
+        mel.check_name(default_node)
+        if default_node not in self._defaults:
+            self._defaults[default_node] = NodeBlock(f"select -ne {default_node};", default_node,
+                                                     "", None)
+        return self._defaults[default_node]
+
+    def script_node(self, name: str, before: str, script_type: int) -> None:
+        """A script node. Only sceneconv's own fixed bodies go here (never input text)."""
+        block = NodeBlock(f'createNode script -n "{mel.check_name(name)}";', name, "script", None)
+        block.set_string(".b", before)
+        block.set(".st", script_type)
+        self._scripts.append(block)
+
+    def connect(self, src: str, dst: str, next_available: bool = False) -> None:
+        key = (src, dst)
+        if key in self._connected:
+            return
+        self._connected.add(key)
+        na = " -na" if next_available else ""
+        self._connections.append(
+            f'connectAttr "{mel.check_plug(src)}" "{mel.check_plug(dst)}"{na};')
+
+    def relationship(self, kind: str, node: str, *plugs: str) -> None:
+        if kind not in ("link", "shadowLink", "ignore", "shadowIgnore"):
+            raise ValueError(f"unknown relationship {kind!r}")
+        args = " ".join(f'"{mel.check_plug(p)}"' for p in plugs)
+        self._relationships.append(f'relationship "{kind}" "{mel.check_name(node)}" {args};')
+
+    # -- output ----------------------------------------------------------------------
+    def _dag_order(self) -> list[NodeBlock]:
+        children: dict[str | None, list[NodeBlock]] = {}
+        for block in self._dag.values():
+            parent = block.parent if block.parent in self._dag else None
+            if block.parent is not None and block.parent not in self._dag:
+                raise ValueError(f"node {block.name!r} has unknown parent {block.parent!r}")
+            children.setdefault(parent, []).append(block)
+        out: list[NodeBlock] = []
+        stack = list(reversed(children.get(None, [])))
+        while stack:
+            block = stack.pop()
+            out.append(block)
+            stack.extend(reversed(children.get(block.name, [])))
+        if len(out) != len(self._dag):
+            raise ValueError("cycle in the DAG parenting")
+        return out
+
+    def render(self) -> str:
+        ma = self.name if self.name.lower().endswith(".ma") else self.name + ".ma"
+        parts = [f"//Maya ASCII {MAYA_VERSION} scene", f"//Name: {ma}", "//Codeset: UTF-8"]
+        parts += [f"requires {mel.quote(k)} {mel.quote(v)};" if k != "maya"
+                  else f"requires maya {mel.quote(v)};" for k, v in self._requires.items()]
+        u = self._units
+        parts.append(f"currentUnit -l {u['l']} -a {u['a']} -t {u['t']};")
+        parts += [f"fileInfo {mel.quote(k)} {mel.quote(v)};" for k, v in self._file_info.items()]
+        parts += [b.render() for b in self._dag_order()]
+        parts += [b.render() for b in self._dg.values()]
+        parts += [b.render() for b in self._defaults.values()]
+        parts += [b.render() for b in self._scripts]
+        parts += self._connections
+        parts += self._relationships
+        parts.append(f"// End of {ma}")
+        return "\n".join(parts) + "\n"
+
+
+def write_atomic(path: str | Path, text: str) -> None:
+    """Write ``text`` to ``path`` so that a failure never leaves a partial or clobbered file.
+
+    The text goes to a temporary file in the same directory, is flushed to disk, and
+    replaces the target in one ``os.replace``.
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise

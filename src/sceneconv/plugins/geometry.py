@@ -1,0 +1,247 @@
+"""``*GEOMOBJECT/*MESH`` -> Maya mesh shape (points, edges, polyFaces, UV/colour sets, normals).
+
+Facts this relies on (ase-format.md §6-7):
+* MESH_VERTEX is in world space; Maya wants the node's local space: ``v @ NODE_TM^-1``.
+* File-order triangles face outward in world space. Under a mirrored NODE_TM
+  (negative determinant) local winding flips, so corners B and C are swapped, together
+  with every per-corner array (UVs, colours, normals).
+* Edge hardness comes from smoothing groups: an edge is soft iff the faces sharing it
+  have a group in common.
+
+Other plugins fill ``node.mesh.uv_sets`` / ``color_sets`` / ``normals`` /
+``face_groups``; this plugin writes all of it, so the per-corner bookkeeping lives once.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sceneconv import hookimpl
+from sceneconv.core import numeric
+from sceneconv.core.blocks import Block
+from sceneconv.core.context import ConvertContext
+from sceneconv.core.dispatch import HandlerRegistry
+from sceneconv.core.model import Mesh, Node, Scene
+from sceneconv.core.writer import MaWriter, NodeBlock
+
+
+@hookimpl
+def sceneconv_register_handlers(register: HandlerRegistry) -> None:
+    register("GEOMOBJECT/MESH", _mesh, consumes=("TIMEVALUE", "MESH_NUMVERTEX", "MESH_NUMFACES",
+                                                 "MESH_VERTEX_LIST", "MESH_FACE_LIST"))
+
+
+def _mesh(block: Block, ctx: ConvertContext) -> None:
+    node: Node = ctx.scope["node"]
+    if node.mesh is not None:
+        ctx.problem_at(block, f"second *MESH in {node.name!r} ignored")
+        return
+    sink = ctx.sink
+    nv = block.get_int("MESH_NUMVERTEX")
+    nf = block.get_int("MESH_NUMFACES")
+    vlist = block.child("MESH_VERTEX_LIST")
+    flist = block.child("MESH_FACE_LIST")
+    if vlist is None or flist is None:
+        if (nv or 0) > 0 or (nf or 0) > 0:
+            ctx.problem_at(block, f"*MESH of {node.name!r} has no vertex or face list; skipped")
+        return
+    rows = numeric.rows(vlist, "MESH_VERTEX", 4, sink)
+    points, present = numeric.by_index(rows, nv, "vertex", vlist, sink)
+    points = numeric.finite_or_zero(points, "vertices", vlist, sink)
+
+    table = numeric.faces(flist, sink)
+    ft = np.c_[table.index, table.abc, table.mtlid].astype(np.float64)
+    placed, face_present = numeric.by_index(ft, nf, "face", flist, sink)
+    faces = placed[:, :3].astype(np.int64)
+    mtlid = placed[:, 3].astype(np.int64)
+    smoothing = np.zeros(len(placed), dtype=np.uint64)
+    ok_rows = (table.index >= 0) & ((table.index < nf) if nf is not None else True)
+    smoothing[table.index[ok_rows]] = table.smoothing[ok_rows]
+
+    nverts = len(points)
+    in_range = ((faces >= 0) & (faces < nverts)).all(axis=1)
+    valid = face_present & in_range
+    if (face_present & ~in_range).any():
+        ctx.problem_at(flist, f"{int((face_present & ~in_range).sum())} face(s) of {node.name!r}"
+                       " use a vertex index out of range; dropped")
+    safe = np.where(valid[:, None], faces, 0)
+    valid &= present[safe].all(axis=1) if nverts else False
+    degenerate = valid & ((safe[:, 0] == safe[:, 1]) | (safe[:, 1] == safe[:, 2])
+                          | (safe[:, 0] == safe[:, 2]))
+    if degenerate.any():
+        ctx.problem_at(flist, f"{int(degenerate.sum())} degenerate face(s) of {node.name!r}"
+                       " (a repeated vertex) dropped")
+        valid &= ~degenerate
+    node.mesh = Mesh(points=points, faces=safe, face_valid=valid, smoothing=smoothing,
+                     material_ids=mtlid)
+    node.shape_type = "mesh"
+    ctx.report.count("meshes")
+    ctx.report.count("vertices", nverts)
+    ctx.report.count("faces", int(valid.sum()))
+
+
+@hookimpl
+def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
+    for node in scene.nodes:
+        if node.mesh is not None:
+            node.shape_name = ctx.names.claim(node.maya_name + "Shape")
+
+
+# -- emitting --------------------------------------------------------------------------
+def edge_table(tris: np.ndarray, nverts: int) -> tuple[np.ndarray, np.ndarray]:
+    """Triangles (F, 3) -> unique undirected edges (E, 2) and signed face edges (F, 3).
+
+    A face edge ``e >= 0`` runs edges[e][0] -> edges[e][1]; ``-(e+1)`` runs backwards,
+    as polyFaces wants. One int64 key per edge makes this a single 1-D ``np.unique``.
+    """
+    a = tris
+    b = np.roll(tris, -1, axis=1)  # corner i runs a[:, i] -> b[:, i]
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    keys = lo.astype(np.int64) * max(nverts, 1) + hi
+    uniq, inverse = np.unique(keys.ravel(), return_inverse=True)
+    inverse = inverse.reshape(tris.shape)
+    edges = np.stack([uniq // max(nverts, 1), uniq % max(nverts, 1)], axis=1)
+    signed = np.where(a == edges[inverse, 0], inverse, -inverse - 1)
+    return edges, signed
+
+
+def edge_softness(signed: np.ndarray, smoothing: np.ndarray, nedges: int) -> np.ndarray:
+    """1 where every face using the edge shares a smoothing group (and there are >= 2)."""
+    idx = np.where(signed >= 0, signed, -signed - 1).ravel()
+    masks = np.repeat(smoothing, 3)
+    order = np.argsort(idx, kind="stable")
+    idx_s, masks_s = idx[order], masks[order]
+    starts = np.flatnonzero(np.r_[True, idx_s[1:] != idx_s[:-1]])
+    common = np.bitwise_and.reduceat(masks_s, starts)
+    counts = np.diff(np.r_[starts, len(idx_s)])
+    soft = np.zeros(nedges, dtype=np.int64)
+    soft[idx_s[starts]] = ((common != 0) & (counts >= 2)).astype(np.int64)
+    return soft
+
+
+def _poly_faces(signed: np.ndarray, uv_faces: list[tuple[int, np.ndarray]],
+                color_faces: list[tuple[int, np.ndarray]]) -> str:
+    """The polyFaces body: ``f 3 e0 e1 e2`` then ``mu``/``mc`` lines per face."""
+    n = len(signed)
+    cols = [signed]
+    template = "f 3 %d %d %d"
+    per_face_ok = True
+    for s, uvf in uv_faces:
+        if (uvf < 0).any():
+            per_face_ok = False
+        cols.append(uvf)
+        template += f"\n\t\tmu {s} 3 %d %d %d"
+    for s, cf in color_faces:
+        if (cf < 0).any():
+            per_face_ok = False
+        cols.append(cf)
+        template += f"\n\t\tmc {s} 3 %d %d %d"
+    if per_face_ok:
+        flat = np.concatenate(cols, axis=1).ravel().tolist()
+        return ("\n\t\t" + (template + "\n\t\t") * n % tuple(flat)).rstrip()
+    out = []
+    for i in range(n):  # slow path: some faces lack UVs or colours in some set
+        out.append("f 3 %d %d %d" % tuple(signed[i]))
+        for s, uvf in uv_faces:
+            if (uvf[i] >= 0).all():
+                out.append(f"mu {s} 3 %d %d %d" % tuple(uvf[i]))
+        for s, cf in color_faces:
+            if (cf[i] >= 0).all():
+                out.append(f"mc {s} 3 %d %d %d" % tuple(cf[i]))
+    return "\n\t\t" + "\n\t\t".join(out)
+
+
+def _ranges(indices: np.ndarray) -> list[str]:
+    """Sorted face indices -> ``f[a:b]`` component strings."""
+    if not len(indices):
+        return []
+    idx = np.sort(indices)
+    breaks = np.flatnonzero(np.diff(idx) != 1)
+    starts = np.r_[idx[0], idx[breaks + 1]]
+    ends = np.r_[idx[breaks], idx[-1]]
+    return [f"f[{a}]" if a == b else f"f[{a}:{b}]" for a, b in zip(starts.tolist(), ends.tolist())]
+
+
+@hookimpl
+def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
+    for node in scene.nodes:
+        if node.mesh is not None:
+            _emit_mesh(node, node.mesh, writer, ctx)
+
+
+def _emit_mesh(node: Node, mesh: Mesh, writer: MaWriter, ctx: ConvertContext) -> None:
+    axes = ctx.axes
+    to_local = np.linalg.inv(node.world) @ np.linalg.inv(axes.frame(node.native_axes))
+    pts = np.c_[mesh.points, np.ones(len(mesh.points))] @ to_local
+    points = pts[:, :3]
+    keep = np.flatnonzero(mesh.face_valid)
+    tris = mesh.faces[keep]
+    swap = node.mirrored
+    corner = [0, 2, 1] if swap else [0, 1, 2]
+    tris = tris[:, corner]
+    edges, signed = edge_table(tris, len(points))
+    soft = edge_softness(signed, mesh.smoothing[keep], len(edges))
+
+    shape = writer.create_node("mesh", node.shape_name, node.maya_name)
+    shape.set(".v", keyable=False)
+    uv_faces: list[tuple[int, np.ndarray]] = []
+    for s, uv in enumerate(mesh.uv_sets):
+        shape.set_string(f".uvst[{s}].uvsn", uv.name)
+        shape.set_array(f".uvst[{s}].uvsp", uv.uvs, type="float2")
+        uv_faces.append((s, uv.faces[keep][:, corner]))
+    if mesh.uv_sets:
+        shape.set_string(".cuvs", mesh.uv_sets[0].name)
+    color_faces: list[tuple[int, np.ndarray]] = []
+    for s, cs in enumerate(mesh.color_sets):
+        shape.set_string(f".clst[{s}].clsn", cs.name)
+        if cs.colors.shape[1] == 3:
+            shape.set(f".clst[{s}].rprt", 3)
+        shape.set_array(f".clst[{s}].clsp", cs.colors)
+        color_faces.append((s, cs.faces[keep][:, corner]))
+    if mesh.color_sets:
+        shape.set_string(".ccls", mesh.color_sets[0].name)
+        shape.set(".dcol", True)
+    shape.set_array(".vt", points)
+    shape.set_array(".ed", np.c_[edges, soft], integer=True)
+    if mesh.normals is not None:
+        normals = axes.vectors_to_local(mesh.normals[keep][:, corner].reshape(-1, 3),
+                                        node.native_axes)
+        length = np.linalg.norm(normals, axis=1, keepdims=True)
+        normals = np.where(length > 1e-12, normals / np.where(length > 0, length, 1), 0.0)
+        shape.set_array(".n", normals, type="float3")
+    if len(tris):
+        shape.set_data(f".fc[0:{len(tris) - 1}]", "polyFaces",
+                       _poly_faces(signed, uv_faces, color_faces), size=len(tris),
+                       capacity=3 * len(tris))
+    _emit_shading(node, mesh, keep, shape, writer, ctx)
+
+
+def _emit_shading(node: Node, mesh: Mesh, keep: np.ndarray, shape: NodeBlock,
+                  writer: MaWriter, ctx: ConvertContext) -> None:
+    """Every mesh in exactly one shading group, or every face in exactly one."""
+    groups = mesh.face_groups
+    if not groups:
+        writer.connect(f"{node.shape_name}.iog", ":initialShadingGroup.dsm", next_available=True)
+        return
+    if len(groups) == 1 and groups[0].faces is None:
+        writer.connect(f"{node.shape_name}.iog", f"{groups[0].shading_engine}.dsm",
+                       next_available=True)
+        return
+    # Per-face groups are indexed like the ASE face list; renumber to the kept faces.
+    new_index = np.full(mesh.num_faces, -1, dtype=np.int64)
+    new_index[keep] = np.arange(len(keep))
+    k = 0
+    for group in groups:
+        faces = new_index[group.faces] if group.faces is not None else np.arange(len(keep))
+        faces = faces[faces >= 0]
+        if not len(faces):
+            continue
+        shape.set_component_list(f".iog[0].og[{k}].gcl", _ranges(faces))
+        gid = writer.create_node("groupId", ctx.names.claim(f"{node.shape_name}_groupId{k}"))
+        gid.set(".ihi", 0)
+        writer.connect(f"{gid.name}.id", f"{node.shape_name}.iog.og[{k}].gid")
+        writer.connect(f"{group.shading_engine}.mwc", f"{node.shape_name}.iog.og[{k}].gco")
+        writer.connect(f"{gid.name}.msg", f"{group.shading_engine}.gn", next_available=True)
+        writer.connect(f"{node.shape_name}.iog.og[{k}]", f"{group.shading_engine}.dsm",
+                       next_available=True)
+        k += 1

@@ -1,0 +1,200 @@
+"""Nodes and their hierarchy: NODE_NAME, NODE_PARENT, NODE_TM, *GROUP, *HELPEROBJECT.
+
+Every object block becomes a :class:`~sceneconv.core.model.Node` here (first, order
+-100), so the plugins of each object kind only add their shape to ``ctx.scope["node"]``.
+After the file is read, parents are linked by name (a parent may come after its child;
+a cycle is an error), every node gets its unique Maya name, and each becomes a Maya
+transform built from TM_ROW0..3 (never from the decomposed TM_* values, which lose
+mirroring).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from sceneconv import hookimpl
+from sceneconv.core.blocks import Block
+from sceneconv.core.context import ConvertContext
+from sceneconv.core.dispatch import HandlerRegistry
+from sceneconv.core.errors import InputError
+from sceneconv.core.model import Node, Scene
+from sceneconv.core.transform import decompose
+from sceneconv.core.writer import MaWriter
+
+OBJECTS = ("GEOMOBJECT", "HELPEROBJECT", "CAMERAOBJECT", "LIGHTOBJECT", "SHAPEOBJECT")
+NODE_KEYWORDS = ("NODE_NAME", "NODE_PARENT", "NODE_TM")
+_TOL = 1e-9
+
+
+@hookimpl
+def sceneconv_register_handlers(register: HandlerRegistry) -> None:
+    for kw in OBJECTS:
+        register(kw, _object, consumes=NODE_KEYWORDS, order=-100)
+    register("GROUP", _group, order=-100)
+    register("HELPEROBJECT", _helper, consumes=("HELPER_CLASS", "BOUNDINGBOX_MIN",
+                                                "BOUNDINGBOX_MAX"))
+
+
+def _matrix(tm: Block, ctx: ConvertContext) -> np.ndarray | None:
+    rows = [tm.get_numbers(f"TM_ROW{i}", 3) for i in range(4)]
+    if any(r is None for r in rows):
+        ctx.problem_at(tm, "NODE_TM without all of TM_ROW0..3; the node keeps an identity transform")
+        return None
+    m = np.eye(4)
+    m[:, :3] = np.array(rows, dtype=np.float64)
+    if not np.isfinite(m).all():
+        ctx.problem_at(tm, "NODE_TM has NaN or infinite values; the node keeps an identity transform")
+        return None
+    if abs(np.linalg.det(m[:3, :3])) < 1e-12:
+        ctx.problem_at(tm, "NODE_TM is singular (zero scale); the node keeps an identity transform")
+        return None
+    return m
+
+
+def _object(block: Block, ctx: ConvertContext) -> None:
+    name = block.get_text("NODE_NAME")
+    if name is None:
+        ctx.problem_at(block, f"*{block.keyword} without *NODE_NAME; named after its line")
+        name = f"{block.keyword.lower()}_line{block.line}"
+    node = Node(name=name, kind=block.keyword, line=block.line, path=ctx.path)
+    parent = block.get_text("NODE_PARENT")
+    node.parent_name = parent if parent else None
+    if node.parent_name is None and "group" in ctx.scope:
+        node.parent_name = ctx.scope["group"].name
+        node.extras["hierarchy.group"] = ctx.scope["group"]
+    tms = block.all("NODE_TM")
+    main = None
+    for tm in tms:
+        inner = tm.get_text("NODE_NAME", "") or ""
+        if inner.endswith(".Target") and inner != name:
+            target = _matrix(tm, ctx)
+            if target is not None:
+                node.target_world = target
+        elif main is None or inner == name:
+            main = tm
+    if main is not None:
+        m = _matrix(main, ctx)
+        if m is not None:
+            node.world = m
+            node.has_tm = True
+    ctx.scene.add_node(node)
+    ctx.scope["node"] = node
+    ctx.report.count("nodes")
+
+
+def _group(block: Block, ctx: ConvertContext) -> None:
+    name = block.text() or f"group_line{block.line}"
+    node = Node(name=name, kind="GROUP", line=block.line, path=ctx.path)
+    if "group" in ctx.scope:
+        node.parent_name = ctx.scope["group"].name
+        node.extras["hierarchy.group"] = ctx.scope["group"]
+    ctx.scene.add_node(node)
+    ctx.scope["group"] = node
+    ctx.report.count("groups")
+
+
+def _helper(block: Block, ctx: ConvertContext) -> None:
+    node: Node = ctx.scope["node"]
+    node.shape_type = "locator"
+    lo = block.get_numbers("BOUNDINGBOX_MIN", 3)
+    hi = block.get_numbers("BOUNDINGBOX_MAX", 3)
+    if lo is not None and hi is not None and np.isfinite(lo + hi).all():
+        node.extras["hierarchy.bbox"] = (np.array(lo), np.array(hi))
+    ctx.report.count("helpers")
+
+
+# -- resolving the hierarchy -------------------------------------------------------------
+def _link_parents(scene: Scene, ctx: ConvertContext) -> None:
+    by_name: dict[str, list[Node]] = {}
+    for node in scene.nodes:
+        by_name.setdefault(node.name, []).append(node)
+    for node in scene.nodes:
+        group = node.extras.get("hierarchy.group")
+        if group is not None and node.parent_name == group.name:
+            node.parent = group
+        elif node.parent_name is not None:
+            candidates = [n for n in by_name.get(node.parent_name, ()) if n is not node]
+            if not candidates:
+                if node.parent_name == node.name:
+                    raise InputError(f"node {node.name!r} is its own NODE_PARENT", ctx.path,
+                                     node.line, 1)
+                ctx.problem(f"NODE_PARENT {node.parent_name!r} of {node.name!r} names no node;"
+                            " attached to the scene root", node.line, 1)
+                continue
+            if len(candidates) > 1:
+                ctx.problem(f"NODE_PARENT {node.parent_name!r} of {node.name!r} is ambiguous "
+                            f"({len(candidates)} nodes have that name); using the first",
+                            node.line, 1)
+            node.parent = candidates[0]
+    for node in scene.nodes:  # cycles: an error, found in linear time overall
+        seen = {id(node)}
+        chain = [node.name]
+        p = node.parent
+        while p is not None:
+            chain.append(p.name)
+            if id(p) in seen:
+                raise InputError("NODE_PARENT cycle: " + " -> ".join(chain), ctx.path,
+                                 node.line, 1)
+            seen.add(id(p))
+            p = p.parent
+    for node in scene.nodes:
+        if node.parent is not None:
+            node.parent.children.append(node)
+
+
+@hookimpl(tryfirst=True)
+def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
+    _link_parents(scene, ctx)
+    for node in scene.nodes:
+        node.maya_name = ctx.names.claim(node.name)
+
+
+def _depth_first(scene: Scene) -> list[Node]:
+    out: list[Node] = []
+    stack = [n for n in reversed(scene.nodes) if n.parent is None]
+    while stack:
+        node = stack.pop()
+        out.append(node)
+        stack.extend(reversed(node.children))
+    return out
+
+
+@hookimpl(tryfirst=True)
+def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
+    for node in _depth_first(scene):
+        parent = node.parent
+        local = ctx.axes.local(node.local_max(), node.native_axes,
+                               None if parent is None else parent.native_axes)
+        trs = decompose(local)
+        t = writer.create_node("transform", node.maya_name,
+                               parent.maya_name if parent else None, dag=True)
+        t.add_string_attr("aseName", "aseName")
+        t.set_string(".aseName", node.name)
+        if not np.allclose(trs.translate, 0, atol=_TOL):
+            t.set(".t", *trs.translate, type="double3")
+        if not np.allclose(trs.rotate, 0, atol=_TOL):
+            t.set(".r", *trs.rotate, type="double3")
+        if not np.allclose(trs.scale, 1, atol=_TOL):
+            t.set(".s", *trs.scale, type="double3")
+        if not np.allclose(trs.shear, 0, atol=_TOL):
+            t.set(".sh", *trs.shear, type="double3")
+        if node.shape_type == "locator":
+            _emit_locator(node, writer, ctx)
+
+
+def _emit_locator(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
+    node.shape_name = node.shape_name or ctx.names.claim(node.maya_name + "Shape")
+    shape = writer.create_node("locator", node.shape_name, node.maya_name)
+    shape.set(".v", keyable=False)
+    bbox = node.extras.get("hierarchy.bbox")
+    if bbox is not None:
+        # The box is in world space; the locator draws in the node's local space.
+        inv = np.linalg.inv(ctx.axes.world(node.world, node.native_axes))
+        corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)])
+        lo, hi = bbox
+        pts = ctx.axes.points(lo + corners * (hi - lo))
+        local = np.c_[pts, np.ones(8)] @ inv
+        lmin, lmax = local[:, :3].min(axis=0), local[:, :3].max(axis=0)
+        half = np.maximum((lmax - lmin) / 2, 1e-3)
+        shape.set(".lp", *((lmax + lmin) / 2), type="double3")
+        shape.set(".los", *half, type="double3")

@@ -1,0 +1,88 @@
+"""``*3DSMAX_ASCIIEXPORT``, ``*COMMENT``, ``*SCENE`` -> header, time unit, playback range."""
+
+from __future__ import annotations
+
+from sceneconv import hookimpl
+from sceneconv.core.blocks import Block
+from sceneconv.core.context import ConvertContext
+from sceneconv.core.dispatch import HandlerRegistry
+from sceneconv.core.model import Scene
+from sceneconv.core.writer import MaWriter
+
+# Frame rates Maya 2018 has a named time unit for (currentUnit -t).
+TIME_UNITS = {15: "game", 24: "film", 25: "pal", 30: "ntsc", 48: "show", 50: "palf",
+              60: "ntscf"}
+TIME_UNITS.update({n: f"{n}fps" for n in (2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 40, 75, 80, 100,
+                                         120, 125, 150, 200, 240, 250, 300, 375, 400, 500,
+                                         600, 750, 1200, 1500, 2000, 3000, 6000)})
+
+
+@hookimpl
+def sceneconv_register_handlers(register: HandlerRegistry) -> None:
+    register("3DSMAX_ASCIIEXPORT", _header)
+    register("COMMENT", _comment)
+    register("SCENE", _scene, consumes=("SCENE_FILENAME", "SCENE_FIRSTFRAME", "SCENE_LASTFRAME",
+                                        "SCENE_FRAMESPEED", "SCENE_TICKSPERFRAME"))
+
+
+def _header(block: Block, ctx: ConvertContext) -> None:
+    words = block.words()
+    if words:
+        try:
+            version = float(words[0])
+        except ValueError:
+            ctx.problem_at(block, f"unreadable export version {words[0]!r}")
+            return
+        if version > 200:
+            ctx.problem_at(block, f"export version {words[0]} is newer than 200; read as 200")
+
+
+def _comment(block: Block, ctx: ConvertContext) -> None:
+    if not ctx.scene.info.comment:
+        ctx.scene.info.comment = block.text()
+
+
+def _scene(block: Block, ctx: ConvertContext) -> None:
+    info = ctx.scene.info
+    info.file_name = block.get_text("SCENE_FILENAME", "") or ""
+    info.first_frame = block.get_int("SCENE_FIRSTFRAME", info.first_frame) or 0
+    info.last_frame = block.get_int("SCENE_LASTFRAME", info.last_frame) or 0
+    speed = block.get_int("SCENE_FRAMESPEED", info.frame_speed)
+    ticks = block.get_int("SCENE_TICKSPERFRAME", info.ticks_per_frame)
+    if speed is not None and speed > 0:
+        info.frame_speed = speed
+    else:
+        ctx.problem_at(block, f"invalid SCENE_FRAMESPEED {speed}; using 30")
+    if ticks is not None and ticks > 0:
+        info.ticks_per_frame = ticks
+    else:
+        ctx.problem_at(block, f"invalid SCENE_TICKSPERFRAME {ticks}; using 160")
+    if info.last_frame < info.first_frame:
+        ctx.problem_at(block, "SCENE_LASTFRAME is before SCENE_FIRSTFRAME; range swapped")
+        info.first_frame, info.last_frame = info.last_frame, info.first_frame
+
+
+def time_unit(fps: int) -> str | None:
+    return TIME_UNITS.get(fps)
+
+
+@hookimpl
+def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
+    info = scene.info
+    unit = time_unit(info.frame_speed)
+    if unit is None:
+        ctx.problem(f"Maya has no time unit for {info.frame_speed} fps; using ntsc (30 fps),"
+                    " key frame numbers are kept")
+        unit = "ntsc"
+    writer.units(linear="centimeter", angle="degree", time=unit)
+    if info.file_name:
+        writer.file_info("sceneconv.sourceScene", info.file_name)
+    if info.comment:
+        writer.file_info("sceneconv.sourceComment", info.comment)
+    first, last = info.first_frame, info.last_frame
+    writer.script_node(
+        "sceneConfigurationScriptNode",
+        f"playbackOptions -min {first} -max {last} -ast {first} -aet {last} ", 6)
+    writer.select_default(":time1").set(".o", first)
+    if ctx.axes.up == "z":
+        writer.script_node("sceneconvUpAxisScriptNode", 'upAxis -ax "z";', 2)
