@@ -81,6 +81,7 @@ class Node:
     parent_name: str | None = None
     world: np.ndarray = field(default_factory=lambda: np.eye(4))  # Max NODE_TM (row vectors)
     target_world: np.ndarray | None = None  # the "<name>.Target" NODE_TM, if any
+    target: Node | None = None  # the node made from it (kind "TARGET", a scene root)
     has_tm: bool = False
     native_axes: bool = False  # True: keep Max's local axes (cameras, lights look down -Z)
     parent: Node | None = None

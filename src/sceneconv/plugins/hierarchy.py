@@ -80,6 +80,13 @@ def _object(block: Block, ctx: ConvertContext) -> None:
     ctx.scene.add_node(node)
     ctx.scope["node"] = node
     ctx.report.count("nodes")
+    if node.target_world is not None:
+        # A target camera's or light's aim point: a node of its own (at the scene root,
+        # since Max keeps targets unparented) that light/camera plugins aim at and the
+        # animation plugin moves with the "<name>.Target" TM_ANIMATION.
+        node.target = ctx.scene.add_node(Node(
+            name=f"{name}.Target", kind="TARGET", line=block.line, path=ctx.path,
+            world=node.target_world, has_tm=True))
 
 
 def _group(block: Block, ctx: ConvertContext) -> None:
