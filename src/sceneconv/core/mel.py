@@ -119,5 +119,25 @@ def integers(values: np.ndarray | list[int]) -> str:
     return ("%d " * arr.size % tuple(arr.tolist()))[:-1]
 
 
+def table(values: np.ndarray, integer: bool = False, row_sep: str = "\n\t\t") -> str:
+    """An (N, width) array as N lines of numbers, formatted in one call."""
+    arr = np.asarray(values)
+    n = arr.shape[0]
+    width = int(np.prod(arr.shape[1:])) if arr.ndim > 1 else 1
+    if not n:
+        return ""
+    if integer:
+        flat = arr.astype(np.int64).ravel()
+        cell = "%d"
+    else:
+        flat = arr.astype(np.float64).ravel()
+        if not np.isfinite(flat).all():
+            raise ValueError("NaN or infinity cannot be written to a .ma file")
+        flat = flat + 0.0  # -0.0 -> 0.0
+        cell = "%.10g"
+    row = " ".join([cell] * width)
+    return ((row + row_sep) * n % tuple(flat.tolist()))[: -len(row_sep)]
+
+
 def boolean(value: bool) -> str:
     return "yes" if value else "no"

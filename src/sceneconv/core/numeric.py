@@ -151,14 +151,14 @@ class FaceTable:
     mtlid: np.ndarray  # (F,) int64, 0 where missing
 
 
-_FACE = re.compile(
-    r"\*MESH_FACE[ \t]+(-?\d+)[ \t]*:?[ \t]*"
-    r"A:[ \t]*(-?\d+)[ \t]+B:[ \t]*(-?\d+)[ \t]+C:[ \t]*(-?\d+)"
-    r"(?:[ \t]+AB:[ \t]*-?\d+[ \t]+BC:[ \t]*-?\d+[ \t]+CA:[ \t]*-?\d+)?"
-    r"(?:[ \t]*\*MESH_SMOOTHING[ \t]*([\d, \t]*?))?"
-    r"(?:[ \t]*\*MESH_MTLID[ \t]+(-?\d+))?[ \t]*(?:\n|$)",
-    re.IGNORECASE,
+# One face row. Tolerates: no colon after the index, no AB/BC/CA, empty or missing
+# MESH_SMOOTHING, missing MESH_MTLID. Text between the known parts is skipped ([^*\n]*).
+_FACE_PATTERN = (
+    r"\*MESH_FACE[ \t]+(-?\d+)[ \t]*:?[ \t]*A:[ \t]*(-?\d+)[ \t]+B:[ \t]*(-?\d+)[ \t]+C:[ \t]*(-?\d+)"
+    r"[^*\n]*(?:\*MESH_SMOOTHING[ \t]*([\d,]*))?[^*\n]*(?:\*MESH_MTLID[ \t]+(-?\d+))?[^*\n]*"
 )
+_FACE = re.compile(_FACE_PATTERN)
+_FACE_ANY_CASE = re.compile(_FACE_PATTERN + r"$", re.IGNORECASE)
 
 
 def smoothing_mask(text: str) -> int:
@@ -172,27 +172,33 @@ def smoothing_mask(text: str) -> int:
     return mask
 
 
+def _int_column(col: tuple[str, ...], default: str = "0") -> np.ndarray:
+    # Joining and one C-level parse beats numpy's str -> int casting by ~10x.
+    if "" in col:
+        col = tuple(c or default for c in col)
+    return np.fromstring(" ".join(col), dtype=np.int64, sep=" ")  # noqa: NPY201
+
+
 def faces(block: Block, problem: Problem) -> FaceTable:
     body = block.raw or ""
     found = _FACE.findall(body)
-    if len(found) != body.upper().count("*MESH_FACE"):
+    expected = body.count("*MESH_FACE")
+    if len(found) != expected or expected != body.upper().count("*MESH_FACE"):
         found = _faces_slow(block, problem)
     if not found:
         empty = np.zeros(0, dtype=np.int64)
         return FaceTable(empty, np.zeros((0, 3), np.int64), empty.astype(np.uint64), empty)
-    cols = np.array(found, dtype=str)
-    ints = cols[:, :4].astype(np.int64)
-    uniq, inverse = np.unique(cols[:, 4], return_inverse=True)
-    masks = np.array([smoothing_mask(u) for u in uniq], dtype=np.uint64)
-    mt = cols[:, 5]
-    mtlid = np.where(mt == "", "0", mt).astype(np.int64)
-    return FaceTable(ints[:, 0], ints[:, 1:4], masks[inverse.reshape(-1)], mtlid)
+    index, a, b, c, smooth, mtl = zip(*found)
+    masks = {text: smoothing_mask(text) for text in set(smooth)}
+    smoothing = np.array([masks[t] for t in smooth], dtype=np.uint64)
+    abc = np.stack([_int_column(a), _int_column(b), _int_column(c)], axis=1)
+    return FaceTable(_int_column(index), abc, smoothing, _int_column(mtl))
 
 
 def _faces_slow(block: Block, problem: Problem) -> list[tuple[str, ...]]:
     out = []
     for line, _, text in _lines(block):
-        m = _FACE.match(text.strip() + "\n")
+        m = _FACE_ANY_CASE.match(text.strip())
         if m is None:
             col = len(text) - len(text.lstrip()) + 1
             problem(f"unreadable *MESH_FACE row {text.strip()[:60]!r}; face skipped", line, col)

@@ -46,7 +46,6 @@ _STATEMENT = re.compile(
     re.VERBOSE,
 )
 _SPACE = re.compile(r"[ \t\r\n\f\v]*")
-_BRACE_OR_STRING = re.compile(r'"[^"\n]*"?|[{}]')
 
 
 def _ignore(message: str, line: int, col: int) -> None:
@@ -75,6 +74,32 @@ def read_stream(stream: TextIO, path: str, on_problem: ProblemSink = _ignore) ->
         raise NotAseError(f"not a 3ds Max ASCII export: no {HEADER} header", path)
 
 
+def _specials(data: str, start: int, stop: int) -> Iterator[tuple[int, str]]:
+    """Positions of braces outside quoted strings, in order, found with ``str.find``.
+
+    Bulk data has no braces or quotes, so this visits only a handful of characters per
+    block instead of every character (a regex scan here cost more than all the rest).
+    A string runs to the next quote or the end of its line (ASE strings have no escapes).
+    """
+    nxt = {ch: data.find(ch, start, stop) for ch in '{}"'}
+    while True:
+        live = [(p, ch) for ch, p in nxt.items() if p >= 0]
+        if not live:
+            return
+        pos, ch = min(live)
+        if ch == '"':
+            close = data.find('"', pos + 1, stop)
+            eol = data.find("\n", pos + 1, stop)
+            end = min(p for p in (close, eol, stop) if p >= 0)
+            after = end + 1
+            for k in nxt:
+                if 0 <= nxt[k] < after:
+                    nxt[k] = data.find(k, after, stop)
+            continue
+        yield pos, ch
+        nxt[ch] = data.find(ch, pos + 1, stop)
+
+
 def _segments(stream: TextIO) -> Iterator[tuple[str, int]]:
     """Cut the stream after each ``}`` that closes a top-level block: (text, first line)."""
     pieces: list[str] = []
@@ -89,20 +114,19 @@ def _segments(stream: TextIO) -> Iterator[tuple[str, int]]:
         cut = len(data) if eof else data.rfind("\n") + 1
         carry = data[cut:]
         start = 0
-        for m in _BRACE_OR_STRING.finditer(data, 0, cut):
-            c = m.group()
-            if c == "{":
+        for pos, ch in _specials(data, 0, cut):
+            if ch == "{":
                 depth += 1
-            elif c == "}":
+            else:
                 depth -= 1
                 if depth <= 0:
                     depth = 0
-                    pieces.append(data[start : m.end()])
+                    pieces.append(data[start : pos + 1])
                     text = "".join(pieces)
                     pieces = []
                     yield text, line
                     line += text.count("\n")
-                    start = m.end()
+                    start = pos + 1
         pieces.append(data[start:cut])
         if eof:
             break

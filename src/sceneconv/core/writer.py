@@ -74,12 +74,7 @@ class NodeBlock:
         n = arr.shape[0]
         if n == 0:
             return self
-        width = int(np.prod(arr.shape[1:])) if arr.ndim > 1 else 1
-        fmt = mel.integers if integer else mel.numbers
-        body = fmt(arr.reshape(-1))
-        if width > 1 and n > 1:
-            parts = body.split(" ")
-            body = "\n\t\t".join(" ".join(parts[i : i + width]) for i in range(0, len(parts), width))
+        body = mel.table(arr, integer=integer)
         typed = f' -type "{type}"' if type else ""
         base = mel.check_attr(attr)
         self.lines.append(f'\tsetAttr -s {n} "{base}[{start}:{start + n - 1}]"{typed}\n\t\t{body};')
