@@ -35,17 +35,24 @@ OBJECT_KEYWORDS = frozenset(
     {"GEOMOBJECT", "HELPEROBJECT", "SHAPEOBJECT", "CAMERAOBJECT", "LIGHTOBJECT", "GROUP"}
 )
 
+# One statement, leading whitespace included, so each costs one regex call: a keyword
+# with its same-line arguments (and the "{" that opens its block, if any), a brace, or
+# stray text (reported and skipped).
 _STATEMENT = re.compile(
     r"""
-    \*(?P<kw>[A-Za-z0-9_]+)
-      (?P<args>(?:[ \t]*(?:"[^"\n]*"?|[^\s"{}*]+))*)
-  | (?P<open>\{)
-  | (?P<close>\})
-  | (?P<junk>"[^"\n]*"?|[^\s"{}*]+|\*)
+    [ \t\r\n\f\v]*
+    (?:
+      \*(?P<kw>[A-Za-z0-9_]+)
+        (?P<args>(?:[ \t]*(?:"[^"\n]*"?|[^\s"{}*]+))*)
+        (?P<brace>[ \t\r\n\f\v]*\{)?
+    | (?P<open>\{)
+    | (?P<close>\})
+    | (?P<junk>"[^"\n]*"?|[^\s"{}*]+|\*)
+    | (?P<end>\Z)
+    )
     """,
     re.VERBOSE,
 )
-_SPACE = re.compile(r"[ \t\r\n\f\v]*")
 
 
 def _ignore(message: str, line: int, col: int) -> None:
@@ -71,7 +78,7 @@ def read_stream(stream: TextIO, path: str, on_problem: ProblemSink = _ignore) ->
                     )
             yield block
     if first:
-        raise NotAseError(f"not a 3ds Max ASCII export: no {HEADER} header", path)
+        raise NotAseError(f"not a 3ds Max ASCII export: no {HEADER} header", path, 1, 1)
 
 
 def _specials(data: str, start: int, stop: int) -> Iterator[tuple[int, str]]:
@@ -163,16 +170,16 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
                        f" ({why}); closed it", blk.line, blk.col)
         siblings = stack[-1].children if stack else top  # type: ignore[assignment]
 
+    match = _STATEMENT.match
     while True:
-        pos = _SPACE.match(text, pos).end()  # type: ignore[union-attr]
-        if pos >= end:
-            break
-        m = _STATEMENT.match(text, pos)
-        assert m is not None  # the junk alternative matches any non-space character
+        m = match(text, pos)
+        assert m is not None  # some alternative matches at any position
         kind = m.lastgroup
-        if kind == "kw" or kind == "args":
+        if kind == "end":
+            break
+        if m.start("kw") >= 0:
             kw = m.group("kw").upper()
-            ln, col = locate(m.start())
+            ln, col = locate(m.start("kw") - 1)
             if kw in OBJECT_KEYWORDS and stack:
                 # Objects live at top level or directly inside *GROUP.
                 depth = len(stack)
@@ -183,9 +190,7 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
             block = Block(kw, m.group("args"), ln, col, path)
             siblings.append(block)
             pos = m.end()
-            after = _SPACE.match(text, pos).end()  # type: ignore[union-attr]
-            if after < end and text[after] == "{":
-                pos = after + 1
+            if m.start("brace") >= 0:
                 if kw in BULK_KEYWORDS:
                     close = text.find("}", pos)
                     nested = text.find("{", pos, close if close >= 0 else end)
@@ -201,12 +206,14 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
                         continue
                 if len(stack) >= MAX_DEPTH:
                     raise AseSyntaxError(
-                        f"blocks nested deeper than {MAX_DEPTH} levels", path, *locate(after)
+                        f"blocks nested deeper than {MAX_DEPTH} levels", path, *locate(pos - 1)
                     )
                 block.children = []
                 stack.append(block)
                 siblings = block.children
-        elif kind == "open":
+            continue
+        pos = m.start(kind)
+        if kind == "open":
             ln, col = locate(pos)
             on_problem("'{' without a keyword before it; kept its contents", ln, col)
             if len(stack) >= MAX_DEPTH:
@@ -225,7 +232,7 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
             pos = m.end()
         else:
             ln, col = locate(pos)
-            token = m.group()
+            token = m.group(kind)
             shown = token if len(token) <= 40 else token[:37] + "..."
             on_problem(f"unexpected text {shown!r} ignored", ln, col)
             pos = m.end()

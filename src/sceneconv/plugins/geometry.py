@@ -21,6 +21,7 @@ from sceneconv.core import numeric
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
 from sceneconv.core.dispatch import HandlerRegistry
+from sceneconv.core.errors import InputError
 from sceneconv.core.model import Mesh, Node, Scene
 from sceneconv.core.writer import MaWriter, NodeBlock
 
@@ -37,8 +38,8 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
         ctx.problem_at(block, f"second *MESH in {node.name!r} ignored")
         return
     sink = ctx.sink
-    nv = block.get_int("MESH_NUMVERTEX")
-    nf = block.get_int("MESH_NUMFACES")
+    nv = _count(block, "MESH_NUMVERTEX", ctx)
+    nf = _count(block, "MESH_NUMFACES", ctx)
     vlist = block.child("MESH_VERTEX_LIST")
     flist = block.child("MESH_FACE_LIST")
     if vlist is None or flist is None:
@@ -50,12 +51,15 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
     points = numeric.finite_or_zero(points, "vertices", vlist, sink)
 
     table = numeric.faces(flist, sink)
-    ft = np.c_[table.index, table.abc, table.mtlid].astype(np.float64)
+    ft = np.column_stack([table.index, table.abc, table.mtlid]).astype(np.float64)
     placed, face_present = numeric.by_index(ft, nf, "face", flist, sink)
+    # Indices were parsed saturating at int64's limits; clip before the cast back so no
+    # float -> int overflow happens (anything that large is out of range anyway).
+    placed = np.clip(placed, -(2.0**53), 2.0**53)
     faces = placed[:, :3].astype(np.int64)
     mtlid = placed[:, 3].astype(np.int64)
     smoothing = np.zeros(len(placed), dtype=np.uint64)
-    ok_rows = (table.index >= 0) & ((table.index < nf) if nf is not None else True)
+    ok_rows = (table.index >= 0) & (table.index < len(placed))
     smoothing[table.index[ok_rows]] = table.smoothing[ok_rows]
 
     nverts = len(points)
@@ -78,6 +82,23 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
     ctx.report.count("meshes")
     ctx.report.count("vertices", nverts)
     ctx.report.count("faces", int(valid.sum()))
+
+
+def _count(block: Block, keyword: str, ctx: ConvertContext) -> int | None:
+    """A declared row count, or None when it is unusable: the rows' own indices are
+    authoritative, so a missing, negative or unreadable count is repaired, not fatal."""
+    child = block.child(keyword)
+    if child is None:
+        return None
+    try:
+        n = child.integer()
+    except InputError as exc:
+        ctx.problem_at(child, f"{exc.message}; the rows present are used")
+        return None
+    if n < 0:
+        ctx.problem_at(child, f"*{keyword} {n} is negative; the rows present are used")
+        return None
+    return n
 
 
 @hookimpl
@@ -108,6 +129,8 @@ def edge_table(tris: np.ndarray, nverts: int) -> tuple[np.ndarray, np.ndarray]:
 def edge_softness(signed: np.ndarray, smoothing: np.ndarray, nedges: int) -> np.ndarray:
     """1 where every face using the edge shares a smoothing group (and there are >= 2)."""
     idx = np.where(signed >= 0, signed, -signed - 1).ravel()
+    if not len(idx):  # a mesh whose every face was dropped: reduceat needs one element
+        return np.zeros(nedges, dtype=np.int64)
     masks = np.repeat(smoothing, 3)
     order = np.argsort(idx, kind="stable")
     idx_s, masks_s = idx[order], masks[order]
@@ -172,8 +195,7 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
 def _emit_mesh(node: Node, mesh: Mesh, writer: MaWriter, ctx: ConvertContext) -> None:
     axes = ctx.axes
     to_local = np.linalg.inv(node.world) @ np.linalg.inv(axes.frame(node.native_axes))
-    pts = np.c_[mesh.points, np.ones(len(mesh.points))] @ to_local
-    points = pts[:, :3]
+    points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
     keep = np.flatnonzero(mesh.face_valid)
     tris = mesh.faces[keep]
     swap = node.mirrored
@@ -202,7 +224,7 @@ def _emit_mesh(node: Node, mesh: Mesh, writer: MaWriter, ctx: ConvertContext) ->
         shape.set_string(".ccls", mesh.color_sets[0].name)
         shape.set(".dcol", True)
     shape.set_array(".vt", points)
-    shape.set_array(".ed", np.c_[edges, soft], integer=True)
+    shape.set_array(".ed", np.column_stack([edges, soft]), integer=True)
     if mesh.normals is not None:
         normals = axes.vectors_to_local(mesh.normals[keep][:, corner].reshape(-1, 3),
                                         node.native_axes)

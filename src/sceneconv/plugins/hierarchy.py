@@ -177,13 +177,14 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
                                parent.maya_name if parent else None, dag=True)
         t.add_string_attr("aseName", "aseName")
         t.set_string(".aseName", node.name)
-        if not np.allclose(trs.translate, 0, atol=_TOL):
+        # Default values are left out, as Maya does (plain max() is far cheaper than allclose).
+        if max(map(abs, trs.translate)) > _TOL:
             t.set(".t", *trs.translate, type="double3")
-        if not np.allclose(trs.rotate, 0, atol=_TOL):
+        if max(map(abs, trs.rotate)) > _TOL:
             t.set(".r", *trs.rotate, type="double3")
-        if not np.allclose(trs.scale, 1, atol=_TOL):
+        if max(abs(v - 1.0) for v in trs.scale) > _TOL:
             t.set(".s", *trs.scale, type="double3")
-        if not np.allclose(trs.shear, 0, atol=_TOL):
+        if max(map(abs, trs.shear)) > _TOL:
             t.set(".sh", *trs.shear, type="double3")
         if node.shape_type == "locator":
             _emit_locator(node, writer, ctx)
