@@ -117,6 +117,10 @@ def by_index(
     ok = np.isfinite(idx_f) & (idx_f == np.floor(idx_f)) & (idx_f >= 0)
     if declared is not None:
         ok &= idx_f < declared
+    # The output is sized by the largest index, so one absurd index (1e12) under a count
+    # that claims as much would allocate terabytes. A real list numbers its rows 0..N-1;
+    # gaps are tolerated up to about the rows present, never more.
+    ok &= idx_f < max_index_for(len(table))
     if not ok.all():
         bad = int((~ok).sum())
         limit = f" (declared {declared})" if declared is not None else ""
@@ -139,6 +143,12 @@ def by_index(
         problem(f"{int((~present).sum())} {what} index(es) missing in *{block.keyword}",
                 block.line, block.col)
     return out, present
+
+
+def max_index_for(rows_present: int) -> int:
+    """Exclusive bound on the row index a list of ``rows_present`` rows may use, so memory
+    follows the file's content, not what its counts and indices claim."""
+    return 2 * rows_present + 1024
 
 
 @dataclass(slots=True)

@@ -46,7 +46,7 @@ def detect_encoding(head: bytes) -> str:
 def check_header(head: bytes, path: str) -> None:
     """Refuse files that share the extension but are something else, with a clear reason."""
     if not head.strip():
-        raise NotAseError("empty file: not a 3ds Max ASCII export", path)
+        raise NotAseError("empty file: not a 3ds Max ASCII export", path, 1, 1)
     if head.startswith(b"ASEF"):
         raise NotAseError(
             "this is an Adobe Swatch Exchange file (ASEF), not a 3ds Max ASCII export", path, 1, 1

@@ -1,0 +1,176 @@
+"""The robustness contract (issue 6) as one reusable oracle, for tests and the fuzzer.
+
+For any input bytes, ``sceneconv.convert(src, dst)`` either
+
+* returns, and ``dst`` is a ``.ma`` that :mod:`support.ma_reader` parses, made only of the
+  allowed command subset, every node name legal, every string literal well escaped; or
+* raises :class:`sceneconv.InputError` whose text starts ``path:line:col:``, and ``dst`` is
+  left exactly as it was (absent, or its old bytes);
+
+never any other exception, never a hang (``SIGALRM`` timeout), never unbounded memory
+(optional ``tracemalloc`` peak limit, which numpy allocations are counted in).
+"""
+
+from __future__ import annotations
+
+import re
+import signal
+import tracemalloc
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from collections.abc import Iterator
+
+from support.ma_reader import MaFile, iter_strings, parse
+
+import sceneconv
+
+#: What issue 6 allows in output (a subset of what ma_reader accepts: no ``file``,
+#: ``lockNode``, ``disconnectAttr``...).
+ALLOWED = frozenset(
+    "createNode setAttr connectAttr relationship parent rename select requires currentUnit"
+    " fileInfo addAttr".split()
+)
+#: Script nodes sceneconv writes itself, with fixed bodies: name -> body pattern.
+SCRIPT_BODIES = {
+    "sceneConfigurationScriptNode": re.compile(
+        r"playbackOptions -min -?\d+ -max -?\d+ -ast -?\d+ -aet -?\d+ ?\Z"),
+    "sceneconvUpAxisScriptNode": re.compile(r'upAxis -ax "z";\Z'),
+}
+LEGAL_NAME = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
+LOCATED = re.compile(r"^(?P<path>.+?):(?P<line>\d+):(?P<col>\d+): (?P<msg>.+)", re.S)
+SENTINEL = b"// old output, must survive a failed conversion\n"
+
+
+class ContractViolation(AssertionError):
+    """The conversion broke the contract; the message says how."""
+
+
+class Timeout(Exception):
+    pass
+
+
+@contextmanager
+def time_limit(seconds: float) -> Iterator[None]:
+    """Raise :class:`Timeout` in the main thread after ``seconds`` (Unix only)."""
+    if seconds <= 0 or not hasattr(signal, "setitimer"):
+        yield
+        return
+
+    def _fire(signum: int, frame: object) -> None:
+        raise Timeout(f"conversion took longer than {seconds} s")
+
+    old = signal.signal(signal.SIGALRM, _fire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, old)
+
+
+@dataclass
+class Outcome:
+    ok: bool
+    report: object | None = None
+    error: sceneconv.InputError | None = None
+    ma: MaFile | None = None
+    text: str = ""
+    strings: list[str] = field(default_factory=list)
+    peak_bytes: int = 0
+
+    @property
+    def where(self) -> tuple[int, int]:
+        assert self.error is not None
+        return self.error.line, self.error.col
+
+
+def check_ma_text(text: str) -> tuple[MaFile, list[str]]:
+    """Parse output text strictly and check the injection rules; returns (model, strings)."""
+    try:
+        ma = parse(text)
+        strings = [s for _, s in iter_strings(text)]
+    except Exception as exc:  # MaSyntaxError / MaError
+        raise ContractViolation(f"output is not strict .ma: {exc}") from exc
+    for cmd in ma.commands:
+        if cmd.name not in ALLOWED:
+            raise ContractViolation(f"line {cmd.line}: command {cmd.name!r} not allowed")
+    for key, node in ma.nodes.items():
+        if node.type is None:
+            continue
+        if not LEGAL_NAME.match(node.name):
+            raise ContractViolation(f"illegal node name {node.name!r}")
+        if node.type == "script":
+            body_pat = SCRIPT_BODIES.get(node.name)
+            if body_pat is None:
+                raise ContractViolation(f"unexpected script node {node.name!r}")
+            body = node.get(".b")
+            if body is not None and not body_pat.match(str(body)):
+                raise ContractViolation(f"script node {node.name!r} has body {body!r}")
+            for attr in node.attrs:
+                if attr.lstrip(".") in ("a", "after"):
+                    raise ContractViolation(f"script node {node.name!r} sets {attr}")
+    for s in strings:
+        # After decoding, no control characters but the escaped \n \t \r survive, and the
+        # decoded text can only hold what mel.quote let through; a raw newline or stray
+        # quote would already have failed tokenizing above.
+        if any(ord(c) < 32 and c not in "\n\t\r" for c in s) or "\x7f" in s:
+            raise ContractViolation(f"control character in string literal {s!r}")
+    return ma, strings
+
+
+def run_contract(
+    data: bytes,
+    workdir: Path,
+    *,
+    name: str = "input.ase",
+    options: dict | None = None,
+    timeout: float = 30.0,
+    memory_limit: int | None = None,
+    preexisting: bool = True,
+) -> Outcome:
+    """Convert ``data`` and check the whole contract; raise :class:`ContractViolation`."""
+    workdir.mkdir(parents=True, exist_ok=True)
+    src = workdir / name
+    dst = workdir / (Path(name).stem + ".ma")
+    src.write_bytes(data)
+    if preexisting:
+        dst.write_bytes(SENTINEL)
+    elif dst.exists():
+        dst.unlink()
+    tracing = memory_limit is not None
+    if tracing:
+        tracemalloc.start()
+    peak = 0
+    try:
+        with time_limit(timeout):
+            report = sceneconv.convert(src, dst, options=options)
+    except sceneconv.InputError as exc:
+        text = str(exc)
+        m = LOCATED.match(text)
+        if m is None or m.group("path") != str(src) or int(m.group("line")) < 1:
+            raise ContractViolation(f"InputError without path:line:col: {text!r}") from exc
+        if preexisting:
+            if dst.read_bytes() != SENTINEL:
+                raise ContractViolation("a failed conversion changed the existing output")
+        elif dst.exists():
+            raise ContractViolation("a failed conversion left an output file")
+        leftovers = [p for p in workdir.iterdir() if p.name.endswith(".tmp")]
+        if leftovers:
+            raise ContractViolation(f"temporary files left behind: {leftovers}")
+        return Outcome(False, error=exc)
+    except Timeout as exc:
+        raise ContractViolation(str(exc)) from exc
+    except MemoryError as exc:
+        raise ContractViolation("MemoryError") from exc
+    except Exception as exc:
+        raise ContractViolation(f"{type(exc).__name__} escaped: {exc}") from exc
+    finally:
+        if tracing:
+            peak = tracemalloc.get_traced_memory()[1]
+            tracemalloc.stop()
+    if memory_limit is not None and peak > memory_limit:
+        raise ContractViolation(f"peak memory {peak} bytes > limit {memory_limit}")
+    text = dst.read_text(encoding="utf-8")
+    ma, strings = check_ma_text(text)
+    return Outcome(True, report=report, ma=ma, text=text, strings=strings, peak_bytes=peak)
