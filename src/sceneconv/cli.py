@@ -17,6 +17,7 @@ from pathlib import Path
 from typing import Any
 
 from rich.console import Console
+from rich.markup import escape
 from rich.table import Table
 
 from sceneconv import __version__
@@ -139,17 +140,17 @@ def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console)
         try:
             report = convert_file(src, dst, pm, options)
         except InputError as exc:
-            err.print(f"[red]error[/red] {exc}", markup=True, highlight=False, soft_wrap=True)
+            err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
             reports.append(failure_report(src, exc))
             code = max(code, ExitCode.CONVERSION_FAILED)
             continue
         except PluginError as exc:
-            err.print(f"[red]internal error[/red] {exc}", highlight=False, soft_wrap=True)
+            err.print(f"[red]internal error[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
             reports.append(failure_report(src, exc))
             code = ExitCode.INTERNAL_ERROR
             continue
         except OSError as exc:
-            err.print(f"[red]error[/red] {src}: cannot write {dst}: {exc.strerror or exc}",
+            err.print(escape(f"error {src}: cannot write {dst}: {exc.strerror or exc}"),
                       highlight=False, soft_wrap=True)
             reports.append(failure_report(src, exc))
             code = max(code, ExitCode.CONVERSION_FAILED)
@@ -167,18 +168,18 @@ def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console)
 
 def _print_summary(report: ConversionReport, err: Console) -> None:
     s = report.stats
-    err.print(f"[green]wrote[/green] {report.output}  ({s.get('nodes', 0)} nodes, "
+    err.print(f"[green]wrote[/green] {escape(str(report.output))}  ({s.get('nodes', 0)} nodes, "
               f"{s.get('meshes', 0)} meshes, {s.get('faces', 0)} faces, {report.seconds:.2f} s)",
               highlight=False, soft_wrap=True)
     for p in report.problems[:20]:
-        err.print(f"  [yellow]warning[/yellow] {p}", highlight=False, soft_wrap=True)
+        err.print(f"  [yellow]warning[/yellow] {escape(str(p))}", highlight=False, soft_wrap=True)
     if len(report.problems) > 20:
         err.print(f"  ... and {len(report.problems) - 20} more warnings (see --json)")
     roots = report.unhandled_roots()
     if roots:
         err.print(f"  {len(report.unhandled)} keyword path(s) no plugin handled:")
         for u in roots:
-            err.print(f"    {u.path}  x{u.count}  (first {report.input}:{u.first_line})",
+            err.print(escape(f"    {u.path}  x{u.count}  (first {report.input}:{u.first_line})"),
                       highlight=False, soft_wrap=True)
 
 
@@ -204,11 +205,11 @@ def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) ->
     if args.json:
         print(json.dumps(doc, indent=2))
         return 0
-    table = Table(title=f"{args.input}: {len(nodes)} nodes")
+    table = Table(title=escape(f"{args.input}: {len(nodes)} nodes"))
     for col in ("node", "kind", "parent", "shape", "vertices", "faces"):
         table.add_column(col)
     for n in nodes:
-        table.add_row(n["name"], n["kind"], n["parent"] or "", n["shape"] or "",
+        table.add_row(escape(n["name"]), n["kind"], escape(n["parent"] or ""), n["shape"] or "",
                       str(n["vertices"]), str(n["faces"]))
     out.print(table)
     t2 = Table(title="keyword paths and their plugins")
@@ -222,7 +223,7 @@ def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) ->
         for col in ("path", "count", "first line"):
             t3.add_column(col)
         for u in report.unhandled.values():
-            t3.add_row(u.path, str(u.count), f"{args.input}:{u.first_line}")
+            t3.add_row(escape(u.path), str(u.count), escape(f"{args.input}:{u.first_line}"))
         out.print(t3)
     return 0
 
@@ -246,8 +247,9 @@ def _plugins(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console)
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    err = Console(stderr=True)
-    out = Console()
+    # Messages quote the input (names, tokens): never let rich read them as markup/emoji.
+    err = Console(stderr=True, emoji=False)
+    out = Console(emoji=False)
     # Pass 1: only the plugin-selecting flags, so plugins can add their own options.
     pre = argparse.ArgumentParser(add_help=False)
     _plugin_flags(pre)
@@ -255,10 +257,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         pm = make_plugin_manager(disable=_names(known.disable), enable=_names(known.enable))
     except UsageError as exc:
-        err.print(f"sceneconv: error: {exc}", highlight=False, soft_wrap=True)
+        err.print(escape(f"sceneconv: error: {exc}"), highlight=False, soft_wrap=True)
         return int(ExitCode.USAGE_ERROR)
     except SceneconvError as exc:
-        err.print(f"sceneconv: plugin error: {exc}", highlight=False, soft_wrap=True)
+        err.print(escape(f"sceneconv: plugin error: {exc}"), highlight=False, soft_wrap=True)
         return int(ExitCode.INTERNAL_ERROR)
     parser = _build_parser(pm)
     try:
@@ -272,18 +274,18 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _info(args, pm, out)
         return _plugins(args, pm, out)
     except UsageError as exc:
-        err.print(f"sceneconv: error: {exc}", highlight=False, soft_wrap=True)
+        err.print(escape(f"sceneconv: error: {exc}"), highlight=False, soft_wrap=True)
         return int(ExitCode.USAGE_ERROR)
     except InputError as exc:
-        err.print(f"[red]error[/red] {exc}", highlight=False, soft_wrap=True)
+        err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
         return int(ExitCode.CONVERSION_FAILED)
     except KeyboardInterrupt:
         err.print("interrupted")
         return int(ExitCode.INTERRUPTED)
     except Exception as exc:  # noqa: BLE001 - the CLI's last line: no traceback for users
-        err.print(f"sceneconv: internal error: {type(exc).__name__}: {exc}"
+        err.print(escape(f"sceneconv: internal error: {type(exc).__name__}: {exc}"
                   + ("" if os.environ.get("SCENECONV_DEBUG") else
-                     " (set SCENECONV_DEBUG=1 for a traceback)"), highlight=False, soft_wrap=True)
+                     " (set SCENECONV_DEBUG=1 for a traceback)")), highlight=False, soft_wrap=True)
         if os.environ.get("SCENECONV_DEBUG"):
             raise
         return int(ExitCode.INTERNAL_ERROR)
