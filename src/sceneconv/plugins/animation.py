@@ -1,1 +1,343 @@
-"""Placeholder: this plugin is being written (see the issue tracker)."""
+"""``*TM_ANIMATION`` and ``*NODE_VISIBILITY_TRACK`` -> Maya animCurveTL/TA/TU.
+
+Facts relied on (ase-format.md §10, ma-format.md §3.5):
+
+- Key times are absolute ticks; frame = tick / SCENE_TICKSPERFRAME (``ctx.frame``), and
+  the scene plugin picks the Maya time unit from SCENE_FRAMESPEED, so frames are Maya times.
+- Values are parent-relative. Positions and scales are absolute; rotations are increments
+  accumulated as ``A_k = A_{k-1} @ M(axis_k, angle_k)`` (row vectors, see
+  :mod:`.animation_math`). A track may start after the scene start (the exporter skips
+  identical samples): before its first key the node keeps its NODE_TM pose, so a key
+  holding that pose is added at the scene start.
+- A ``TM_ANIMATION`` whose NODE_NAME is ``<name>.Target`` moves the target node (kind
+  "TARGET", made by the hierarchy plugin, a scene root).
+
+How: for each animated node the full Max local matrix (``S @ R`` plus translation, with
+non-animated parts taken from the NODE_TM pose) is evaluated at the key times, converted
+by ``ctx.axes.local`` exactly like the static transform, decomposed, Euler-filtered (no
+360/180 flips; full turns kept) and written per Maya channel (tx..sz) that changes.
+Sampled and linear position/scale keys become linear keys at the same times (exact: the
+axis and parent conversion is linear in translation). Controllers whose curve is not
+linear in Maya (Bezier, TCB, and slerped Linear rotation) are resampled on every frame
+between their first and last key (plus the key times), with linear tangents: exact at
+every frame, rather than guessing Maya tangents whose units for angle curves are
+unverified. ``--bake-animation`` resamples every animated node on every frame of the
+scene range. Visibility keys become a stepped animCurveTU on ``.v`` (visible when > 0).
+"""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import dataclass
+
+import numpy as np
+
+from sceneconv import hookimpl
+from sceneconv.core import numeric
+from sceneconv.core.blocks import Block
+from sceneconv.core.context import ConvertContext
+from sceneconv.core.dispatch import HandlerRegistry
+from sceneconv.core.errors import AseSyntaxError
+from sceneconv.core.model import Node, Scene
+from sceneconv.core.transform import decompose, euler_xyz
+from sceneconv.core.writer import MaWriter
+from sceneconv.plugins import animation_math as am
+
+# controller block -> (channel, interpolation, row keyword, numbers per row, bulk?)
+CONTROLLERS: dict[str, tuple[str, str, str, int, bool]] = {
+    "CONTROL_POS_TRACK": ("pos", "sample", "CONTROL_POS_SAMPLE", 4, True),
+    "CONTROL_ROT_TRACK": ("rot", "sample", "CONTROL_ROT_SAMPLE", 5, True),
+    "CONTROL_SCALE_TRACK": ("scale", "sample", "CONTROL_SCALE_SAMPLE", 8, True),
+    "CONTROL_POS_LINEAR": ("pos", "linear", "CONTROL_POS_KEY", 4, False),
+    "CONTROL_POS_BEZIER": ("pos", "bezier", "CONTROL_BEZIER_POS_KEY", 11, False),
+    "CONTROL_POS_TCB": ("pos", "tcb", "CONTROL_TCB_POS_KEY", 9, False),
+    "CONTROL_ROT_LINEAR": ("rot", "linear", "CONTROL_ROT_KEY", 5, False),
+    "CONTROL_ROT_BEZIER": ("rot", "bezier", "CONTROL_ROT_KEY", 5, False),
+    "CONTROL_ROT_TCB": ("rot", "tcb", "CONTROL_TCB_ROT_KEY", 10, False),
+    "CONTROL_SCALE_LINEAR": ("scale", "linear", "CONTROL_SCALE_KEY", 8, False),
+    "CONTROL_SCALE_BEZIER": ("scale", "bezier", "CONTROL_BEZIER_SCALE_KEY", 15, False),
+    "CONTROL_SCALE_TCB": ("scale", "tcb", "CONTROL_TCB_SCALE_KEY", 13, False),
+}
+FLOAT_ROWS = ("CONTROL_FLOAT_KEY", "CONTROL_TCB_FLOAT_KEY", "CONTROL_BEZIER_FLOAT_KEY",
+              "CONTROL_FLOAT_SAMPLE")
+FLOAT_BLOCKS = ("CONTROL_FLOAT_TCB", "CONTROL_FLOAT_BEZIER", "CONTROL_FLOAT_LINEAR",
+                "CONTROL_FLOAT_SAMPLE")
+# Maya channel: (long name for the curve, short attribute, curve type)
+CHANNELS = [(f"{kind}{axis}", f"{short}{axis.lower()}", ctype)
+            for kind, short, ctype in (("translate", "t", "animCurveTL"),
+                                       ("rotate", "r", "animCurveTA"),
+                                       ("scale", "s", "animCurveTU"))
+            for axis in "XYZ"]
+_TOL = {"t": 1e-6, "r": 1e-5, "s": 1e-7}
+
+
+@dataclass(slots=True)
+class Curve:
+    name: str
+    node_type: str
+    frames: np.ndarray
+    values: np.ndarray
+    plug: str
+    stepped: bool = False
+
+
+@hookimpl
+def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
+    group.add_argument("--bake-animation", dest="bake_animation", action="store_true",
+                       default=False,
+                       help="resample every animated channel on every frame of the scene")
+
+
+@hookimpl
+def sceneconv_register_handlers(register: HandlerRegistry) -> None:
+    register("*/TM_ANIMATION", _tm_animation, consumes=("NODE_NAME", *CONTROLLERS))
+    register("*/NODE_VISIBILITY_TRACK", _visibility, consumes=FLOAT_BLOCKS + FLOAT_ROWS)
+
+
+# -- reading ------------------------------------------------------------------------------
+def _rows(block: Block, row_kw: str, width: int, bulk: bool, ctx: ConvertContext) -> np.ndarray:
+    if bulk and block.raw is not None:
+        return numeric.rows(block, row_kw, width, ctx.sink)
+    out = []
+    for row in block.iter(row_kw):
+        try:
+            out.append(row.numbers(width))
+        except AseSyntaxError as exc:
+            ctx.problem_at(row, f"{exc.message}; key skipped")
+    return np.array(out, dtype=np.float64).reshape(-1, width)
+
+
+def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
+    channel, interp, row_kw, width, bulk = CONTROLLERS[block.keyword]
+    rows = _rows(block, row_kw, width, bulk, ctx)
+    rows = rows[np.isfinite(rows).all(axis=1)] if rows.size else rows
+    if not len(rows):
+        return None
+    order = np.argsort(rows[:, 0], kind="stable")
+    if (np.diff(order) < 0).any():
+        ctx.problem_at(block, f"*{block.keyword} keys are not in time order; sorted")
+    rows = rows[order]
+    # A repeated tick: the later row wins (times must increase strictly).
+    keep = np.append(rows[1:, 0] != rows[:-1, 0], True)
+    rows = rows[keep]
+    times = rows[:, 0]
+    track = am.Track(channel, interp, times, rows[:, 1:4], line=block.line)
+    if channel == "rot":
+        track.values = am.accumulate(am.axis_angle_matrix(rows[:, 1:4], rows[:, 4]))
+        if interp == "tcb":
+            track.tcb = rows[:, 5:10]
+    elif channel == "pos":
+        if interp == "bezier":
+            track.tangents = rows[:, 4:10].reshape(-1, 2, 3)
+            track.flags = rows[:, 10].astype(np.int64)
+        elif interp == "tcb":
+            track.tcb = rows[:, 4:9]
+    else:
+        track.axes = am.axis_angle_matrix(rows[:, 4:7], rows[:, 7])
+        if interp == "bezier":
+            track.tangents = rows[:, 8:14].reshape(-1, 2, 3)
+            track.flags = rows[:, 14].astype(np.int64)
+        elif interp == "tcb":
+            track.tcb = rows[:, 8:13]
+    return track
+
+
+def _tm_animation(block: Block, ctx: ConvertContext) -> None:
+    node: Node | None = ctx.scope.get("node")
+    if node is None:
+        ctx.problem_at(block, "*TM_ANIMATION outside an object; ignored")
+        return
+    inner = block.get_text("NODE_NAME", node.name) or node.name
+    if inner.endswith(".Target") and inner != node.name:
+        if node.target is None:
+            ctx.problem_at(block, f"*TM_ANIMATION for {inner!r} but the object has no target"
+                           " NODE_TM; ignored")
+            return
+        node = node.target
+    tracks: dict[str, am.Track] = node.extras.setdefault("animation.tracks", {})
+    for child in block.children or ():
+        if child.keyword not in CONTROLLERS:
+            continue
+        track = _track(child, ctx)
+        if track is None:
+            continue
+        if track.channel in tracks:
+            ctx.problem_at(child, f"second {track.channel} controller for {node.name!r};"
+                           " the later one is used")
+        tracks[track.channel] = track
+
+
+def _visibility(block: Block, ctx: ConvertContext) -> None:
+    node: Node | None = ctx.scope.get("node")
+    if node is None:
+        return
+    keys: list[tuple[float, float]] = []
+    stack = list(block.children or ())
+    while stack:
+        child = stack.pop(0)
+        if child.children:
+            stack[:0] = child.children
+        elif child.keyword in FLOAT_ROWS:
+            try:
+                t, v = child.numbers(2)
+            except AseSyntaxError as exc:
+                ctx.problem_at(child, f"{exc.message}; key skipped")
+                continue
+            keys.append((t, v))
+    if keys:
+        node.extras["animation.visibility"] = np.array(sorted(keys))
+
+
+# -- evaluation ---------------------------------------------------------------------------
+def _static_parts(local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
+    """NODE_TM pose split as Max keeps it: stretch P (mirror included), rotation Q, position,
+    and the mirror sign (Max's decomp_affine keeps it out of the scale factors)."""
+    lin = local[:3, :3]
+    u, _, vt = np.linalg.svd(lin)
+    q = u @ vt
+    sign = 1.0
+    if np.linalg.det(q) < 0:
+        q, sign = -q, -1.0
+    return lin @ q.T, q, local[3, :3].copy(), sign
+
+
+def _eval_times(tracks: dict[str, am.Track], start: float, end: float, tpf: float,
+                bake: bool) -> np.ndarray:
+    first = min(float(t.times[0]) for t in tracks.values())
+    last = max(float(t.times[-1]) for t in tracks.values())
+    if bake:
+        lo, hi = np.floor(min(start, first) / tpf), np.ceil(max(end, last) / tpf)
+        return np.arange(lo, hi + 1) * tpf
+    out = [np.array([start])] if first > start else []
+    for t in tracks.values():
+        out.append(t.times)
+        if t.dense:
+            lo, hi = np.ceil(t.times[0] / tpf), np.floor(t.times[-1] / tpf)
+            out.append(np.arange(lo, hi + 1) * tpf)
+        if t.times[0] > start:
+            out.append(np.array([start]))
+    return np.unique(np.concatenate(out))
+
+
+def _lead(track: am.Track, t: float, start: float) -> float | None:
+    """Before a late first key: blend weight (0 at the scene start = NODE_TM pose)."""
+    t0 = float(track.times[0])
+    if t >= t0 or t0 <= start:
+        return None
+    return max(0.0, (t - start) / (t0 - start))
+
+
+def local_matrices(node: Node, times: np.ndarray, start: float) -> np.ndarray:
+    """Max parent-relative matrices (K, 4, 4) of ``node`` at ``times`` (ticks)."""
+    tracks: dict[str, am.Track] = node.extras.get("animation.tracks", {})
+    p_static, q_static, pos_static, sign = _static_parts(node.local_max())
+    pos_t, rot_t, scl_t = tracks.get("pos"), tracks.get("rot"), tracks.get("scale")
+    q_static4 = am.quat_from_matrix(q_static[None])[0]
+    rot_q = am.quat_from_matrix(rot_t.values) if rot_t is not None else None
+    if scl_t is not None:
+        scl_axes = am.quat_from_matrix(scl_t.axes)
+        first_stretch = sign * am.scale_matrix(scl_t.values[0], scl_t.axes[0])
+    out = np.empty((len(times), 4, 4))
+    for k, t in enumerate(times):
+        t = float(t)
+        if pos_t is not None:
+            pos = am.eval_vector(pos_t, pos_t.values, t)
+            a = _lead(pos_t, t, start)
+            if a is not None:
+                pos = pos_static + a * (pos_t.values[0] - pos_static)
+        else:
+            pos = pos_static
+        if rot_t is not None:
+            a = _lead(rot_t, t, start)
+            q = (am.slerp(q_static4, rot_q[0], a) if a is not None
+                 else am.eval_rotation(rot_t, rot_q, t))
+            rot = am.matrix_from_quat(q[None])[0]
+        else:
+            rot = q_static
+        if scl_t is not None:
+            a = _lead(scl_t, t, start)
+            if a is not None:
+                stretch = p_static + a * (first_stretch - p_static)
+            else:
+                f = am.eval_vector(scl_t, scl_t.values, t)
+                ax = am.eval_rotation(_as_linear(scl_t), scl_axes, t)
+                stretch = sign * am.scale_matrix(f, am.matrix_from_quat(ax[None])[0])
+        else:
+            stretch = p_static
+        m = np.eye(4)
+        m[:3, :3] = stretch @ rot
+        m[3, :3] = pos
+        out[k] = m
+    return out
+
+
+def _as_linear(track: am.Track) -> am.Track:
+    return am.Track(track.channel, "linear", track.times, track.values)
+
+
+def _node_curves(node: Node, ctx: ConvertContext, bake: bool) -> list[Curve]:
+    info = ctx.scene.info
+    tpf = float(info.ticks_per_frame or 160)
+    start, end = info.first_frame * tpf, info.last_frame * tpf
+    tracks = node.extras["animation.tracks"]
+    times = _eval_times(tracks, start, end, tpf, bake)
+    parent = node.parent
+    parent_native = None if parent is None else parent.native_axes
+    local = ctx.axes.local(local_matrices(node, times, start), node.native_axes, parent_native)
+    static = decompose(ctx.axes.local(node.local_max(), node.native_axes, parent_native))
+    t, rot, s, shear = am.decompose_stack(local)
+    r = am.unwrap_euler(euler_xyz(rot), seed=np.array(static.rotate))
+    if np.abs(shear - np.array(static.shear)).max() > 1e-5:
+        ctx.problem(f"animation of {node.name!r} shears its transform (non-uniform scale under"
+                    " a rotated child); the shear is kept at its NODE_TM value", node.line, 1)
+    columns = {"t": (t, static.translate), "r": (r, static.rotate), "s": (s, static.scale)}
+    frames = times / tpf
+    curves = []
+    for j, (long, short, ctype) in enumerate(CHANNELS):
+        values, rest = columns[short[0]]
+        col = values[:, j % 3]
+        tol = _TOL[short[0]] * (1.0 if short[0] != "t" else max(1.0, float(np.abs(col).max())))
+        if col.max() - col.min() <= tol and abs(col[0] - rest[j % 3]) <= tol:
+            continue
+        name = ctx.names.claim(f"{node.maya_name}_{long}")
+        curves.append(Curve(name, ctype, frames, col, f"{node.maya_name}.{short}"))
+    return curves
+
+
+def _visibility_curve(node: Node, ctx: ConvertContext) -> Curve | None:
+    keys = node.extras.get("animation.visibility")
+    if keys is None:
+        return None
+    values = (keys[:, 1] > 0).astype(np.float64)
+    name = ctx.names.claim(f"{node.maya_name}_visibility")
+    return Curve(name, "animCurveTU", keys[:, 0] / float(ctx.scene.info.ticks_per_frame or 160),
+                 values, f"{node.maya_name}.v", stepped=True)
+
+
+@hookimpl
+def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
+    bake = bool(ctx.options.get("bake_animation", False))
+    curves: list[Curve] = []
+    for node in scene.nodes:
+        if node.extras.get("animation.tracks"):
+            curves.extend(_node_curves(node, ctx, bake))
+            ctx.report.count("animated nodes")
+        vis = _visibility_curve(node, ctx)
+        if vis is not None:
+            curves.append(vis)
+    ctx.state["animation"] = curves
+
+
+@hookimpl
+def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
+    for curve in ctx.state.get("animation", ()):
+        block = writer.create_node(curve.node_type, curve.name)
+        block.set(".tan", 5 if curve.stepped else 2)
+        block.set(".wgt", False)
+        block.set_array(".ktv", np.c_[curve.frames, curve.values])
+        if curve.stepped:
+            codes = np.full(len(curve.frames), 5)
+            block.set_array(".kit", codes, integer=True)
+            block.set_array(".kot", codes, integer=True)
+        writer.connect(f"{curve.name}.o", curve.plug)
+        ctx.report.count("animation curves")
