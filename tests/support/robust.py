@@ -128,6 +128,7 @@ def run_contract(
     timeout: float = 30.0,
     memory_limit: int | None = None,
     preexisting: bool = True,
+    pm: object | None = None,
 ) -> Outcome:
     """Convert ``data`` and check the whole contract; raise :class:`ContractViolation`."""
     workdir.mkdir(parents=True, exist_ok=True)
@@ -144,7 +145,7 @@ def run_contract(
     peak = 0
     try:
         with time_limit(timeout):
-            report = sceneconv.convert(src, dst, options=options)
+            report = sceneconv.convert(src, dst, pm=pm, options=options)
     except sceneconv.InputError as exc:
         text = str(exc)
         m = LOCATED.match(text)

@@ -40,7 +40,8 @@ OBJECT_KEYWORDS = frozenset(
 # stray text (reported and skipped).
 _STATEMENT = re.compile(
     r"""
-    [ \t\r\n\f\v]*
+    \s*  # Unicode whitespace, like the \s the junk alternative stops at (\x1c, \xa0, \u2028):
+          # with ASCII-only here such a character matched no alternative at all.
     (?:
       \*(?P<kw>[A-Za-z0-9_]+)
         (?P<args>(?:[ \t]*(?:"[^"\n]*"?|[^\s"{}*]+))*)
@@ -173,7 +174,8 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
     match = _STATEMENT.match
     while True:
         m = match(text, pos)
-        assert m is not None  # some alternative matches at any position
+        if m is None:  # cannot happen (every character is space, junk or a brace); never crash
+            raise AseSyntaxError("unreadable text", path, *locate(pos))
         kind = m.lastgroup
         if kind == "end":
             break
