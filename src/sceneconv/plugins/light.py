@@ -1,1 +1,274 @@
-"""Placeholder: this plugin is being written (see the issue tracker)."""
+"""``*LIGHTOBJECT`` -> Maya point / spot / directional (/ ambient) light, linked to the scene.
+
+Facts this relies on (ase-format.md §9, ma-format.md §1.3 and §3.4):
+* ``LIGHT_TYPE`` (EXP): ``Omni`` -> pointLight; ``Target`` (target spot) and ``Free`` (free
+  spot) -> spotLight; ``Directional`` (free or target direct) -> directionalLight. A ``Free``
+  light whose hotspot and falloff are both 0 is no spot at all (Max's Skylight exports that
+  way, e.g. ``Sky01`` in anim2.ASE): it becomes an ambientLight, with a warning.
+* Lights shine down local -Z in both programs: the node keeps Max's local axes.
+* Colour 0..1 -> ``.cl``; ``LIGHT_INTENS`` (Max's multiplier) -> ``.in``.
+* Spot cone. Max: ``LIGHT_HOTSPOT`` = full angle of the fully lit cone, ``LIGHT_FALLOFF`` =
+  full angle where the light reaches zero (degrees). Maya: light is zero outside the half
+  angle ``coneAngle/2`` (with a negative penumbra) and full inside ``coneAngle/2 + penumbra``.
+  So ``coneAngle = falloff`` and ``penumbraAngle = -(falloff - hotspot) / 2``, dropoff 0:
+  both cones match Max's, and the cone Maya draws is Max's falloff cone.
+  For Directional lights hotspot/falloff are beam sizes in scene units, which Maya's
+  directionalLight has no attribute for: they are reported as unhandled.
+* ``LIGHT_SHADOWS``: Off -> no shadows, Mapped -> depth-map shadows (``.dms``),
+  Raytraced -> ray-traced shadows (``.urs``). ``LIGHT_USELIGHT 0`` (light switched off) ->
+  hidden light shape (a hidden Maya light does not illuminate).
+* ``LIGHT_ATTNSTART/END`` (Max far attenuation: full light up to start, none beyond end)
+  has no Maya counterpart (Maya's decay has no range); the light keeps no decay, the range
+  is kept on the shape as ``farAttenuationStart/End`` and a warning says so.
+* ``LIGHT_ANIMATION`` snapshots -> linear animation curves on ``.cr .cg .cb``, ``.in``,
+  ``.ca`` and ``.pa``, keyed at ``TIMEVALUE / ticks-per-frame``.
+* Registration, as Maya writes it: shape ``.ltd`` -> ``:lightList1.l``, transform ``.iog``
+  -> ``:defaultLightSet.dsm``; the default light linker links ``:defaultLightSet`` to the
+  default shading groups, so the light lights the scene when the file opens.
+* A light with a ``.Target`` aims at it through an aimConstraint
+  (:mod:`sceneconv.plugins._lightcam`), recorded in ``node.extras["light.aim_constraint"]``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from sceneconv import hookimpl
+from sceneconv.core.blocks import Block
+from sceneconv.core.context import ConvertContext
+from sceneconv.core.dispatch import HandlerRegistry
+from sceneconv.core.model import Node, Scene
+from sceneconv.core.writer import MaWriter
+from sceneconv.plugins._lightcam import (aim_drives_rotation, changes, emit_aim, emit_curve,
+                                         own_rotation_track)
+
+MAYA_TYPES = {"Omni": "pointLight", "Target": "spotLight", "Free": "spotLight",
+              "Directional": "directionalLight"}
+SHADOWS = ("Off", "Mapped", "Raytraced")
+SETTINGS_KEYWORDS = ("TIMEVALUE", "LIGHT_COLOR", "LIGHT_INTENS", "LIGHT_HOTSPOT", "LIGHT_FALLOFF",
+                     "LIGHT_ATTNSTART", "LIGHT_ATTNEND")
+#: Maya's spotLight cone angle range (degrees).
+_CONE = (0.006, 179.994)
+
+
+@dataclass(frozen=True, slots=True)
+class LightSettings:
+    """One LIGHT_SETTINGS snapshot (Max values: colour 0..1, degrees, scene units, ticks)."""
+
+    ticks: float = 0.0
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    hotspot: float | None = None
+    falloff: float | None = None
+    atten_start: float | None = None
+    atten_end: float | None = None
+
+
+def spot_cone(hotspot: float, falloff: float) -> tuple[float, float]:
+    """Max hotspot/falloff (full angles, degrees) -> Maya (coneAngle, penumbraAngle)."""
+    cone = min(max(falloff, _CONE[0]), _CONE[1])
+    inner = min(max(hotspot, 0.0), cone)
+    return cone, -(cone - inner) / 2.0
+
+
+@hookimpl
+def sceneconv_register_handlers(register: HandlerRegistry) -> None:
+    register("LIGHTOBJECT", _light, consumes=("LIGHT_TYPE", "LIGHT_SHADOWS", "LIGHT_USELIGHT",
+                                              "LIGHT_SPOTSHAPE"))
+    register("LIGHTOBJECT/LIGHT_SETTINGS", _settings, consumes=SETTINGS_KEYWORDS)
+    register("LIGHTOBJECT/LIGHT_ANIMATION", _animation)
+    register("LIGHTOBJECT/LIGHT_ANIMATION/LIGHT_SETTINGS", _settings, consumes=SETTINGS_KEYWORDS)
+
+
+def _light(block: Block, ctx: ConvertContext) -> None:
+    node: Node = ctx.scope["node"]
+    node.native_axes = True
+    kind = (block.get_text("LIGHT_TYPE", "") or "").strip()
+    node.extras["light.ase_type"] = kind
+    node.extras["light.keys"] = []
+    shadows = (block.get_text("LIGHT_SHADOWS", "Off") or "Off").strip()
+    if shadows not in SHADOWS:
+        ctx.problem_at(block, f"light {node.name!r}: unknown LIGHT_SHADOWS {shadows!r}; shadows off")
+        shadows = "Off"
+    node.extras["light.shadows"] = shadows
+    use = block.get_text("LIGHT_USELIGHT", "1")
+    node.extras["light.on"] = (use or "1").strip() != "0"
+    shape = (block.get_text("LIGHT_SPOTSHAPE", "Circle") or "Circle").strip()
+    if shape == "Rect" and kind in ("Target", "Free"):
+        ctx.problem_at(block, f"light {node.name!r}: Maya spot lights are round; the rectangular"
+                       " spot becomes a circular one")
+    node.shape_type = "light"  # the Maya type is settled once the settings are read
+    if node.target is not None:
+        node.target.shape_type = "locator"
+        node.extras["light.own_rotation_track"] = own_rotation_track(block, node.name)
+    ctx.report.count("lights")
+
+
+def _animation(block: Block, ctx: ConvertContext) -> None:
+    ctx.scope["light.animated"] = True
+
+
+def _number(block: Block, kw: str, node: Node, ctx: ConvertContext,
+            minimum: float | None = None) -> float | None:
+    v = block.get_number(kw)
+    if v is None:
+        return None
+    if not math.isfinite(v) or (minimum is not None and v < minimum):
+        ctx.problem_at(block, f"*{kw} {v} of light {node.name!r} ignored")
+        return None
+    return v
+
+
+def _settings(block: Block, ctx: ConvertContext) -> None:
+    node: Node = ctx.scope["node"]
+    s = LightSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
+    color = block.get_numbers("LIGHT_COLOR", 3)
+    if color is not None:
+        if all(math.isfinite(c) for c in color):
+            s = replace(s, color=(color[0], color[1], color[2]))
+        else:
+            ctx.problem_at(block, f"LIGHT_COLOR of {node.name!r} is not finite; using white")
+    intensity = _number(block, "LIGHT_INTENS", node, ctx)
+    if intensity is not None:
+        s = replace(s, intensity=intensity)
+    s = replace(s, hotspot=_number(block, "LIGHT_HOTSPOT", node, ctx, 0.0),
+                falloff=_number(block, "LIGHT_FALLOFF", node, ctx, 0.0),
+                atten_start=_number(block, "LIGHT_ATTNSTART", node, ctx, 0.0),
+                atten_end=_number(block, "LIGHT_ATTNEND", node, ctx, 0.0))
+    if node.extras.get("light.ase_type") == "Directional":
+        # Beam sizes in scene units: Maya's directional light has nowhere to keep them.
+        for kw in ("LIGHT_HOTSPOT", "LIGHT_FALLOFF"):
+            c = block.child(kw)
+            if c is not None:
+                path = "LIGHTOBJECT/" + ("LIGHT_ANIMATION/" if "light.animated" in ctx.scope
+                                         else "") + f"LIGHT_SETTINGS/{kw}"
+                ctx.report.note_unhandled(path, c.line)
+    if "light.animated" in ctx.scope:
+        node.extras.setdefault("light.keys", []).append(s)
+    elif "light.settings" in node.extras:
+        ctx.problem_at(block, f"second LIGHT_SETTINGS of {node.name!r} ignored")
+    else:
+        node.extras["light.settings"] = s
+
+
+def _maya_type(node: Node, s: LightSettings, ctx: ConvertContext) -> str:
+    kind = node.extras.get("light.ase_type", "")
+    if kind == "Free" and not s.hotspot and not s.falloff:
+        ctx.problem(f"light {node.name!r} is a 'Free' light with a zero cone (a Skylight or another"
+                    " non-spot light exported as Free); converted to an ambientLight", node.line, 1)
+        return "ambientLight"
+    maya = MAYA_TYPES.get(kind)
+    if maya is None:
+        maya = "spotLight" if s.falloff else "pointLight"
+        ctx.problem(f"light {node.name!r} has LIGHT_TYPE {kind!r} (expected Omni, Target, Free or"
+                    f" Directional); converted to the closest Maya light, a {maya}", node.line, 1)
+    return maya
+
+
+@hookimpl
+def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
+    for node in scene.nodes:
+        if node.shape_type != "light":
+            continue
+        if "light.settings" not in node.extras:
+            keys = node.extras.get("light.keys") or []
+            node.extras["light.settings"] = keys[0] if keys else LightSettings()
+            if not keys:
+                ctx.problem(f"light {node.name!r} has no LIGHT_SETTINGS; white, intensity 1",
+                            node.line, 1)
+        maya = _maya_type(node, node.extras["light.settings"], ctx)
+        node.extras["light.maya_type"] = maya
+        node.shape_name = ctx.names.claim(node.maya_name + "Shape")
+
+
+@hookimpl
+def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
+    lights = [n for n in scene.nodes if n.shape_type == "light"]
+    for node in lights:
+        _emit_light(node, writer, ctx)
+    if lights:
+        # Maya's default links (every new scene has them; written as Maya writes them).
+        for kind in ("link", "shadowLink"):
+            for sg in (":initialShadingGroup", ":initialParticleSE"):
+                writer.relationship(kind, ":lightLinker1", f"{sg}.message",
+                                    ":defaultLightSet.message")
+
+
+def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
+    s: LightSettings = node.extras["light.settings"]
+    maya = node.extras["light.maya_type"]
+    shape = writer.create_node(maya, node.shape_name, node.maya_name)
+    if node.extras.get("light.on", True):
+        shape.set(".v", keyable=False)
+    else:
+        shape.set(".v", False, keyable=False)  # switched off in Max (LIGHT_USELIGHT 0)
+    shape.set(".cl", *s.color, type="float3")
+    shape.set(".in", s.intensity)
+    if maya == "spotLight":
+        if s.hotspot is None or s.falloff is None:
+            ctx.problem(f"spot light {node.name!r} has no LIGHT_HOTSPOT/LIGHT_FALLOFF; using"
+                        " Max's defaults 43/45 degrees", node.line, 1)
+        hot = s.hotspot if s.hotspot is not None else 43.0
+        fall = s.falloff if s.falloff is not None else 45.0
+        if hot > fall:
+            ctx.problem(f"spot light {node.name!r}: hotspot {hot} is wider than falloff {fall};"
+                        " the hotspot is narrowed to the falloff", node.line, 1)
+        cone, penumbra = spot_cone(hot, fall)
+        shape.set(".ca", cone)
+        shape.set(".pa", penumbra)
+        shape.set(".dro", 0)
+    elif maya == "ambientLight":
+        shape.set(".as", 0)  # light from every direction, like a sky dome
+    shadows = node.extras.get("light.shadows", "Off")
+    if maya != "ambientLight":
+        if shadows == "Raytraced":
+            shape.set(".urs", True)
+        elif shadows == "Mapped":
+            shape.set(".dms", True)
+    if maya in ("pointLight", "spotLight") and s.atten_start is not None and s.atten_end is not None:
+        shape.add_attr("farAttenuationStart", "fas", "double", default=s.atten_start)
+        shape.add_attr("farAttenuationEnd", "fae", "double", default=s.atten_end)
+        shape.set(".fas", s.atten_start)
+        shape.set(".fae", s.atten_end)
+        ctx.problem(f"light {node.name!r}: Max's far attenuation ({s.atten_start:g} to"
+                    f" {s.atten_end:g}) has no Maya equivalent; the light has no decay, the range"
+                    " is kept in farAttenuationStart/End", node.line, 1)
+    _emit_keys(node, maya, writer, ctx)
+    writer.connect(f"{node.shape_name}.ltd", ":lightList1.l", next_available=True)
+    writer.connect(f"{node.maya_name}.iog", ":defaultLightSet.dsm", next_available=True)
+    # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
+    if node.target is not None and aim_drives_rotation(node, "light", ctx):
+        constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
+        node.extras["light.aim_constraint"] = constraint
+        emit_aim(node, constraint, writer, ctx)
+    ctx.report.count("lights_written")
+
+
+def _emit_keys(node: Node, maya: str, writer: MaWriter, ctx: ConvertContext) -> None:
+    keys: list[LightSettings] = sorted(node.extras.get("light.keys") or [], key=lambda k: k.ticks)
+    keys = list({k.ticks: k for k in keys}.values())
+    if len(keys) < 2:
+        return
+    frames = np.array([ctx.frame(k.ticks) for k in keys])
+    color = np.array([k.color for k in keys], dtype=np.float64)
+    channels: list[tuple[str, str, str, np.ndarray]] = [
+        ("animCurveTU", "colorR", ".cr", color[:, 0]),
+        ("animCurveTU", "colorG", ".cg", color[:, 1]),
+        ("animCurveTU", "colorB", ".cb", color[:, 2]),
+        ("animCurveTU", "intensity", ".in", np.array([k.intensity for k in keys])),
+    ]
+    if maya == "spotLight":
+        base: LightSettings = node.extras["light.settings"]
+        cones = np.array([spot_cone(k.hotspot if k.hotspot is not None else (base.hotspot or 43.0),
+                                    k.falloff if k.falloff is not None else (base.falloff or 45.0))
+                          for k in keys])
+        channels += [("animCurveTA", "coneAngle", ".ca", cones[:, 0]),
+                     ("animCurveTA", "penumbraAngle", ".pa", cones[:, 1])]
+    for curve_type, long_name, attr, values in channels:
+        if changes(values):
+            name = ctx.names.claim(f"{node.shape_name}_{long_name}")
+            emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
+            ctx.report.count("light_curves")
