@@ -49,7 +49,9 @@ class ConvertContext:
     def problem(self, message: str, line: int = 0, col: int = 0) -> None:
         """Report something repaired or skipped. With ``--strict`` it becomes an error."""
         if self.options.strict:
-            raise StrictModeError(message, self.path, line, col)
+            # A file-wide problem has no line of its own: it is located at the header (1:1)
+            # so that every error carries path:line:col.
+            raise StrictModeError(message, self.path, line or 1, col or 1)
         self.report.problems.append(Problem(message, self.path, line, col))
 
     def problem_at(self, block: Block, message: str) -> None:

@@ -217,13 +217,20 @@ def _faces_slow(block: Block, problem: Problem) -> list[tuple[str, ...]]:
     return out
 
 
+#: Magnitudes beyond this are treated like infinity: no scene is 1e30 units across, and
+#: transforming such a value (``1e308 * scale``) overflows into inf, which a .ma cannot hold.
+ABSURD = 1e30
+
+
 def finite_or_zero(values: np.ndarray, what: str, block: Block, problem: Problem) -> np.ndarray:
-    """Replace NaN/inf (q3map2 writes ``nan`` UVs; ``1e999`` overflows) by 0, reporting it."""
-    bad = ~np.isfinite(values)
+    """Replace NaN/inf (q3map2 writes ``nan`` UVs; ``1e999`` overflows) and absurd
+    magnitudes (> :data:`ABSURD`) by 0, reporting it."""
+    with np.errstate(invalid="ignore"):
+        bad = ~(np.abs(values) <= ABSURD)
     if bad.any():
         rows_bad = int(bad.any(axis=-1).sum()) if values.ndim > 1 else int(bad.sum())
-        problem(f"{rows_bad} {what} with NaN or infinite values set to 0 in *{block.keyword}",
-                block.line, block.col)
+        problem(f"{rows_bad} {what} with NaN, infinite or absurdly large values set to 0"
+                f" in *{block.keyword}", block.line, block.col)
         values = np.where(bad, 0.0, values)
     return values
 

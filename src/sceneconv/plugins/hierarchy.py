@@ -42,8 +42,9 @@ def _matrix(tm: Block, ctx: ConvertContext) -> np.ndarray | None:
         return None
     m = np.eye(4)
     m[:, :3] = np.array(rows, dtype=np.float64)
-    if not np.isfinite(m).all():
-        ctx.problem_at(tm, "NODE_TM has NaN or infinite values; the node keeps an identity transform")
+    if not (np.abs(m) <= 1e30).all():  # NaN fails the comparison too
+        ctx.problem_at(tm, "NODE_TM has NaN, infinite or absurdly large values; the node keeps"
+                       " an identity transform")
         return None
     if abs(np.linalg.det(m[:3, :3])) < 1e-12:
         ctx.problem_at(tm, "NODE_TM is singular (zero scale); the node keeps an identity transform")
@@ -105,7 +106,7 @@ def _helper(block: Block, ctx: ConvertContext) -> None:
     node.shape_type = "locator"
     lo = block.get_numbers("BOUNDINGBOX_MIN", 3)
     hi = block.get_numbers("BOUNDINGBOX_MAX", 3)
-    if lo is not None and hi is not None and np.isfinite(lo + hi).all():
+    if lo is not None and hi is not None and (np.abs(np.r_[lo, hi]) <= 1e30).all():
         node.extras["hierarchy.bbox"] = (np.array(lo), np.array(hi))
     ctx.report.count("helpers")
 
