@@ -35,8 +35,8 @@ CORPUS = ROOT.parent / "shared" / "corpus" / "ase"
 INVALID = ROOT / "tests" / "data" / "invalid"
 
 
-def seeds_files(max_bytes: int) -> list[bytes]:
-    files = [p for p in sorted(CORPUS.rglob("*")) if p.is_file() and p.stat().st_size <= max_bytes]
+def seeds_files(corpus: Path, max_bytes: int) -> list[bytes]:
+    files = [p for p in sorted(corpus.rglob("*")) if p.is_file() and p.stat().st_size <= max_bytes]
     files += sorted(INVALID.glob("*.ase")) if INVALID.is_dir() else []
     return [p.read_bytes() for p in files]
 
@@ -61,12 +61,14 @@ def main() -> int:
     ap.add_argument("--memory-mb", type=int, default=3072)
     ap.add_argument("--max-seed-bytes", type=int, default=300_000)
     ap.add_argument("--every", type=int, default=1000)
+    ap.add_argument("--corpus", type=Path, default=CORPUS, help="real .ase files to mutate")
     args = ap.parse_args()
     limit = args.memory_mb * 1024 * 1024
     resource.setrlimit(resource.RLIMIT_AS, (limit, limit))
     args.out.mkdir(parents=True, exist_ok=True)
     work = args.out / "work"
-    seeds = seeds_files(args.max_seed_bytes)
+    seeds = seeds_files(args.corpus, args.max_seed_bytes)
+    print(f"{len(seeds)} seed files; sceneconv from {Path(sceneconv.__file__).parent}", flush=True)
     pm = sceneconv.make_plugin_manager()
     started = time.perf_counter()
     stats = {"ok": 0, "error": 0, "violation": 0}
