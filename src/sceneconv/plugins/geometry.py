@@ -229,7 +229,9 @@ def _emit_mesh(node: Node, mesh: Mesh, writer: MaWriter, ctx: ConvertContext) ->
         normals = axes.vectors_to_local(mesh.normals[keep][:, corner].reshape(-1, 3),
                                         node.native_axes)
         length = np.linalg.norm(normals, axis=1, keepdims=True)
-        normals = np.where(length > 1e-12, normals / np.where(length > 0, length, 1), 0.0)
+        # NaN (no file normal for that corner) or zero length -> Maya's "no user normal".
+        ok = np.isfinite(length) & (length > 1e-12)
+        normals = np.where(ok, normals / np.where(ok, length, 1), 1e20)
         shape.set_array(".n", normals, type="float3")
     if len(tris):
         shape.set_data(f".fc[0:{len(tris) - 1}]", "polyFaces",

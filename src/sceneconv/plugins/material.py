@@ -1,1 +1,406 @@
-"""Placeholder: this plugin is being written (see the issue tracker)."""
+"""Materials and textures: ``*MATERIAL_LIST``, ``MATERIAL_REF``, ``WIREFRAME_COLOR``.
+
+Facts this relies on (ase-format.md §4, ma-format.md §3.6):
+* ``*MATERIAL_REF i`` selects top-level material i. For a Multi/Sub-Object material each
+  face's ``*MESH_MTLID m`` selects ``SUBMATERIAL m mod NUMSUBMTLS`` (Max wraps ids).
+* AC3D writes one flat list of plain materials and uses MTLID as the *global* material
+  index (``Rifle.ase``: ``MATERIAL_REF 0``, MTLIDs up to 20, 21 materials). Rule applied:
+  when the file's ``*COMMENT`` names AC3D, the referenced material is not
+  Multi/Sub-Object and every MTLID of the mesh indexes a top-level material, the MTLID is
+  that index; otherwise MTLIDs of a plain material are ignored, as Max ignores them.
+* An object without ``MATERIAL_REF`` has ``WIREFRAME_COLOR r g b`` (Max's display colour):
+  it gets a lambert of that colour, never no shading group (an unassigned mesh is green).
+* Per used material Maya writes material, shadingEngine (``.ihi 0``, ``.ro yes``),
+  materialInfo, ``SG.pa -> :renderPartition.st``, ``mat.msg -> :defaultShaderList1.s``
+  and light-linking relationships; per file texture the 18 place2dTexture connections,
+  ``file.msg -> :defaultTextureList1.tx`` and ``place2d.msg ->
+  :defaultRenderUtilityList1.u`` (UsdExportUVSetMappingsTest.ma, TextureTest.ma).
+
+Conversion choices (docs/plugins/materials-uv.md):
+* MATERIAL_SHADING Blinn (and unknown/missing: Max's default) -> blinn, Phong and Metal ->
+  phong, Constant -> lambert. ``c`` = diffuse with ``dc`` 1 (Max's colour is the final
+  one), ``ambc`` = ambient, ``sc`` = specular x SHINESTRENGTH (Metal: diffuse x
+  SHINESTRENGTH), ``it`` = TRANSPARENCY grey, ``ic`` = SELFILLUM x diffuse (or the
+  self-illumination colour), ``rfl`` 0 (a Standard material reflects only through a map).
+* Glossiness -> specular exponent ``2^(10 x SHINE)`` (SHINE > 1 is taken as a raw
+  exponent, as AC3D writes it); phong ``cp`` = exponent (2..100), blinn ``ec`` =
+  sqrt(2 / (exponent + 2)). SHINE 0.43 gives Maya's own defaults (cp 20, ec 0.3).
+* Maps: DIFFUSE -> ``c``, SPECULAR -> ``sc``, SELFILLUM -> ``ic``, OPACITY -> ``it`` through
+  ``file.ot`` (luminance, Max's "RGB intensity"; the diffuse file's alpha when it is the
+  same bitmap), BUMP -> bump2d (``bd`` = MAP_AMOUNT; "Normal Bump" -> tangent-space
+  normals). UVW tiling -> ``re``, offset -> ``of``, angle (radians) -> ``rf`` in degrees.
+* MATERIAL_TWOSIDED: a mesh whose materials are all single-sided gets ``.ds no``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import re
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from sceneconv import hookimpl
+from sceneconv.core.blocks import Block
+from sceneconv.core.context import ConvertContext
+from sceneconv.core.dispatch import HandlerRegistry
+from sceneconv.core.errors import AseSyntaxError
+from sceneconv.core.model import FaceGroup, Node, Scene
+from sceneconv.core.report import Problem
+from sceneconv.core.writer import MaWriter, NodeBlock
+from sceneconv.plugins._material_ase import Material, TexMap, parse_material
+
+STATE = "material"
+PLACE2D_TO_FILE = (("c", "c"), ("tf", "tf"), ("rf", "rf"), ("mu", "mu"), ("mv", "mv"),
+                   ("s", "s"), ("wu", "wu"), ("wv", "wv"), ("re", "re"), ("of", "of"),
+                   ("r", "ro"), ("n", "n"), ("vt1", "vt1"), ("vt2", "vt2"), ("vt3", "vt3"),
+                   ("vc1", "vc1"), ("o", "uv"), ("ofs", "fs"))
+
+
+@dataclass(slots=True, eq=False)
+class Shader:
+    """One used Maya material + shading group: a leaf ASE material or a wire colour."""
+
+    key: str
+    material: Material | None
+    wire: tuple[float, float, float] | None = None
+    name: str = ""
+    sg: str = ""
+    info: str = ""
+    two_sided: bool = False
+    nodes: dict[str, str] = field(default_factory=dict)
+
+
+# -- options and handlers ------------------------------------------------------------------
+@hookimpl
+def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
+    group.add_argument("--texture-root", dest="texture_root", default=None, metavar="DIR",
+                       help="look for every texture in DIR (by file name) instead of the path "
+                            "written in the .ase")
+
+
+@hookimpl
+def sceneconv_register_handlers(register: HandlerRegistry) -> None:
+    register("MATERIAL_LIST", _material_list, consumes=("MATERIAL_COUNT", "MATERIAL"))
+    register("GEOMOBJECT/MATERIAL_REF", _material_ref)
+    register("GEOMOBJECT/WIREFRAME_COLOR", _wireframe_color)
+
+
+def _material_list(block: Block, ctx: ConvertContext) -> None:
+    count = None
+    c = block.child("MATERIAL_COUNT")
+    if c is not None:
+        try:
+            count = c.integer()
+        except AseSyntaxError as exc:
+            ctx.problem_at(c, f"{exc.message}; the MATERIAL blocks are counted instead")
+    mats = block.all("MATERIAL")
+    for mb in mats:
+        try:
+            i = mb.integer()
+        except AseSyntaxError as exc:
+            ctx.problem_at(mb, f"{exc.message}; material skipped")
+            continue
+        if i in ctx.scene.materials:
+            ctx.problem_at(mb, f"MATERIAL {i} appears twice; the first is kept")
+            continue
+        ctx.scene.materials[i] = parse_material(mb, str(i), "MATERIAL_LIST/MATERIAL", ctx)
+    if count is not None and count != len(mats):
+        ctx.problem_at(block, f"*MATERIAL_COUNT {count} but {len(mats)} *MATERIAL block(s)")
+    ctx.report.count("materials_read", len(ctx.scene.materials))
+
+
+def _material_ref(block: Block, ctx: ConvertContext) -> None:
+    node: Node = ctx.scope["node"]
+    try:
+        node.extras["material.ref"] = block.integer()
+    except AseSyntaxError as exc:
+        ctx.problem_at(block, f"{exc.message}; the object keeps its wireframe colour")
+
+
+def _wireframe_color(block: Block, ctx: ConvertContext) -> None:
+    node: Node = ctx.scope["node"]
+    try:
+        r, g, b = block.numbers(3)
+    except AseSyntaxError as exc:
+        ctx.problem_at(block, f"{exc.message}; ignored")
+        return
+    node.extras["material.wire"] = tuple(min(max(v, 0.0), 1.0) for v in (r, g, b))
+
+
+# -- assignment ----------------------------------------------------------------------------
+@hookimpl
+def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
+    shaders: dict[str, Shader] = {}
+    ctx.state[STATE] = shaders
+    ac3d = "ac3d" in (scene.info.comment or "").lower()
+    for node in scene.nodes:
+        if node.mesh is None:
+            continue
+        groups = _assign(node, scene, ac3d, ctx)  # [(shader key, material|None, faces|None)]
+        mesh_groups = []
+        for key, mat, wire, faces in groups:
+            sh = shaders.get(key)
+            if sh is None:
+                sh = shaders[key] = _new_shader(key, mat, wire, ctx)
+            mesh_groups.append(FaceGroup(sh.sg, faces))
+        mesh_groups = [g for g in mesh_groups if g.faces is None or len(g.faces)]
+        if mesh_groups:
+            node.mesh.face_groups = mesh_groups
+            node.extras["material.shaders"] = [s for s in (shaders[k] for k, *_ in groups)]
+
+
+def _new_shader(key: str, mat: Material | None, wire: tuple[float, float, float] | None,
+                ctx: ConvertContext) -> Shader:
+    sh = Shader(key, mat, wire)
+    if mat is not None:
+        base = mat.name.strip() or f"material{mat.path.replace('/', '_')}"
+        sh.two_sided = mat.two_sided
+    else:
+        assert wire is not None
+        base = "wire_" + "".join(f"{round(v * 255):02X}" for v in wire)
+    sh.name = ctx.names.claim(base)
+    sh.sg = ctx.names.claim(sh.name + "SG")
+    sh.info = ctx.names.claim(sh.name + "_materialInfo")
+    return sh
+
+
+Group = tuple[str, "Material | None", "tuple[float, float, float] | None", "np.ndarray | None"]
+
+
+def _wire_group(node: Node) -> list[Group]:
+    wire = node.extras.get("material.wire")
+    if wire is None:
+        return []  # no colour either: the geometry plugin uses :initialShadingGroup
+    return [("wire:%.6g,%.6g,%.6g" % wire, None, wire, None)]
+
+
+def _assign(node: Node, scene: Scene, ac3d: bool, ctx: ConvertContext) -> list[Group]:
+    mesh = node.mesh
+    assert mesh is not None
+    ref = node.extras.get("material.ref")
+    if ref is None:
+        return _wire_group(node)
+    mat = scene.materials.get(ref)
+    if mat is None:
+        ctx.problem(f"MATERIAL_REF {ref} of {node.name!r} names no material; its wireframe "
+                    "colour is used", node.line, 1)
+        return _wire_group(node)
+    valid = mesh.face_valid
+    ids = mesh.material_ids
+    if mat.is_multi:
+        k = mat.num_subs if mat.num_subs else max(mat.subs) + 1
+        sub = np.mod(ids, k)  # Max wraps MTLIDs: "the standard approach is a modulus"
+        out: list[Group] = []
+        used = np.unique(sub[valid])
+        for s in used.tolist():
+            leaf = mat.subs.get(s)
+            if leaf is None:
+                ctx.problem(f"faces of {node.name!r} use sub-material {s} of {mat.name!r}, "
+                            "which the file does not define; they get the multi material's "
+                            "own colours", node.line, 1)
+                leaf = mat
+            faces = None if len(used) == 1 else np.flatnonzero(valid & (sub == s))
+            out.append((leaf.path, leaf, None, faces))
+        return out or [(mat.path, mat, None, None)]
+    if ac3d:
+        vids = ids[valid]
+        if len(vids) and all(int(i) in scene.materials for i in np.unique(vids).tolist()):
+            used = np.unique(vids).tolist()
+            return [(str(i), scene.materials[i], None,
+                     None if len(used) == 1 else np.flatnonzero(valid & (ids == i)))
+                    for i in used]
+    return [(mat.path, mat, None, None)]
+
+
+# -- emitting ------------------------------------------------------------------------------
+@hookimpl(trylast=True)
+def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
+    shaders: dict[str, Shader] = ctx.state.get(STATE, {})
+    for sh in shaders.values():
+        _emit_shader(sh, writer, ctx)
+    ctx.report.count("materials", len(shaders))
+    # Max renders a face single-sided unless its material is two-sided; Maya's default is
+    # double-sided. Runs after the geometry plugin (trylast) so the shape block exists.
+    for node in scene.nodes:
+        used = node.extras.get("material.shaders")
+        if not used or node.mesh is None or not writer.has_node(node.shape_name):
+            continue
+        if all(s.material is not None and not s.two_sided for s in used):
+            writer.node(node.shape_name).set(".ds", False)
+
+
+def _emit_shader(sh: Shader, writer: MaWriter, ctx: ConvertContext) -> None:
+    mat = sh.material
+    kind = _node_type(mat)
+    m = writer.create_node(kind, sh.name)
+    if mat is None:
+        assert sh.wire is not None
+        m.set(".c", *sh.wire, type="float3")
+        m.set(".dc", 1)
+    else:
+        _material_attrs(m, kind, mat)
+    sg = writer.create_node("shadingEngine", sh.sg)
+    sg.set(".ihi", 0)
+    sg.set(".ro", True)
+    writer.create_node("materialInfo", sh.info)
+    writer.connect(f"{sh.name}.oc", f"{sh.sg}.ss")
+    writer.connect(f"{sh.sg}.msg", f"{sh.info}.sg")
+    writer.connect(f"{sh.name}.msg", f"{sh.info}.m")
+    writer.connect(f"{sh.sg}.pa", ":renderPartition.st", next_available=True)
+    writer.connect(f"{sh.name}.msg", ":defaultShaderList1.s", next_available=True)
+    writer.relationship("link", ":lightLinker1", f"{sh.sg}.message", ":defaultLightSet.message")
+    writer.relationship("shadowLink", ":lightLinker1", f"{sh.sg}.message",
+                        ":defaultLightSet.message")
+    if mat is not None:
+        _emit_maps(sh, mat, kind, writer, ctx)
+
+
+def _node_type(mat: Material | None) -> str:
+    if mat is None:
+        return "lambert"
+    shading = mat.shading.strip().lower()
+    if shading in ("phong", "metal"):
+        return "phong"
+    if shading == "constant":
+        return "lambert"
+    return "blinn"
+
+
+def exponent(shine: float) -> float:
+    """Max glossiness (0..1) -> specular exponent; SHINE > 1 is already an exponent (AC3D)."""
+    return shine if shine > 1 else 2.0 ** (10.0 * max(shine, 0.0))
+
+
+def _material_attrs(m: NodeBlock, kind: str, mat: Material) -> None:
+    m.set(".c", *mat.diffuse, type="float3")
+    m.set(".dc", 1)
+    if any(mat.ambient):
+        m.set(".ambc", *mat.ambient, type="float3")
+    if mat.transparency > 0:
+        t = min(mat.transparency, 1.0)
+        m.set(".it", t, t, t, type="float3")
+    si = mat.selfillum
+    glow = tuple(si) if isinstance(si, tuple) else tuple(si * c for c in mat.diffuse)
+    if any(glow):
+        m.set(".ic", *glow, type="float3")
+    if kind == "lambert":
+        return
+    base = mat.diffuse if mat.shading.strip().lower() == "metal" else mat.specular
+    m.set(".sc", *(c * mat.shine_strength for c in base), type="float3")
+    m.set(".rfl", 0)
+    e = exponent(mat.shine)
+    if kind == "phong":
+        m.set(".cp", min(max(e, 2.0), 100.0))
+    else:
+        m.set(".ec", min(max(math.sqrt(2.0 / (e + 2.0)), 0.0), 1.0))
+
+
+_TARGET = {"MAP_DIFFUSE": "c", "MAP_SPECULAR": "sc", "MAP_SELFILLUM": "ic"}
+_SHORT = {"MAP_DIFFUSE": "diffuse", "MAP_SPECULAR": "specular", "MAP_SELFILLUM": "selfIllum",
+          "MAP_OPACITY": "opacity", "MAP_BUMP": "bump"}
+
+
+def _emit_maps(sh: Shader, mat: Material, kind: str, writer: MaWriter,
+               ctx: ConvertContext) -> None:
+    diffuse_file: tuple[str, str] | None = None  # (bitmap path, file node)
+    for slot in ("MAP_DIFFUSE", "MAP_SPECULAR", "MAP_SELFILLUM", "MAP_OPACITY", "MAP_BUMP"):
+        tm = mat.maps.get(slot)
+        if tm is None:
+            continue
+        bm = tm.find_bitmap()
+        if bm is None or not bm.bitmap:
+            ctx.problem(f"{slot} of material {mat.name!r} is a {tm.cls or 'map'!r} without a "
+                        "bitmap; not converted", tm.line, 1)
+            continue
+        if slot == "MAP_SPECULAR" and kind == "lambert":
+            ctx.problem(f"MAP_SPECULAR of the Constant material {mat.name!r} has no Maya "
+                        "target (lambert has no specular); not converted", tm.line, 1)
+            continue
+        if bm.invert:
+            ctx.problem(f"BITMAP_INVERT of {slot} in {mat.name!r} is not converted", tm.line, 1)
+        if slot in _TARGET and tm.amount < 0.999:
+            ctx.problem(f"{slot} of {mat.name!r} has MAP_AMOUNT {tm.amount:g}; Maya uses the map"
+                        " at full strength", tm.line, 1)
+        if slot == "MAP_OPACITY" and diffuse_file is not None and diffuse_file[0] == bm.bitmap:
+            # The same image as the diffuse map: its alpha is the opacity.
+            writer.connect(f"{diffuse_file[1]}.ot", f"{sh.name}.it")
+            continue
+        colour = slot in _TARGET
+        f = _emit_file(sh, bm, _SHORT[slot], colour, writer, ctx)
+        if slot in _TARGET:
+            writer.connect(f"{f}.oc", f"{sh.name}.{_TARGET[slot]}")
+            if slot == "MAP_DIFFUSE":
+                diffuse_file = (bm.bitmap, f)
+        elif slot == "MAP_OPACITY":
+            writer.node(f).set(".ail", True)  # Max's default mono output: RGB intensity
+            writer.connect(f"{f}.ot", f"{sh.name}.it")
+        else:  # MAP_BUMP
+            normal_map = "normal" in tm.cls.lower()
+            bump = writer.create_node("bump2d", ctx.names.claim(f"{sh.name}_bump2d"))
+            bump.set(".bd", tm.amount)
+            if normal_map:
+                bump.set(".bi", 1)
+            else:
+                writer.node(f).set(".ail", True)  # a grey bump image has no alpha
+            writer.connect(f"{f}.oa", f"{bump.name}.bv")
+            writer.connect(f"{bump.name}.o", f"{sh.name}.n")
+            writer.connect(f"{bump.name}.msg", ":defaultRenderUtilityList1.u",
+                           next_available=True)
+
+
+def _emit_file(sh: Shader, tm: TexMap, what: str, colour: bool, writer: MaWriter,
+               ctx: ConvertContext) -> str:
+    path = texture_path(tm.bitmap or "", ctx, tm.line)
+    f = writer.create_node("file", ctx.names.claim(f"{sh.name}_{what}File"))
+    f.set_string(".ftn", path)
+    f.set_string(".cs", "sRGB" if colour else "Raw")
+    if not colour:
+        f.set(".ifr", True)  # keep "Raw" whatever the colour-management file rules say
+    p = writer.create_node("place2dTexture", ctx.names.claim(f"{sh.name}_{what}Place2d"))
+    if (tm.u_tiling, tm.v_tiling) != (1.0, 1.0):
+        p.set(".re", tm.u_tiling, tm.v_tiling, type="float2")
+    if (tm.u_offset, tm.v_offset) != (0.0, 0.0):
+        p.set(".of", tm.u_offset, tm.v_offset, type="float2")
+    if tm.angle:
+        p.set(".rf", math.degrees(tm.angle))
+    for src, dst in PLACE2D_TO_FILE:
+        writer.connect(f"{p.name}.{src}", f"{f.name}.{dst}")
+    writer.connect(f"{f.name}.msg", f"{sh.info}.t", next_available=True)
+    writer.connect(f"{f.name}.msg", ":defaultTextureList1.tx", next_available=True)
+    writer.connect(f"{p.name}.msg", ":defaultRenderUtilityList1.u", next_available=True)
+    return f.name
+
+
+_DRIVE = re.compile(r"^[A-Za-z]:/")
+
+
+def texture_path(raw: str, ctx: ConvertContext, line: int = 0) -> str:
+    """The Maya path of a BITMAP: forward slashes, ``--texture-root`` applied, checked.
+
+    A missing file is reported (once per path), never fatal.
+    """
+    path = raw.replace("\\", "/")
+    lead = "//" if path.startswith("//") else ""  # keep a UNC share's leading pair
+    path = lead + re.sub(r"/{2,}", "/", path[len(lead):])
+    root = ctx.options.get("texture_root")
+    name = path.rsplit("/", 1)[-1]
+    if root:
+        path = str(root).replace("\\", "/").rstrip("/") + "/" + name
+    here = os.path.dirname(os.path.abspath(ctx.path))
+    absolute = path.startswith("/") or bool(_DRIVE.match(path))
+    check = path if absolute else os.path.join(here, path)
+    if not os.path.exists(check):
+        seen = ctx.state.setdefault("material.missing", set())
+        if path not in seen:
+            seen.add(path)
+            hint = ""
+            if os.path.exists(os.path.join(here, name)):
+                hint = f" ({name} is next to the .ase file: try --texture-root)"
+            # Reported directly, not through ctx.problem: a texture that is not on this
+            # machine is normal for a converted scene and must not fail --strict.
+            ctx.report.problems.append(Problem(f"texture file not found: {path}{hint}",
+                                               ctx.path, line))
+    return path

@@ -1,0 +1,202 @@
+"""``*MATERIAL_LIST`` -> :class:`Material` trees (helper of the ``material`` plugin).
+
+Grammar (ase-format.md §4): ``*MATERIAL i { *MATERIAL_NAME ... *MAP_xxx {...}*
+[*NUMSUBMTLS k *SUBMATERIAL j {...}*] }``, colours 0..1, ``SHINE``/``SHINESTRENGTH``/
+``TRANSPARENCY``/``SELFILLUM`` 0..1 in EXP files. A map block holds ``*MAP_CLASS``,
+``*MAP_AMOUNT``, for bitmaps ``*BITMAP "path"`` (a Windows path, never escaped) and the
+``*UVW_*`` placement (``UVW_ANGLE`` in radians); non-Standard texmaps nest their
+sub-texmaps as ``*MAP_GENERIC`` (a "Normal Bump" holds its bitmap that way).
+
+Keywords read here are listed in :data:`MATERIAL_KEYS` / :data:`MAP_KEYS`; every other
+child is reported as unhandled under its full path, as the dispatcher would.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from sceneconv.core.blocks import Block
+from sceneconv.core.context import ConvertContext
+from sceneconv.core.errors import AseSyntaxError
+
+MAP_SLOTS = ("MAP_AMBIENT", "MAP_DIFFUSE", "MAP_SPECULAR", "MAP_SHINE", "MAP_SHINESTRENGTH",
+             "MAP_SELFILLUM", "MAP_OPACITY", "MAP_FILTERCOLOR", "MAP_BUMP", "MAP_REFLECT",
+             "MAP_REFRACT")
+#: The slots the plugin converts; the others are reported as unhandled.
+CONVERTED_SLOTS = ("MAP_DIFFUSE", "MAP_SPECULAR", "MAP_SELFILLUM", "MAP_OPACITY", "MAP_BUMP")
+MATERIAL_KEYS = frozenset({
+    "MATERIAL_NAME", "MATERIAL_CLASS", "MATERIAL_AMBIENT", "MATERIAL_DIFFUSE",
+    "MATERIAL_SPECULAR", "MATERIAL_SHINE", "MATERIAL_SHINESTRENGTH", "MATERIAL_TRANSPARENCY",
+    "MATERIAL_SHADING", "MATERIAL_SELFILLUM", "MATERIAL_TWOSIDED", "MATERIAL_FACEMAP",
+    "NUMSUBMTLS", "SUBMATERIAL"})
+MAP_KEYS = frozenset({
+    "MAP_NAME", "MAP_CLASS", "MAP_SUBNO", "MAP_AMOUNT", "BITMAP", "MAP_TYPE", "UVW_U_OFFSET",
+    "UVW_V_OFFSET", "UVW_U_TILING", "UVW_V_TILING", "UVW_ANGLE", "BITMAP_INVERT",
+    "MAP_GENERIC"})
+
+
+@dataclass(slots=True)
+class TexMap:
+    slot: str
+    name: str = ""
+    cls: str = ""
+    bitmap: str | None = None
+    amount: float = 1.0
+    u_offset: float = 0.0
+    v_offset: float = 0.0
+    u_tiling: float = 1.0
+    v_tiling: float = 1.0
+    angle: float = 0.0  # radians
+    invert: bool = False
+    generic: list[TexMap] = field(default_factory=list)
+    line: int = 0
+
+    def find_bitmap(self) -> TexMap | None:
+        """This map if it is a bitmap, else the first bitmap among its sub-texmaps."""
+        if self.bitmap:
+            return self
+        for sub in self.generic:
+            found = sub.find_bitmap()
+            if found is not None:
+                return found
+        return None
+
+
+@dataclass(slots=True, eq=False)
+class Material:
+    path: str  # "3" or "3/1" (sub-material 1 of material 3)
+    name: str = ""
+    cls: str = "Standard"
+    ambient: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    diffuse: tuple[float, float, float] = (0.5, 0.5, 0.5)
+    specular: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    shine: float = 0.0
+    shine_strength: float = 1.0  # EXP always writes it; AC3D does not (specular as is)
+    transparency: float = 0.0
+    selfillum: tuple[float, float, float] | float = 0.0
+    shading: str = ""
+    two_sided: bool = False
+    facemap: bool = False
+    maps: dict[str, TexMap] = field(default_factory=dict)
+    num_subs: int | None = None
+    subs: dict[int, Material] = field(default_factory=dict)
+    line: int = 0
+    #: Filled by the plugin: Maya node names once the material is used.
+    maya: dict[str, str] = field(default_factory=dict)
+
+    @property
+    def is_multi(self) -> bool:
+        return bool(self.subs) or self.num_subs is not None and self.num_subs > 0
+
+
+def _color(block: Block, ctx: ConvertContext) -> tuple[float, float, float] | None:
+    try:
+        r, g, b = block.numbers(3)
+    except AseSyntaxError as exc:
+        ctx.problem_at(block, f"{exc.message}; colour ignored")
+        return None
+    return (r, g, b)
+
+
+def _float(block: Block, ctx: ConvertContext) -> float | None:
+    try:
+        return block.number()
+    except AseSyntaxError as exc:
+        ctx.problem_at(block, f"{exc.message}; value ignored")
+        return None
+
+
+def parse_material(block: Block, path: str, kw_path: str, ctx: ConvertContext) -> Material:
+    """``*MATERIAL i {...}`` or ``*SUBMATERIAL j {...}`` -> :class:`Material`."""
+    mat = Material(path=path, line=block.line)
+    for child in block.children or ():
+        kw = child.keyword
+        if kw in MAP_SLOTS and child.children is not None:
+            if kw in CONVERTED_SLOTS:
+                mat.maps[kw] = parse_map(child, kw, f"{kw_path}/{kw}", ctx)
+            else:
+                ctx.report.note_unhandled(f"{kw_path}/{kw}", child.line)
+            continue
+        if kw not in MATERIAL_KEYS:
+            ctx.report.note_unhandled(f"{kw_path}/{kw}", child.line)
+            continue
+        if kw == "MATERIAL_NAME":
+            mat.name = child.text()
+        elif kw == "MATERIAL_CLASS":
+            mat.cls = child.text()
+        elif kw == "MATERIAL_SHADING":
+            mat.shading = child.text()
+        elif kw in ("MATERIAL_AMBIENT", "MATERIAL_DIFFUSE", "MATERIAL_SPECULAR"):
+            c = _color(child, ctx)
+            if c is not None:
+                setattr(mat, kw[9:].lower(), c)
+        elif kw in ("MATERIAL_SHINE", "MATERIAL_SHINESTRENGTH", "MATERIAL_TRANSPARENCY"):
+            v = _float(child, ctx)
+            if v is not None:
+                setattr(mat, {"MATERIAL_SHINE": "shine", "MATERIAL_SHINESTRENGTH":
+                              "shine_strength", "MATERIAL_TRANSPARENCY": "transparency"}[kw], v)
+        elif kw == "MATERIAL_SELFILLUM":
+            # EXP writes an amount; some exporters write a colour.
+            if len(child.words()) >= 3:
+                c = _color(child, ctx)
+                if c is not None:
+                    mat.selfillum = c
+            else:
+                v = _float(child, ctx)
+                if v is not None:
+                    mat.selfillum = v
+        elif kw == "MATERIAL_TWOSIDED":
+            mat.two_sided = True
+        elif kw == "MATERIAL_FACEMAP":
+            mat.facemap = True
+        elif kw == "NUMSUBMTLS":
+            try:
+                mat.num_subs = child.integer()
+            except AseSyntaxError as exc:
+                ctx.problem_at(child, f"{exc.message}; the SUBMATERIAL count is used")
+        elif kw == "SUBMATERIAL":
+            try:
+                j = child.integer()
+            except AseSyntaxError as exc:
+                ctx.problem_at(child, f"{exc.message}; sub-material skipped")
+                continue
+            if j in mat.subs:
+                ctx.problem_at(child, f"SUBMATERIAL {j} of {mat.name!r} appears twice; the "
+                               "first is kept")
+                continue
+            mat.subs[j] = parse_material(child, f"{path}/{j}", f"{kw_path}/SUBMATERIAL", ctx)
+    if mat.num_subs is not None and mat.subs and max(mat.subs) >= mat.num_subs:
+        ctx.problem_at(block, f"material {mat.name!r} declares NUMSUBMTLS {mat.num_subs} but "
+                       f"has SUBMATERIAL {max(mat.subs)}; the count is raised")
+        mat.num_subs = max(mat.subs) + 1
+    return mat
+
+
+def parse_map(block: Block, slot: str, kw_path: str, ctx: ConvertContext) -> TexMap:
+    tm = TexMap(slot=slot, line=block.line)
+    for child in block.children or ():
+        kw = child.keyword
+        if kw not in MAP_KEYS:
+            ctx.report.note_unhandled(f"{kw_path}/{kw}", child.line)
+            continue
+        if kw == "MAP_NAME":
+            tm.name = child.text()
+        elif kw == "MAP_CLASS":
+            tm.cls = child.text()
+        elif kw == "BITMAP":
+            tm.bitmap = child.text().strip()
+        elif kw == "BITMAP_INVERT":
+            tm.invert = True
+        elif kw == "MAP_GENERIC":
+            if child.children is not None:
+                tm.generic.append(parse_map(child, slot, f"{kw_path}/MAP_GENERIC", ctx))
+        elif kw in ("MAP_SUBNO", "MAP_TYPE"):
+            pass  # the slot number is implied by the keyword; MAP_TYPE "Screen" is normal UVs
+        else:
+            v = _float(child, ctx)
+            if v is not None:
+                attr = {"MAP_AMOUNT": "amount", "UVW_U_OFFSET": "u_offset",
+                        "UVW_V_OFFSET": "v_offset", "UVW_U_TILING": "u_tiling",
+                        "UVW_V_TILING": "v_tiling", "UVW_ANGLE": "angle"}[kw]
+                setattr(tm, attr, v)
+    return tm
