@@ -110,3 +110,12 @@ def ase_world_normals(normals_obj: np.ndarray, tm: np.ndarray) -> np.ndarray:
     w = w @ MAX_TO_MAYA
     w /= np.linalg.norm(w, axis=1, keepdims=True)
     return w.reshape(normals_obj.shape)
+
+
+def shape_of(ma: MaFile, ase_name: str) -> tuple[str, str]:
+    """(transform, mesh shape) names of the ASE node ``ase_name`` (found by its aseName)."""
+    hits = [n for n in ma.nodes.values() if n.type == "transform" and n.get("aseName") == ase_name]
+    assert len(hits) == 1, f"{len(hits)} transforms for {ase_name!r}"
+    kids = [c for c in ma.children(hits[0].key) if c.type == "mesh"]
+    assert len(kids) == 1, ase_name
+    return hits[0].name, kids[0].name
