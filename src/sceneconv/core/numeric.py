@@ -109,28 +109,27 @@ def by_index(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Place rows by their leading index (authoritative), checked against the count.
 
-    Returns (values (N, width-1), present (N,) bool). ``N`` is the declared count when the
-    rows fit in it, but never more than the rows really present allow: memory follows
-    the file's content, not the count it claims.
+    Returns (values (N, width-1), present (N,) bool), ``N`` = largest valid index + 1.
+    A count that disagrees with the rows is reported, never obeyed: rows beyond a too
+    small count are kept (dropping them would lose data), and a too large or absurd
+    count allocates nothing, since memory follows the file's content, not its claims.
     """
     idx_f = table[:, 0] if len(table) else np.zeros(0)
     ok = np.isfinite(idx_f) & (idx_f == np.floor(idx_f)) & (idx_f >= 0)
-    if declared is not None:
-        ok &= idx_f < declared
     # The output is sized by the largest index, so one absurd index (1e12) under a count
     # that claims as much would allocate terabytes. A real list numbers its rows 0..N-1;
     # gaps are tolerated up to about the rows present, never more.
     ok &= idx_f < max_index_for(len(table))
     if not ok.all():
         bad = int((~ok).sum())
-        limit = f" (declared {declared})" if declared is not None else ""
-        problem(f"{bad} {what} row(s) with an invalid or out-of-range index{limit} skipped",
+        problem(f"{bad} {what} row(s) with an invalid or out-of-range index skipped",
                 block.line, block.col)
     idx = idx_f[ok].astype(np.int64)
     vals = table[ok, 1:]
     size = int(idx.max()) + 1 if len(idx) else 0
     if declared is not None and len(table) != declared:
-        problem(f"*{block.keyword} declares {declared} {what} row(s) but has {len(table)}",
+        problem(f"*{block.keyword}: the count says {declared} {what} row(s) but there are"
+                f" {len(table)}; the rows present are used",
                 block.line, block.col)
     out = np.zeros((size, vals.shape[1]), dtype=np.float64)
     present = np.zeros(size, dtype=bool)
