@@ -144,6 +144,13 @@ def meshes(path: str | Path) -> list[AseMesh]:
         nb = mesh.one("MESH_NORMALS")
         if nb is not None:
             normals = np.full((len(faces), 3, 3), np.nan)
+            kinds = [r.kw for r in nb.kids]
+            nfn = kinds.count("MESH_FACENORMAL")
+            if nfn and kinds[:nfn] == ["MESH_FACENORMAL"] * nfn and len(kinds) > nfn + 3:
+                # q3map2: all face normals, then one normal per *vertex* index
+                vn = _indexed(nb.all("MESH_VERTEXNORMAL"), 3)
+                normals = vn[faces]
+                nb = Blk("", "")
             cur, k = -1, 0
             for r in nb.kids:
                 v = r.nums()

@@ -10,7 +10,9 @@ Facts this relies on (ase-format.md §7):
   ``getFaceNormal`` without the node TM), i.e. the space of ``vertex @ NODE_TM^-1``. The
   geometry plugin converts the axes and applies the mirrored-node corner swap.
 * q3map2 writes ``*MESH_NORMALS`` before ``*MESH_FACE_LIST``: this handler reads the block
-  after the geometry plugin has built the whole mesh, so the order does not matter.
+  after the geometry plugin has built the whole mesh, so the order does not matter. q3map2
+  also writes all ``FACENORMAL`` rows first, then one ``VERTEXNORMAL`` per vertex index
+  (``wedge_45.ase``): then each corner takes its vertex's normal.
 
 Faces without file normals get NaN, which the geometry plugin writes as Maya's "no user
 normal" (1e20), so Maya computes them from the edge hardness (smoothing groups).
@@ -71,6 +73,9 @@ def corner_normals(kind: np.ndarray, values: np.ndarray, faces: np.ndarray,
     if n == 0:
         return None
     nf = len(faces)
+    nfn = int((kind == 0).sum())
+    if 0 < nfn < n and (kind[:nfn] == 0).all() and n - nfn != 3 * nfn:
+        return _per_vertex(values[nfn:], faces, name, where, ctx)
     starts = np.flatnonzero(kind == 0)
     if len(starts) and starts[0] > 0 or not len(starts):
         ctx.problem_at(where, f"{int(starts[0]) if len(starts) else n} *MESH_VERTEXNORMAL row(s)"
@@ -116,4 +121,18 @@ def corner_normals(kind: np.ndarray, values: np.ndarray, faces: np.ndarray,
     if missing.any() and not bad.any():
         ctx.problem_at(where, f"{int(missing.sum())} face(s) of {name!r} have no file normals;"
                        " Maya computes those")
+    return out
+
+
+def _per_vertex(rows: np.ndarray, faces: np.ndarray, name: str, where: Block,
+                ctx: ConvertContext) -> np.ndarray:
+    """q3map2's layout: every FACENORMAL first, then one VERTEXNORMAL per vertex index."""
+    vn, present = numeric.by_index(rows, None, "vertex normal", where, ctx.sink)
+    out = np.full((len(faces), 3, 3), np.nan)
+    ok = (faces < len(vn)).all(axis=1)
+    ok[ok] &= present[faces[ok]].all(axis=1)
+    out[ok] = vn[faces[ok]]
+    if not ok.all():
+        ctx.problem_at(where, f"{int((~ok).sum())} face(s) of {name!r} use a vertex without a"
+                       " *MESH_VERTEXNORMAL; Maya computes those")
     return out
