@@ -1,0 +1,87 @@
+"""The writer: MEL quoting, Maya names, section order, refusal of unsafe names and paths."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from support.ma_reader import iter_strings, parse
+
+from sceneconv.core import mel
+from sceneconv.core.writer import MaWriter
+
+
+@pytest.mark.parametrize(
+    "text",
+    ['plain', 'a "quoted" word', "back\\slash", "line\nbreak", "tab\there", 'end\\', '";system("x");"',
+     "ctrl\x01char", "$var `cmd` // /* {} ;", "Schlüsselbein"],
+)
+def test_quote_round_trips_through_a_mel_string_literal(text: str) -> None:
+    literal = mel.quote(text)
+    decoded = [s for _, s in iter_strings(f"fileInfo {literal} {literal};")]
+    expected = text.replace("\x01", "?")  # control characters other than \n \t \r become ?
+    assert decoded == [expected, expected]
+
+
+@pytest.mark.parametrize(
+    ("ase_name", "maya_name"),
+    [("Box01", "Box01"), ("Bip01 L Thigh", "Bip01_L_Thigh"), ("01 - Default", "_01___Default"),
+     ("", "_"), ('a"b;c', "a_b_c"), ("Camera01.Target", "Camera01_Target"), ("ü", "_")],
+)
+def test_sanitize_makes_legal_maya_names(ase_name: str, maya_name: str) -> None:
+    assert mel.sanitize(ase_name) == maya_name
+    assert mel.NODE_NAME.match(mel.sanitize(ase_name))
+
+
+def test_name_registry_keeps_names_unique_and_off_maya_defaults() -> None:
+    names = mel.NameRegistry()
+    assert [names.claim(n) for n in ("Box", "Box", "Box 1", "persp", "lambert1")] == [
+        "Box", "Box_1", "Box_1_1", "persp_1", "lambert1_1"]
+
+
+@pytest.mark.parametrize("bad", ['a"b', "a;b", "a b", "1abc", "a.b", ""])
+def test_writer_refuses_illegal_node_names(bad: str) -> None:
+    with pytest.raises(ValueError):
+        MaWriter("x").create_node("transform", bad)
+
+
+@pytest.mark.parametrize("bad", ['.t";system("rm");//', ".t .r", ".t\n"])
+def test_writer_refuses_illegal_attribute_paths(bad: str) -> None:
+    node = MaWriter("x").create_node("transform", "a")
+    with pytest.raises(ValueError):
+        node.set(bad, 1)
+
+
+def test_writer_refuses_non_finite_numbers() -> None:
+    node = MaWriter("x").create_node("transform", "a")
+    with pytest.raises(ValueError):
+        node.set(".tx", float("nan"))
+    with pytest.raises(ValueError):
+        node.set_array(".vt", np.array([[0.0, np.inf, 0.0]]))
+
+
+def test_sections_come_in_maya_order_and_parents_precede_children() -> None:
+    w = MaWriter("order")
+    w.connect("child.t", "other.t")
+    w.select_default(":time1").set(".o", 1)
+    w.create_node("transform", "child", parent="root", dag=True)
+    w.create_node("lambert", "mat")
+    w.create_node("transform", "root", dag=True)
+    w.file_info("k", "v")
+    w.units(time="ntsc")
+    text = w.render()
+    order = [text.index(s) for s in ("//Maya ASCII", 'requires maya "2018"', "currentUnit",
+                                     'fileInfo "k"', '-n "root"', '-n "child"', '-n "mat"',
+                                     "select -ne :time1", "connectAttr", "// End of order.ma")]
+    assert order == sorted(order)
+    ma = parse(text)
+    assert ma.node("child").parent == "root"
+    assert ma.units["time"] == "ntsc"
+
+
+def test_set_array_writes_every_element_once_in_index_order() -> None:
+    w = MaWriter("arr")
+    pts = np.arange(12, dtype=float).reshape(4, 3) / 3
+    w.create_node("mesh", "m", parent="t").set_array(".vt", pts)
+    w.create_node("transform", "t", dag=True)
+    node = parse(w.render()).node("m")
+    np.testing.assert_allclose(node.array("vt", width=3), pts, rtol=1e-9)
