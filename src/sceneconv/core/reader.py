@@ -196,16 +196,26 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
                 if kw in BULK_KEYWORDS:
                     close = text.find("}", pos)
                     nested = text.find("{", pos, close if close >= 0 else end)
-                    if nested < 0:
-                        if close < 0:
-                            on_problem(f"*{kw} opened at line {ln} is missing its closing brace"
-                                       " (end of file); closed it", ln, col)
-                            close = end
-                        block.raw = text[pos:close]
-                        block.raw_line = locate(pos)[0]
-                        block.children = []
-                        pos = min(close + 1, end)
-                        continue
+                    resume = None
+                    block.raw_line = locate(pos)[0]
+                    if nested >= 0:
+                        # Rows never hold braces: a '{' before the list's '}' opens the
+                        # next block (*MESH_FACE_LIST {), so this list lost its closing
+                        # brace. Close it where that block's statement starts, keeping
+                        # the rows read so far, and parse on from there.
+                        star = text.rfind("*", pos, nested)
+                        close = resume = star if star >= 0 else nested
+                        ln2 = locate(close)[0]
+                        on_problem(f"*{kw} opened at line {ln} is missing its closing brace"
+                                   f" (a block opens at line {ln2}); closed it", ln, col)
+                    elif close < 0:
+                        on_problem(f"*{kw} opened at line {ln} is missing its closing brace"
+                                   " (end of file); closed it", ln, col)
+                        close = end
+                    block.raw = text[pos:close]
+                    block.children = []
+                    pos = resume if resume is not None else min(close + 1, end)
+                    continue
                 if len(stack) >= MAX_DEPTH:
                     raise AseSyntaxError(
                         f"blocks nested deeper than {MAX_DEPTH} levels", path, *locate(pos - 1)
