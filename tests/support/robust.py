@@ -85,8 +85,24 @@ class Outcome:
         return self.error.line, self.error.col
 
 
+# Maya's numeric time units (currentUnit -t 3fps) are legal but a bare word starting with
+# a digit is outside ma_reader's token set; those exact unit names are swapped for "film"
+# before parsing, and nothing else is touched.
+_FPS_UNIT = re.compile(r"^(currentUnit [^\n;]*-t )(\d+fps)(;)$", re.M)
+_FPS_NAMES = frozenset(f"{n}fps" for n in (2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 40, 75, 80, 100, 120,
+                                           125, 150, 200, 240, 250, 300, 375, 400, 500, 600,
+                                           750, 1200, 1500, 2000, 3000, 6000))
+
+
+def _fps_as_film(m: re.Match[str]) -> str:
+    if m.group(2) not in _FPS_NAMES:
+        raise ContractViolation(f"unknown time unit {m.group(2)!r}")
+    return m.group(1) + "film" + m.group(3)
+
+
 def check_ma_text(text: str) -> tuple[MaFile, list[str]]:
     """Parse output text strictly and check the injection rules; returns (model, strings)."""
+    text = _FPS_UNIT.sub(_fps_as_film, text)
     try:
         ma = parse(text)
         strings = [s for _, s in iter_strings(text)]
