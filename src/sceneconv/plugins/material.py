@@ -149,7 +149,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
         mesh_groups = [g for g in mesh_groups if g.faces is None or len(g.faces)]
         if mesh_groups:
             node.mesh.face_groups = mesh_groups
-            node.extras["material.shaders"] = [s for s in (shaders[k] for k, *_ in groups)]
+            node.extras["material.shaders"] = [shaders[k] for k, *_ in groups]
 
 
 def _new_shader(key: str, mat: Material | None, wire: tuple[float, float, float] | None,
