@@ -214,17 +214,56 @@ def _eval_times(tracks: dict[str, am.Track], start: float, end: float, tpf: floa
         if t.dense:
             lo, hi = np.ceil(t.times[0] / tpf), np.floor(t.times[-1] / tpf)
             out.append(np.arange(lo, hi + 1) * tpf)
+        # A stepped Bezier segment holds until one tick before the next key.
+        held = [t.times[i + 1] - 1 for i in range(len(t.times) - 1) if am.is_step(t.flags, i)]
+        if held:
+            out.append(np.array(held))
         if t.times[0] > start:
-            out.append(np.array([start]))
+            out.append(np.array([start, t.extra.get("lead_from", start)]))
     return np.unique(np.concatenate(out))
 
 
 def _lead(track: am.Track, t: float, start: float) -> float | None:
-    """Before a late first key: blend weight (0 at the scene start = NODE_TM pose)."""
+    """Before a late first key: blend weight from the NODE_TM pose (0) to the first key (1).
+
+    The pose holds from the scene start until ``lead_from`` (one sample step before the
+    first sample of a sampled track, the scene start otherwise)."""
     t0 = float(track.times[0])
     if t >= t0 or t0 <= start:
         return None
-    return max(0.0, (t - start) / (t0 - start))
+    t_from = max(float(track.extra.get("lead_from", start)), start)
+    if t <= t_from:
+        return 0.0
+    return (t - t_from) / (t0 - t_from)
+
+
+def sample_step(scene: Scene) -> float | None:
+    """The exporter's sample spacing: the smallest key spacing of any sampled track."""
+    best = None
+    for node in scene.nodes:
+        for track in node.extras.get("animation.tracks", {}).values():
+            if track.interp == "sample" and len(track.times) > 1:
+                d = float(np.diff(track.times).min())
+                best = d if best is None else min(best, d)
+    return best
+
+
+def hold_gaps(track: am.Track, step: float, start: float) -> None:
+    """Sampled tracks skip a sample that equals the previous one (EXP updates ``prevQ`` /
+    ``prevFac`` before the skip), so across a gap the value *held* until one step before
+    the next key: add that hold key, and start a late first key's blend one step early."""
+    if track.interp != "sample":
+        return
+    times = track.times
+    gaps = np.flatnonzero(np.diff(times) > step * (1 + 1e-9))
+    if len(gaps):
+        at = gaps + 1
+        track.times = np.insert(times, at, times[at] - step)
+        track.values = np.insert(track.values, at, track.values[gaps], axis=0)
+        if track.axes is not None:
+            track.axes = np.insert(track.axes, at, track.axes[gaps], axis=0)
+    if track.times[0] - step > start:
+        track.extra["lead_from"] = float(track.times[0] - step)
 
 
 def local_matrices(node: Node, times: np.ndarray, start: float) -> np.ndarray:
@@ -317,6 +356,12 @@ def _visibility_curve(node: Node, ctx: ConvertContext) -> Curve | None:
 @hookimpl
 def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     bake = bool(ctx.options.get("bake_animation", False))
+    step = sample_step(scene)
+    if step is not None:
+        start = scene.info.first_frame * float(scene.info.ticks_per_frame or 160)
+        for node in scene.nodes:
+            for track in node.extras.get("animation.tracks", {}).values():
+                hold_gaps(track, step, start)
     curves: list[Curve] = []
     for node in scene.nodes:
         if node.extras.get("animation.tracks"):

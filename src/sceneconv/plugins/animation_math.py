@@ -222,7 +222,7 @@ def _hermite(p0, p1, m0, m1, u):
             + (u3 - u2) * m1)
 
 
-def _is_step(flags: np.ndarray | None, i: int) -> bool:
+def is_step(flags: np.ndarray | None, i: int) -> bool:
     if flags is None:
         return False
     out_type = (int(flags[i]) >> 10) & 7
@@ -242,7 +242,7 @@ def eval_vector(track: Track, values: np.ndarray, t: float) -> np.ndarray:
         return values[i] + u * (values[i + 1] - values[i])
     dt = times[i + 1] - times[i]
     if track.interp == "bezier" and track.tangents is not None and values.shape[1] == 3:
-        if _is_step(track.flags, i):
+        if is_step(track.flags, i):
             return values[i].copy()
         return _hermite(values[i], values[i + 1], track.tangents[i, 1] * dt,
                         track.tangents[i + 1, 0] * dt, u)
