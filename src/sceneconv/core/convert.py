@@ -47,7 +47,7 @@ def read_scene(
 
 
 def render(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> str:
-    writer = MaWriter(name)
+    writer = MaWriter(name, on_problem=ctx.problem)  # NaN/inf: reported, written as 0
     pm.hook.sceneconv_emit(scene=ctx.scene, writer=writer, ctx=ctx)
     return writer.render()
 

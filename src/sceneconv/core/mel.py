@@ -36,12 +36,16 @@ RESERVED = frozenset(
 )
 
 _ESCAPES = {"\\": "\\\\", '"': '\\"', "\n": "\\n", "\t": "\\t", "\r": "\\r"}
-_UNSAFE = re.compile(r'[\\"\x00-\x1f\x7f]')
+# Besides ASCII controls: C1 controls (a Latin-1 byte 0x85 is NEL), the Unicode line and
+# paragraph separators some editors and parsers break lines at, and lone surrogates, which
+# cannot even be encoded as UTF-8 (the write would fail).
+_UNSAFE = re.compile('[\\\\"\x00-\x1f\x7f-\x9f\u2028\u2029\ud800-\udfff]')
 
 
 def quote(text: str) -> str:
     """A MEL string literal holding ``text``. Control characters other than newline,
-    tab and CR become ``?``; non-ASCII characters are kept (the file is UTF-8)."""
+    tab and CR (C1 controls, U+2028/9, lone surrogates too) become ``?``; other non-ASCII
+    characters are kept (the file is UTF-8)."""
     return '"' + _UNSAFE.sub(lambda m: _ESCAPES.get(m.group(), "?"), text) + '"'
 
 

@@ -172,6 +172,7 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
         siblings = stack[-1].children if stack else top  # type: ignore[assignment]
 
     match = _STATEMENT.match
+    next_close = -1  # offset of the first '}' at or after the last bulk list's body
     while True:
         m = match(text, pos)
         if m is None:  # cannot happen (every character is space, junk or a brace); never crash
@@ -194,8 +195,14 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
             pos = m.end()
             if m.start("brace") >= 0:
                 if kw in BULK_KEYWORDS:
-                    close = text.find("}", pos)
-                    nested = text.find("{", pos, close if close >= 0 else end)
+                    # The first '}' after pos, remembered: when lists keep losing their
+                    # braces (100 000 "*MESH_VERTEX_LIST {"), every one would otherwise
+                    # search the same far '}' again: quadratic time.
+                    if next_close < pos:
+                        found = text.find("}", pos)
+                        next_close = found if found >= 0 else end
+                    close = next_close
+                    nested = text.find("{", pos, close)
                     resume = None
                     block.raw_line = locate(pos)[0]
                     if nested >= 0:
@@ -208,7 +215,7 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
                         ln2 = locate(close)[0]
                         on_problem(f"*{kw} opened at line {ln} is missing its closing brace"
                                    f" (a block opens at line {ln2}); closed it", ln, col)
-                    elif close < 0:
+                    elif close >= end:
                         on_problem(f"*{kw} opened at line {ln} is missing its closing brace"
                                    " (end of file); closed it", ln, col)
                         close = end

@@ -10,10 +10,11 @@ deterministic: the same calls give byte-identical files.
 
 from __future__ import annotations
 
+import math
 import os
 import re
 import tempfile
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -40,6 +41,10 @@ def _values(values: Iterable[Value]) -> str:
 class NodeBlock:
     """The ``createNode`` (or ``select -ne``) statement of one node and its attribute lines."""
 
+    #: Where a non-finite value is reported before it is written as 0 (set by MaWriter);
+    #: None: it raises, as a .ma cannot hold NaN or infinity.
+    on_problem: Callable[[str], None] | None = None
+
     def __init__(self, head: str, name: str, node_type: str, parent: str | None) -> None:
         self.head = head
         self.name = name
@@ -56,6 +61,11 @@ class NodeBlock:
         if size is not None:
             flags += f" -s {int(size)}"
         typed = f" -type {mel.quote(type)}" if type else ""
+        if self.on_problem is not None and any(
+                isinstance(v, (float, np.floating)) and not math.isfinite(v) for v in values):
+            self.on_problem(f"{self.name}{attr}: NaN or infinite value written as 0")
+            values = tuple(0.0 if isinstance(v, (float, np.floating)) and not math.isfinite(v)
+                           else v for v in values)
         self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed} {_values(values)};'
                           if values else f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed};')
         return self
@@ -74,6 +84,10 @@ class NodeBlock:
         n = arr.shape[0]
         if n == 0:
             return self
+        if self.on_problem is not None and arr.dtype.kind == "f" and not np.isfinite(arr).all():
+            bad = int((~np.isfinite(arr)).sum())
+            self.on_problem(f"{self.name}{attr}: {bad} NaN or infinite value(s) written as 0")
+            arr = np.where(np.isfinite(arr), arr, 0.0)
         body = mel.table(arr, integer=integer)
         typed = f' -type "{type}"' if type else ""
         base = mel.check_attr(attr)
@@ -128,7 +142,11 @@ class NodeBlock:
 class MaWriter:
     """Collects MA fragments from plugins and renders them in Maya's section order."""
 
-    def __init__(self, name: str, application: str = "sceneconv") -> None:
+    def __init__(self, name: str, application: str = "sceneconv",
+                 on_problem: Callable[[str], None] | None = None) -> None:
+        """``on_problem``: report (and write 0 for) a NaN or infinite attribute value, the
+        last line of defence against a plugin passing one through; without it they raise."""
+        self.on_problem = on_problem
         self.name = re.sub(r"[^A-Za-z0-9_.\-]", "_", name)
         self._requires: dict[str, str] = {"maya": MAYA_VERSION}
         self._units: dict[str, str] = {"l": "centimeter", "a": "degree", "t": "film"}
@@ -176,6 +194,7 @@ class MaWriter:
         if parent is not None:
             head += f' -p "{mel.check_name(parent)}"'
         block = NodeBlock(head + ";", name, node_type, parent)
+        block.on_problem = self.on_problem
         is_dag = dag if dag is not None else parent is not None
         (self._dag if is_dag else self._dg)[name] = block
         return block
@@ -195,6 +214,7 @@ class MaWriter:
         if default_node not in self._defaults:
             self._defaults[default_node] = NodeBlock(f"select -ne {default_node};", default_node,
                                                      "", None)
+            self._defaults[default_node].on_problem = self.on_problem
         return self._defaults[default_node]
 
     def script_node(self, name: str, before: str, script_type: int) -> None:
