@@ -276,37 +276,33 @@ def local_matrices(node: Node, times: np.ndarray, start: float) -> np.ndarray:
     if scl_t is not None:
         scl_axes = am.quat_from_matrix(scl_t.axes)
         first_stretch = sign * am.scale_matrix(scl_t.values[0], scl_t.axes[0])
-    out = np.empty((len(times), 4, 4))
+    n = len(times)
+    pos = np.broadcast_to(pos_static, (n, 3)).copy()
+    stretch = np.broadcast_to(p_static, (n, 3, 3)).copy()
+    quats = np.empty((n, 4)) if rot_t is not None else None
     for k, t in enumerate(times):
         t = float(t)
         if pos_t is not None:
-            pos = am.eval_vector(pos_t, pos_t.values, t)
             a = _lead(pos_t, t, start)
-            if a is not None:
-                pos = pos_static + a * (pos_t.values[0] - pos_static)
-        else:
-            pos = pos_static
+            pos[k] = (pos_static + a * (pos_t.values[0] - pos_static) if a is not None
+                      else am.eval_vector(pos_t, pos_t.values, t))
         if rot_t is not None:
             a = _lead(rot_t, t, start)
-            q = (am.slerp(q_static4, rot_q[0], a) if a is not None
-                 else am.eval_rotation(rot_t, rot_q, t))
-            rot = am.matrix_from_quat(q[None])[0]
-        else:
-            rot = q_static
+            quats[k] = (am.slerp(q_static4, rot_q[0], a) if a is not None
+                        else am.eval_rotation(rot_t, rot_q, t))
         if scl_t is not None:
             a = _lead(scl_t, t, start)
             if a is not None:
-                stretch = p_static + a * (first_stretch - p_static)
+                stretch[k] = p_static + a * (first_stretch - p_static)
             else:
                 f = am.eval_vector(scl_t, scl_t.values, t)
                 ax = am.eval_rotation(_as_linear(scl_t), scl_axes, t)
-                stretch = sign * am.scale_matrix(f, am.matrix_from_quat(ax[None])[0])
-        else:
-            stretch = p_static
-        m = np.eye(4)
-        m[:3, :3] = stretch @ rot
-        m[3, :3] = pos
-        out[k] = m
+                stretch[k] = sign * am.scale_matrix(f, am.matrix_from_quat(ax[None])[0])
+    rot = am.matrix_from_quat(quats) if quats is not None else np.broadcast_to(q_static, (n, 3, 3))
+    out = np.zeros((n, 4, 4))
+    out[:, :3, :3] = stretch @ rot
+    out[:, 3, :3] = pos
+    out[:, 3, 3] = 1.0
     return out
 
 
