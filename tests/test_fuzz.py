@@ -1,0 +1,134 @@
+"""Property tests: the robustness contract holds for generated and mutated input.
+
+CI's share of the fuzzing (a few thousand examples, derandomized so CI is stable); the
+long run (100 000+ inputs) is ``fuzz/fuzz_convert.py``, see fuzz/README.md and
+docs/robustness.md. The oracle is support/robust.py: convert() returns a strict .ma or
+raises a located InputError, nothing else, within a time limit.
+"""
+
+from __future__ import annotations
+
+import random
+import tempfile
+from pathlib import Path
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+import sceneconv
+from sceneconv.core import numeric
+from sceneconv.core.blocks import Block
+from sceneconv.core.errors import AseSyntaxError
+from sceneconv.core.mel import quote
+from sceneconv.core.reader import parse_segment
+from support.ase_fuzz import HOSTILE, KEYWORDS, NUMBERS, gen_scene, mutate_bytes, mutate_text
+from support.ma_reader import iter_strings
+from support.robust import run_contract
+
+DATA = Path(__file__).resolve().parent / "data" / "invalid"
+BASE = (DATA / "valid_base.ase").read_bytes()
+SEEDS = [p.read_bytes() for p in sorted(DATA.glob("*.ase"))]
+PM = sceneconv.make_plugin_manager()
+
+def fast(n: int) -> settings:
+    return settings(max_examples=n, deadline=None, derandomize=True, database=None,
+                    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+
+
+def _work() -> Path:
+    return Path(tempfile.mkdtemp(prefix="sceneconv-fuzz-"))
+
+
+WORK = _work()
+
+
+def _check(data: bytes, **options: object) -> None:
+    run_contract(data, WORK, pm=PM, options=dict(options) or None, timeout=30)
+
+
+@fast(500)
+@given(st.randoms(use_true_random=False), st.booleans())
+def test_generated_scenes(rnd: random.Random, strict: bool) -> None:
+    _check(gen_scene(rnd), strict=strict)
+
+
+@fast(400)
+@given(st.randoms(use_true_random=False), st.sampled_from(range(len(SEEDS))))
+def test_mutated_case_files(rnd: random.Random, which: int) -> None:
+    seed = SEEDS[which]
+    if rnd.random() < 0.5:
+        _check(mutate_bytes(rnd, seed))
+    else:
+        _check(mutate_text(rnd, seed.decode("utf-8", "replace")).encode("utf-8", "surrogatepass"))
+
+
+_edit = st.tuples(st.integers(0, len(BASE)), st.integers(0, 40),
+                  st.one_of(st.binary(max_size=24),
+                            st.sampled_from(KEYWORDS + NUMBERS + ["{", "}", '"']).map(str.encode)))
+
+
+@fast(400)
+@given(st.lists(_edit, min_size=1, max_size=5))
+def test_spliced_base_file(edits: list[tuple[int, int, bytes]]) -> None:
+    data = bytearray(BASE)
+    for pos, cut, insert in edits:
+        data[pos : pos + cut] = insert
+    _check(bytes(data))
+
+
+_ase_text = st.lists(
+    st.sampled_from(list(' \t\n\r{}"*:,.-+0123456789eE_ABCMESHVRTXLIN\x00\xa0\x1c')
+                    + KEYWORDS + NUMBERS + HOSTILE),
+    max_size=200).map("".join)
+
+
+@fast(1500)
+@given(_ase_text)
+def test_reader_only_raises_located_syntax_errors(text: str) -> None:
+    problems: list[tuple[str, int, int]] = []
+    try:
+        blocks = parse_segment(text, 1, "t.ase", lambda m, ln, c: problems.append((m, ln, c)))
+    except AseSyntaxError as exc:
+        assert exc.line >= 1 and exc.col >= 1
+        return
+    lines = text.count("\n") + 1
+    assert all(1 <= ln <= lines and c >= 1 for _, ln, c in problems)
+    stack = list(blocks)
+    while stack:  # every block located inside the text
+        b = stack.pop()
+        assert 1 <= b.line <= lines
+        stack.extend(b.children or ())
+
+
+_row_body = st.lists(st.one_of(st.sampled_from(["*MESH_VERTEX", "*MESH_FACE", "*MESH_TVERT",
+                                                "A:", "B:", "C:", "*MESH_MTLID", "\n", "\n"]),
+                               st.sampled_from(NUMBERS), st.integers(-5, 10).map(str)),
+                     max_size=80).map(" ".join)
+
+
+@fast(600)
+@given(_row_body, st.one_of(st.none(), st.integers(-3, 10**13)))
+def test_numeric_lists_never_raise_and_stay_small(body: str, declared: int | None) -> None:
+    def problem(message: str, line: int, col: int) -> None:
+        assert isinstance(message, str) and line >= 0 and col >= 0
+
+    block = Block("MESH_VERTEX_LIST", "", 3, 1, "t.ase", children=[], raw=body, raw_line=3)
+    table = numeric.rows(block, "MESH_VERTEX", 4, problem)
+    values, present = numeric.by_index(table, declared, "vertex", block, problem)
+    assert len(values) == len(present) <= numeric.max_index_for(len(table))
+    assert np.isfinite(numeric.finite_or_zero(values, "v", block, problem)).all()
+    fblock = Block("MESH_FACE_LIST", "", 3, 1, "t.ase", children=[], raw=body, raw_line=3)
+    faces = numeric.faces(fblock, problem)
+    assert len(faces.index) == len(faces.abc) == len(faces.mtlid) == len(faces.smoothing)
+
+
+@fast(500)
+@given(st.text())
+def test_quote_round_trips(text: str) -> None:
+    strings = [v for _, v in iter_strings(f"fileInfo \"k\" {quote(text)};\n")]
+    assert len(strings) == 2
+    value = strings[1]
+    assert len(value) == len(text)
+    for a, b in zip(text, value):
+        assert a == b or b == "?"
