@@ -133,7 +133,9 @@ def by_index(
                 block.line, block.col)
     out = np.zeros((size, vals.shape[1]), dtype=np.float64)
     present = np.zeros(size, dtype=bool)
-    if len(np.unique(idx)) != len(idx):
+    # Rows are nearly always 0..n-1 in order; only otherwise pay for a sort.
+    in_order = bool(len(idx) == size and (idx == np.arange(size)).all())
+    if not in_order and len(np.unique(idx)) != len(idx):
         problem(f"duplicate {what} indices in *{block.keyword}; the last row wins",
                 block.line, block.col)
     out[idx] = vals
