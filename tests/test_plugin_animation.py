@@ -56,6 +56,20 @@ def _convert(src: Path, tmp_path: Path, disable: tuple[str, ...] = (), **options
     return out
 
 
+@pytest.fixture(scope="module")
+def converted(tmp_path_factory):
+    """Default conversion of a corpus file, parsed once per module: rel -> (ma, ref, index)."""
+    cache: dict[str, tuple] = {}
+
+    def get(rel: str):
+        if rel not in cache:
+            src = _corpus(rel)
+            ma = parse_file(_convert(src, tmp_path_factory.mktemp("anim")))
+            cache[rel] = (ma, AseAnimation(src), curves_by_node(ma))
+        return cache[rel]
+    return get
+
+
 def _rotation(m: np.ndarray) -> np.ndarray:
     u, _, vt = np.linalg.svd(m[:3, :3])
     r = u @ vt
@@ -82,11 +96,8 @@ def _frame_of(ma, node, ref: AseAnimation, ticks: float = 0.0) -> np.ndarray:
 
 
 @pytest.mark.parametrize("rel", ANIMATED)
-def test_corpus_world_transform_at_every_key(rel: str, tmp_path: Path) -> None:
-    src = _corpus(rel)
-    ma = parse_file(_convert(src, tmp_path))
-    ref = AseAnimation(src)
-    index = curves_by_node(ma)
+def test_corpus_world_transform_at_every_key(rel: str, converted) -> None:
+    ma, ref, index = converted(rel)
     extent = max(float(np.abs(n.world0[3, :3]).max()) for n in ref.nodes.values())
     tol = 1e-3 * max(extent, 1.0) + 2e-3
     animated = ref.animated()
@@ -122,19 +133,12 @@ def _assimp_channels(src: Path) -> list[dict]:
     return [c for a in doc.get("animations", ()) for c in a.get("channels", ())]
 
 
-@pytest.mark.parametrize("rel", ["assimp/models/ASE/RotatingCube.ASE",
-                                 "assimp/models/ASE/anim.ASE",
-                                 "assimp/models/ASE/CameraRollAnim.ase",
-                                 "kgca/object/BoxAnim50.ASE",
-                                 "kgca/object/Turret.ASE"])
-def test_local_keys_agree_with_assimp(rel: str, tmp_path: Path) -> None:
+@pytest.mark.parametrize("rel", ANIMATED)
+def test_local_keys_agree_with_assimp(rel: str, converted) -> None:
     """Assimp applies the same accumulation (``cur * q``, w negated): its local keys, at
     its own key times, equal the converted curves mapped back to Max parent space."""
-    src = _corpus(rel)
-    channels = _assimp_channels(src)
-    ma = parse_file(_convert(src, tmp_path))
-    ref = AseAnimation(src)
-    index = curves_by_node(ma)
+    channels = _assimp_channels(_corpus(rel))
+    ma, ref, index = converted(rel)
     compared = 0
     for ch in channels:
         node = ref.nodes.get(ch["name"])
@@ -142,21 +146,23 @@ def test_local_keys_agree_with_assimp(rel: str, tmp_path: Path) -> None:
             continue
         mnode = _maya_name(ma, node.name)
         frame = _frame_of(ma, mnode, ref)
-        parent = node.parent
-        for t, (w, x, y, z) in ch["rotationkeys"] if node.rot is not None else ():
-            got = world_matrices(ma, mnode.key, np.array([t / ref.tpf]), index)[0]
-            pw = np.eye(4) if parent is None else ref.world(parent, float(t))
-            # Max world from Maya world, then local = world . parent world^-1.
-            max_world = np.linalg.inv(frame) @ got @ Z_TO_Y.T
-            local = max_world @ np.linalg.inv(pw)
+        rot_keys = ch["rotationkeys"] if node.rot is not None else []
+        pos_keys = ch["positionkeys"] if node.pos is not None else []
+        ticks = np.array([k[0] for k in rot_keys] + [k[0] for k in pos_keys], dtype=float)
+        if not len(ticks):
+            continue
+        got = world_matrices(ma, mnode.key, ticks / ref.tpf, index)
+        locals_ = []
+        for k, t in enumerate(ticks):
+            pw = np.eye(4) if node.parent is None else ref.world(node.parent, float(t))
+            # Max world from Maya world (Maya = F . W . C), then local = W . parent W^-1
+            locals_.append(np.linalg.inv(frame) @ got[k] @ Z_TO_Y.T @ np.linalg.inv(pw))
+        for k, (t, (w, x, y, z)) in enumerate(rot_keys):
             want = Rotation.from_quat([x, y, z, w]).as_matrix().T  # column -> row vectors
-            assert _angle_deg(local, np.pad(want, (0, 1))) <= 0.1, (node.name, t)
+            assert _angle_deg(locals_[k], np.pad(want, (0, 1))) <= 0.1, (node.name, t)
             compared += 1
-        for t, p in ch["positionkeys"] if node.pos is not None else ():
-            got = world_matrices(ma, mnode.key, np.array([t / ref.tpf]), index)[0]
-            pw = np.eye(4) if parent is None else ref.world(parent, float(t))
-            local = np.linalg.inv(frame) @ got @ Z_TO_Y.T @ np.linalg.inv(pw)
-            assert np.allclose(local[3, :3], p, atol=2e-3), (node.name, t)
+        for k, (t, p) in enumerate(pos_keys):
+            assert np.allclose(locals_[len(rot_keys) + k][3, :3], p, atol=2e-3), (node.name, t)
             compared += 1
     assert compared > 0
 

@@ -6,9 +6,11 @@ Facts relied on (ase-format.md §10, ma-format.md §3.5):
   the scene plugin picks the Maya time unit from SCENE_FRAMESPEED, so frames are Maya times.
 - Values are parent-relative. Positions and scales are absolute; rotations are increments
   accumulated as ``A_k = A_{k-1} @ M(axis_k, angle_k)`` (row vectors, see
-  :mod:`.animation_math`). A track may start after the scene start (the exporter skips
-  identical samples): before its first key the node keeps its NODE_TM pose, so a key
-  holding that pose is added at the scene start.
+  :mod:`.animation_math`). The exporter writes a sample only if it differs from the
+  previous *sample* (``prevQ = ap.q`` / ``prevFac = ap.k`` are updated before the skip), so
+  across a gap the value held: a hold key goes one sample step (the file's smallest sample
+  spacing) before the next key. Likewise before a late first key (BoxAnim50: tick 1600)
+  the node keeps its NODE_TM pose, with a key at the scene start.
 - A ``TM_ANIMATION`` whose NODE_NAME is ``<name>.Target`` moves the target node (kind
   "TARGET", made by the hierarchy plugin, a scene root).
 
