@@ -344,3 +344,34 @@ def test_target_track_moves_target_node(tmp_path: Path) -> None:
     got = world_matrices(ma, target.key, np.array([t / 160.0]), index)[0]
     assert np.allclose(got[3, :3], (ref.world(ref.nodes["Camera01.Target"], t) @ Z_TO_Y)[3, :3],
                        atol=1e-3)
+
+
+def test_cli_bake_option_and_nothing_left_unhandled(tmp_path: Path) -> None:
+    """``sceneconv convert --bake-animation`` works from the command line, and no
+    TM_ANIMATION / visibility keyword of the fixtures or the corpus is left unreported."""
+    from sceneconv.cli import main
+
+    out = tmp_path / "spin.ma"
+    assert main(["convert", str(DATA / "spin720.ase"), "-o", str(out), "-q",
+                 "--bake-animation"]) == 0
+    ry = curves_by_node(parse_file(out))[_maya_name(parse_file(out), "Spinner").key]["ry"]
+    assert np.array_equal(ry.times, np.arange(0, 81))
+    sources = [DATA / n for n in ("linear.ase", "bezier.ase", "tcb.ase")]
+    sources += [CORPUS / rel for rel in ANIMATED if (CORPUS / rel).exists()]
+    for src in sources:
+        report = convert_file(src, tmp_path / "x.ma")
+        left = [p for p in report.unhandled if "TM_ANIMATION" in p or "VISIBILITY" in p]
+        assert not left, (src.name, left)
+
+
+def test_target_animation_without_target_is_reported(tmp_path: Path) -> None:
+    text = (DATA / "linear.ase").read_text().replace('*NODE_NAME "LinBox"\n\t\t*CONTROL_POS',
+                                                     '*NODE_NAME "LinBox.Target"\n\t\t*CONTROL_POS')
+    assert '"LinBox.Target"' in text
+    src = tmp_path / "no_target.ase"
+    src.write_text(text)
+    report = convert_file(src, tmp_path / "no_target.ma")
+    assert any("no target" in p.message for p in report.problems), report.problems
+    ma = parse_file(tmp_path / "no_target.ma")
+    _, curves = _node_curves(ma, curves_by_node(ma), "LinBox")
+    assert set(curves) == {"v"}  # only the visibility track remains
