@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from scipy.spatial.transform import Rotation, Slerp
+from scipy.spatial.transform import Rotation
 
 from sceneconv.core.convert import convert_file
 from sceneconv.core.manager import make_plugin_manager
@@ -375,3 +375,28 @@ def test_target_animation_without_target_is_reported(tmp_path: Path) -> None:
     ma = parse_file(tmp_path / "no_target.ma")
     _, curves = _node_curves(ma, curves_by_node(ma), "LinBox")
     assert set(curves) == {"v"}  # only the visibility track remains
+
+
+def test_curve_evaluator_on_maya_saved_curves() -> None:
+    """``support.anim_eval`` on curves Maya itself wrote (auto, fixed and step tangents):
+    keys are hit exactly, auto/clamped segments stay within their keys' range."""
+    root = CORPUS.parent / "ma"
+    files = sorted(p for p in root.rglob("*.ma") if "animCurveT" in p.read_text(errors="ignore"))
+    if not files:
+        pytest.skip(f"no Maya-saved animation curves under {root}")
+    seen = 0
+    for path in files:
+        ma = parse_file(path)
+        for per in curves_by_node(ma).values():
+            for c in per.values():
+                assert np.allclose(evaluate(c, c.times), c.values), (path.name, c.name)
+                if len(c.times) < 2:
+                    continue
+                mid = (c.times[:-1] + c.times[1:]) / 2
+                got = evaluate(c, mid)
+                lo = np.minimum(c.values[:-1], c.values[1:])
+                hi = np.maximum(c.values[:-1], c.values[1:])
+                smooth = np.isin(c.tout[:-1], (18, 10)) & np.isin(c.tin[1:], (18, 10))
+                assert np.all((got >= lo - 1e-9) | ~smooth) and np.all((got <= hi + 1e-9) | ~smooth)
+                seen += 1
+    assert seen > 0

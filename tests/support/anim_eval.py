@@ -11,7 +11,7 @@ neighbour, so the curve does not overshoot), 1 fixed (``kiy/kix`` etc., ``kix`` 
 so the slope per frame is ``(kiy / kix) / fps``). Before the first and after the last key
 the value is held (pre/post infinity "constant", Maya's default).
 
-:func:`animated_world_matrix` substitutes the curve values for the attributes they drive
+:func:`world_matrices` substitutes the curve values for the attributes they drive
 (``connectAttr curve.o node.tx``) and composes the DAG chain with ``ma_reader``'s own
 transform evaluation.
 """
