@@ -90,6 +90,9 @@ class Node:
     shape_type: str | None = None  # Maya shape created under the transform, if any
     shape_name: str = ""
     mesh: Mesh | None = None
+    #: Maya channels (short names, "rx") a plugin drives through a connection, claimed in
+    #: ``sceneconv_scene_built``. A plug takes one input: others must leave these alone.
+    driven: set[str] = field(default_factory=set)
     extras: dict[str, Any] = field(default_factory=dict)  # "plugin.key" -> data
 
     @property

@@ -21,7 +21,6 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
 from sceneconv.core.model import Node
 from sceneconv.core.transform import euler_xyz
@@ -76,25 +75,15 @@ def world_up(ctx: ConvertContext) -> np.ndarray:
     return ctx.axes.points(np.array([[0.0, 0.0, 1.0]]))[0]
 
 
-def own_rotation_track(block: Block, name: str) -> bool:
-    """Does the object block carry a rotation track for the node itself (not its target)?"""
-    for tm in block.iter("TM_ANIMATION"):
-        if (tm.get_text("NODE_NAME", name) or name) != name:
-            continue
-        if any(c.keyword.startswith("CONTROL_ROT_") for c in tm.children or ()):
-            return True
-    return False
-
-
-def aim_drives_rotation(node: Node, prefix: str, ctx: ConvertContext) -> bool:
+def aim_drives_rotation(node: Node) -> bool:
     """Whether the aim constraint may drive the node's rotate channels.
 
-    When the node has its own Max rotation track (Max's look-at result, with roll) and the
-    animation plugin is active (it leaves ``ctx.state["animation"]``), that plugin's curves
-    drive ``.r``: exact on every source frame, roll included, and a Maya plug takes only one
-    input. Then no constraint is written and the baked curves keep the node aimed.
+    When another plugin already drives a rotate channel (the animation plugin's curves
+    for a Max rotation track, which is Max's look-at result with roll, exact on every
+    source frame), a Maya plug takes only one input: no constraint is written then, and
+    the baked curves keep the node aimed.
     """
-    return not (node.extras.get(f"{prefix}.own_rotation_track") and "animation" in ctx.state)
+    return not (node.driven & {"r", "rx", "ry", "rz"})
 
 
 def emit_aim(node: Node, constraint: str, writer: MaWriter, ctx: ConvertContext) -> None:

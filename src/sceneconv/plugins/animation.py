@@ -338,6 +338,7 @@ def _node_curves(node: Node, ctx: ConvertContext, bake: bool) -> list[Curve]:
             continue
         name = ctx.names.claim(f"{node.maya_name}_{long}")
         curves.append(Curve(name, ctype, frames, col, f"{node.maya_name}.{short}"))
+        node.driven.add(short)
     return curves
 
 

@@ -32,8 +32,7 @@ from sceneconv.core.context import ConvertContext
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.model import Node, Scene
 from sceneconv.core.writer import MaWriter
-from sceneconv.plugins._lightcam import (aim_drives_rotation, changes, emit_aim, emit_curve,
-                                         own_rotation_track)
+from sceneconv.plugins._lightcam import aim_drives_rotation, changes, emit_aim, emit_curve
 
 #: Film aperture written on every camera: 36 x 24 mm (Maya's default 35mm full aperture,
 #: and Max's default aperture width of 36 mm), in inches.
@@ -94,7 +93,6 @@ def _camera(block: Block, ctx: ConvertContext) -> None:
     node.extras["camera.type"] = kind
     if node.target is not None:
         node.target.shape_type = "locator"  # Maya's camera aim is a locator users can grab
-        node.extras["camera.own_rotation_track"] = own_rotation_track(block, node.name)
     node.extras["camera.keys"] = []
     ctx.report.count("cameras")
 
@@ -174,7 +172,7 @@ def _emit_camera(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     shape.set_string(".hc", "viewSet -p %camera")
     _emit_keys(node, writer, ctx)
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
-    if node.target is not None and aim_drives_rotation(node, "camera", ctx):
+    if node.target is not None and aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
         node.extras["camera.aim_constraint"] = constraint
         emit_aim(node, constraint, writer, ctx)

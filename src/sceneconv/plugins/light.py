@@ -42,8 +42,7 @@ from sceneconv.core.context import ConvertContext
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.model import Node, Scene
 from sceneconv.core.writer import MaWriter
-from sceneconv.plugins._lightcam import (aim_drives_rotation, changes, emit_aim, emit_curve,
-                                         own_rotation_track)
+from sceneconv.plugins._lightcam import aim_drives_rotation, changes, emit_aim, emit_curve
 
 MAYA_TYPES = {"Omni": "pointLight", "Target": "spotLight", "Free": "spotLight",
               "Directional": "directionalLight"}
@@ -103,7 +102,6 @@ def _light(block: Block, ctx: ConvertContext) -> None:
     node.shape_type = "light"  # the Maya type is settled once the settings are read
     if node.target is not None:
         node.target.shape_type = "locator"
-        node.extras["light.own_rotation_track"] = own_rotation_track(block, node.name)
     ctx.report.count("lights")
 
 
@@ -240,7 +238,7 @@ def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     writer.connect(f"{node.shape_name}.ltd", ":lightList1.l", next_available=True)
     writer.connect(f"{node.maya_name}.iog", ":defaultLightSet.dsm", next_available=True)
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
-    if node.target is not None and aim_drives_rotation(node, "light", ctx):
+    if node.target is not None and aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
         node.extras["light.aim_constraint"] = constraint
         emit_aim(node, constraint, writer, ctx)
