@@ -62,3 +62,21 @@ def test_mirror_goes_into_scale():
 def test_euler_inverts_rotation_xyz():
     for r in ((10, 20, 30), (-170, 80, 5), (0, -45, 120)):
         np.testing.assert_allclose(euler_xyz(rotation_xyz(*r)), r, atol=1e-9)
+
+
+def test_batched_local_matches_the_single_node_formula() -> None:
+    from sceneconv.core.axes import Axes
+
+    rng = np.random.default_rng(7)
+    for up in ("y", "z"):
+        axes = Axes(up)
+        mats = np.tile(np.eye(4), (6, 1, 1))
+        mats[:, :3, :3] = rng.normal(size=(6, 3, 3))
+        mats[:, 3, :3] = rng.normal(size=(6, 3))
+        native = np.array([False, True, False, True, False, True])
+        parent = np.array([-1, -1, 0, 0, 1, 1])
+        batched = axes.local_many(mats, native, parent)
+        for k in range(6):
+            single = axes.local(mats[k], bool(native[k]),
+                                None if parent[k] < 0 else bool(parent[k]))
+            np.testing.assert_allclose(batched[k], single, atol=1e-12)

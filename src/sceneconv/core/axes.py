@@ -57,6 +57,17 @@ class Axes:
         right = self.change if parent_native is None else np.linalg.inv(self.frame(parent_native))
         return self.frame(native) @ max_local @ right
 
+    def local_many(self, max_local: np.ndarray, native: np.ndarray,
+                   parent_native: np.ndarray) -> np.ndarray:
+        """:meth:`local` for K nodes at once: ``native`` (K,) bool; ``parent_native`` (K,)
+        int, -1 for a scene root, else 0/1 (the parent's ``native_axes``)."""
+        frames = np.where(np.asarray(native, bool)[:, None, None], np.eye(4), self.change_inv)
+        pn = np.asarray(parent_native)
+        # inverse(frame(parent)): identity for native parents, C for converted ones.
+        right = np.where((pn == 1)[:, None, None], np.eye(4), self.change)
+        right = np.where((pn == -1)[:, None, None], self.change, right)
+        return frames @ max_local @ right
+
     def points(self, max_points: np.ndarray) -> np.ndarray:
         """Max world points (N, 3) -> Maya world points."""
         return max_points @ self.change[:3, :3]

@@ -59,28 +59,40 @@ def compose(trs: TRS) -> np.ndarray:
     return m
 
 
+def decompose_stack(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(K, 4, 4) row-vector affine matrices -> translate, rotation (K, 3, 3), scale, shear
+    (each (K, 3)), exact for any invertible matrix, vectorised over K.
+
+    ``lin = L @ R`` with ``L`` lower triangular (``S @ SH``) is an LQ decomposition, i.e. a
+    QR of ``lin^T``; a mirror (negative determinant) goes into scale X.
+    """
+    lin = m[:, :3, :3]
+    q, u = np.linalg.qr(np.swapaxes(lin, 1, 2))
+    signs = np.sign(np.diagonal(u, axis1=1, axis2=2)).copy()
+    signs[signs == 0] = 1.0
+    q = q * signs[:, None, :]  # make the diagonal of u positive
+    u = u * signs[:, :, None]
+    neg = np.linalg.det(q) < 0
+    q[neg, :, 0] *= -1
+    u[neg, 0, :] *= -1
+    lower = np.swapaxes(u, 1, 2)
+    rot = np.swapaxes(q, 1, 2)
+    sx, sy, sz = lower[:, 0, 0], lower[:, 1, 1], lower[:, 2, 2]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        shear = np.stack([np.where(sy != 0, lower[:, 1, 0] / sy, 0.0),
+                          np.where(sz != 0, lower[:, 2, 0] / sz, 0.0),
+                          np.where(sz != 0, lower[:, 2, 1] / sz, 0.0)], axis=1)
+    return m[:, 3, :3].copy(), rot, np.stack([sx, sy, sz], axis=1), shear
+
+
+def decompose_many(m: np.ndarray) -> list[TRS]:
+    """:func:`decompose` for a stack (K, 4, 4), in one vectorised pass."""
+    t, rot, s, sh = decompose_stack(np.asarray(m, dtype=np.float64))
+    r = euler_xyz(rot)
+    return [TRS(tuple(a), tuple(b), tuple(c), tuple(d))  # type: ignore[arg-type]
+            for a, b, c, d in zip(t.tolist(), r.tolist(), s.tolist(), sh.tolist())]
+
+
 def decompose(matrix: np.ndarray) -> TRS:
     """4x4 row-vector affine matrix -> Maya t, r, s, sh (exact for any invertible matrix)."""
-    m = np.asarray(matrix, dtype=np.float64)
-    lin = m[:3, :3]
-    # lin = L @ R with L lower triangular (= S @ SH): an LQ decomposition, i.e. QR of lin^T.
-    q, u = np.linalg.qr(lin.T)
-    signs = np.sign(np.diag(u))
-    signs[signs == 0] = 1.0
-    q = q * signs  # make the diagonal of u positive
-    u = (u.T * signs).T
-    if np.linalg.det(q) < 0:  # mirrored: put the reflection into scale X
-        q[:, 0] = -q[:, 0]
-        u[0, :] = -u[0, :]
-    lower = u.T
-    rot = q.T
-    sx, sy, sz = lower[0, 0], lower[1, 1], lower[2, 2]
-    shear = (lower[1, 0] / sy if sy else 0.0, lower[2, 0] / sz if sz else 0.0,
-             lower[2, 1] / sz if sz else 0.0)
-    r = euler_xyz(rot)
-    return TRS(
-        translate=(float(m[3, 0]), float(m[3, 1]), float(m[3, 2])),
-        rotate=(float(r[0]), float(r[1]), float(r[2])),
-        scale=(float(sx), float(sy), float(sz)),
-        shear=tuple(float(v) for v in shear),  # type: ignore[arg-type]
-    )
+    return decompose_many(np.asarray(matrix, dtype=np.float64)[None])[0]

@@ -41,7 +41,7 @@ from sceneconv.core.context import ConvertContext
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.errors import AseSyntaxError
 from sceneconv.core.model import Node, Scene
-from sceneconv.core.transform import decompose, euler_xyz
+from sceneconv.core.transform import decompose, decompose_stack, euler_xyz
 from sceneconv.core.writer import MaWriter
 from sceneconv.plugins import animation_math as am
 
@@ -322,7 +322,7 @@ def _node_curves(node: Node, ctx: ConvertContext, bake: bool) -> list[Curve]:
     parent_native = None if parent is None else parent.native_axes
     local = ctx.axes.local(local_matrices(node, times, start), node.native_axes, parent_native)
     static = decompose(ctx.axes.local(node.local_max(), node.native_axes, parent_native))
-    t, rot, s, shear = am.decompose_stack(local)
+    t, rot, s, shear = decompose_stack(local)
     r = am.unwrap_euler(euler_xyz(rot), seed=np.array(static.rotate))
     if np.abs(shear - np.array(static.shear)).max() > 1e-5:
         ctx.problem(f"animation of {node.name!r} shears its transform (non-uniform scale under"

@@ -310,28 +310,6 @@ def scale_matrix(factors: np.ndarray, axis_rot: np.ndarray) -> np.ndarray:
 # -- matrices -> Maya channels -------------------------------------------------------------
 
 
-def decompose_stack(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """Vectorised :func:`sceneconv.core.transform.decompose`: (K, 4, 4) -> t, rot (K, 3, 3),
-    scale, shear (each (K, 3)); same LQ factorisation and mirror rule."""
-    lin = m[:, :3, :3]
-    q, u = np.linalg.qr(np.swapaxes(lin, 1, 2))
-    signs = np.sign(np.diagonal(u, axis1=1, axis2=2)).copy()
-    signs[signs == 0] = 1.0
-    q = q * signs[:, None, :]
-    u = u * signs[:, :, None]
-    neg = np.linalg.det(q) < 0
-    q[neg, :, 0] *= -1
-    u[neg, 0, :] *= -1
-    lower = np.swapaxes(u, 1, 2)
-    rot = np.swapaxes(q, 1, 2)
-    sx, sy, sz = lower[:, 0, 0], lower[:, 1, 1], lower[:, 2, 2]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        shear = np.stack([np.where(sy != 0, lower[:, 1, 0] / sy, 0.0),
-                          np.where(sz != 0, lower[:, 2, 0] / sz, 0.0),
-                          np.where(sz != 0, lower[:, 2, 1] / sz, 0.0)], axis=1)
-    return m[:, 3, :3].copy(), rot, np.stack([sx, sy, sz], axis=1), shear
-
-
 def unwrap_euler(angles: np.ndarray, seed: np.ndarray | None = None) -> np.ndarray:
     """Euler filter for xyz angles in degrees (K, 3): pick, per key, the equivalent triple
     (``(x, y, z)`` or ``(x+180, 180-y, z+180)``, each shifted by whole turns) nearest the

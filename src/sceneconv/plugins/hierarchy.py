@@ -18,7 +18,7 @@ from sceneconv.core.context import ConvertContext
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.errors import InputError
 from sceneconv.core.model import Node, Scene
-from sceneconv.core.transform import decompose
+from sceneconv.core.transform import decompose_many
 from sceneconv.core.writer import MaWriter
 
 OBJECTS = ("GEOMOBJECT", "HELPEROBJECT", "CAMERAOBJECT", "LIGHTOBJECT", "SHAPEOBJECT")
@@ -169,11 +169,21 @@ def _depth_first(scene: Scene) -> list[Node]:
 
 @hookimpl(tryfirst=True)
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
-    for node in _depth_first(scene):
+    nodes = _depth_first(scene)
+    if not nodes:
+        return
+    # All nodes at once: one batched inverse, axis change and decomposition instead of a
+    # few dozen small numpy calls per node (2 000-object files spent most time there).
+    index = {id(n): i for i, n in enumerate(nodes)}
+    worlds = np.stack([n.world for n in nodes])
+    parent_of = np.array([index[id(n.parent)] if n.parent is not None else -1 for n in nodes])
+    parent_worlds = np.where((parent_of >= 0)[:, None, None], worlds[parent_of], np.eye(4))
+    max_local = worlds @ np.linalg.inv(parent_worlds)
+    native = np.array([n.native_axes for n in nodes])
+    parent_native = np.where(parent_of >= 0, native[parent_of].astype(int), -1)
+    all_trs = decompose_many(ctx.axes.local_many(max_local, native, parent_native))
+    for node, trs in zip(nodes, all_trs):
         parent = node.parent
-        local = ctx.axes.local(node.local_max(), node.native_axes,
-                               None if parent is None else parent.native_axes)
-        trs = decompose(local)
         t = writer.create_node("transform", node.maya_name,
                                parent.maya_name if parent else None, dag=True)
         t.add_string_attr("aseName", "aseName")
