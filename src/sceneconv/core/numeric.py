@@ -114,7 +114,12 @@ def by_index(
     small count are kept (dropping them would lose data), and a too large or absurd
     count allocates nothing, since memory follows the file's content, not its claims.
     """
-    idx_f = table[:, 0] if len(table) else np.zeros(0)
+    n = len(table)
+    idx_f = table[:, 0] if n else np.zeros(0)
+    # Fast path, the normal case: rows numbered 0..n-1 in order, as many as declared.
+    if n and (declared is None or declared == n) and idx_f[0] == 0 and idx_f[-1] == n - 1 \
+            and (idx_f == np.arange(n)).all():
+        return table[:, 1:].copy(), np.ones(n, dtype=bool)
     ok = np.isfinite(idx_f) & (idx_f == np.floor(idx_f)) & (idx_f >= 0)
     # The output is sized by the largest index, so one absurd index (1e12) under a count
     # that claims as much would allocate terabytes. A real list numbers its rows 0..N-1;
