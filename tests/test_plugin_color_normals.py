@@ -16,9 +16,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sceneconv.core.convert import convert_file
 from support import ase_mini
-from support.ma_reader import mesh_points, parse_file
+from support.corpus import convert, corpus
+from support.ma_reader import mesh_points
 from support.ma_shading import (
     ase_world_normals,
     corner_order,
@@ -28,7 +28,6 @@ from support.ma_shading import (
 )
 
 ROOT = Path(__file__).resolve().parents[1]
-CORPUS = ROOT.parent / "shared" / "corpus" / "ase"
 DATA = ROOT / "tests" / "data" / "materials"
 
 COLOR_FILES = [
@@ -48,19 +47,6 @@ NORMAL_FILES = [
     "gtkradiant/wedge_45.ase",  # q3map2: MESH_NORMALS before MESH_FACE_LIST
     "assimp/models-nonbsd/ASE/Rifle.ase",  # AC3D: normals before TVERTs
 ]
-
-
-def corpus(rel: str) -> Path:
-    p = CORPUS / rel
-    if not p.is_file():
-        pytest.skip(f"ASE corpus file not found: {p} (expected ../shared/corpus next to the project)")
-    return p
-
-
-def convert(src: Path, tmp_path: Path, **options):
-    out = tmp_path / (src.stem + ".ma")
-    report = convert_file(src, out, options=options)
-    return parse_file(out), report
 
 
 def check_colors(ma, am: ase_mini.AseMesh) -> int:

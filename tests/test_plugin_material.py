@@ -12,32 +12,12 @@ from sceneconv.core.convert import convert_file
 from sceneconv.core.errors import StrictModeError
 from support import ase_mini
 from support.assimp_ref import assimp_json, assimp_meshes, require_assimp
+from support.corpus import CORPUS, convert, corpus, corpus_files
 from support.ma_reader import parse_file, poly_faces
 from support.ma_shading import face_shading, input_node, shape_of, surface_shader
 
 ROOT = Path(__file__).resolve().parents[1]
-CORPUS = ROOT.parent / "shared" / "corpus" / "ase"
 DATA = ROOT / "tests" / "data" / "materials"
-
-
-def corpus_files() -> list[Path]:
-    if not CORPUS.is_dir():
-        return []
-    return sorted(p for p in CORPUS.rglob("*") if p.is_file()
-                  and (p.suffix.lower() == ".ase" or p.name == "TestFormatDetection"))
-
-
-def corpus(rel: str) -> Path:
-    p = CORPUS / rel
-    if not p.is_file():
-        pytest.skip(f"ASE corpus file not found: {p} (expected ../shared/corpus next to the project)")
-    return p
-
-
-def convert(src: Path, tmp_path: Path, **options):
-    out = tmp_path / (src.stem + ".ma")
-    report = convert_file(src, out, options=options)
-    return parse_file(out), report
 
 
 def forward(path: str) -> str:

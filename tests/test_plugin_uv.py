@@ -12,14 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from sceneconv.core.convert import convert_file
 from support import ase_mini
 from support.assimp_ref import assimp_json, assimp_meshes, require_assimp
-from support.ma_reader import parse_file
+from support.corpus import convert, corpus
 from support.ma_shading import corner_order, mesh_corners, shape_of
 
 ROOT = Path(__file__).resolve().parents[1]
-CORPUS = ROOT.parent / "shared" / "corpus" / "ase"
 DATA = ROOT / "tests" / "data" / "materials"
 
 UV_FILES = [
@@ -30,19 +28,6 @@ UV_FILES = [
     "assimp/models-nonbsd/ASE/Rifle.ase",
     "darkradiant/test/resources/tdm/models/ase/tiles_with_shared_vertex_and_colour.ase",
 ]
-
-
-def corpus(rel: str) -> Path:
-    p = CORPUS / rel
-    if not p.is_file():
-        pytest.skip(f"ASE corpus file not found: {p} (expected ../shared/corpus next to the project)")
-    return p
-
-
-def convert(src: Path, tmp_path: Path, **options):
-    out = tmp_path / (src.stem + ".ma")
-    report = convert_file(src, out, options=options)
-    return parse_file(out), report
 
 
 def check_uvs(ma, am: ase_mini.AseMesh) -> int:
