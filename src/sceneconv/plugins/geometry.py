@@ -144,34 +144,35 @@ def edge_softness(signed: np.ndarray, smoothing: np.ndarray, nedges: int) -> np.
 
 def _poly_faces(signed: np.ndarray, uv_faces: list[tuple[int, np.ndarray]],
                 color_faces: list[tuple[int, np.ndarray]]) -> str:
-    """The polyFaces body: ``f 3 e0 e1 e2`` then ``mu``/``mc`` lines per face."""
+    """The polyFaces body: ``f 3 e0 e1 e2`` then ``mu``/``mc`` lines per face.
+
+    A face gets an ``mu``/``mc`` line for a set only if all its corners have a value there.
+    Faces are grouped by which sets they have (nearly always one group: all or none), and
+    each group is formatted in one call; then the rows are put back in face order.
+    """
     n = len(signed)
-    cols = [signed]
-    template = "f 3 %d %d %d"
-    per_face_ok = True
-    for s, uvf in uv_faces:
-        if (uvf < 0).any():
-            per_face_ok = False
-        cols.append(uvf)
-        template += f"\n\t\tmu {s} 3 %d %d %d"
-    for s, cf in color_faces:
-        if (cf < 0).any():
-            per_face_ok = False
-        cols.append(cf)
-        template += f"\n\t\tmc {s} 3 %d %d %d"
-    if per_face_ok:
+    sets = [(f"mu {s}", a) for s, a in uv_faces] + [(f"mc {s}", a) for s, a in color_faces]
+    if not sets:
+        return ("\n\t\t" + "f 3 %d %d %d\n\t\t" * n % tuple(signed.ravel().tolist())).rstrip()
+    has = np.stack([(a >= 0).all(axis=1) for _, a in sets], axis=1)  # (F, sets)
+    if has.all() or not has.any():  # one group: format everything in one call
+        on = has[0] if n else np.zeros(len(sets), bool)
+        template = "f 3 %d %d %d" + "".join(
+            f"\n\t\t{head} 3 %d %d %d" for (head, _), o in zip(sets, on) if o)
+        cols = [signed] + [a for (_, a), o in zip(sets, on) if o]
         flat = np.concatenate(cols, axis=1).ravel().tolist()
         return ("\n\t\t" + (template + "\n\t\t") * n % tuple(flat)).rstrip()
-    out = []
-    for i in range(n):  # slow path: some faces lack UVs or colours in some set
-        out.append("f 3 %d %d %d" % tuple(signed[i]))
-        for s, uvf in uv_faces:
-            if (uvf[i] >= 0).all():
-                out.append(f"mu {s} 3 %d %d %d" % tuple(uvf[i]))
-        for s, cf in color_faces:
-            if (cf[i] >= 0).all():
-                out.append(f"mc {s} 3 %d %d %d" % tuple(cf[i]))
-    return "\n\t\t" + "\n\t\t".join(out)
+    patterns, group = np.unique(has, axis=0, return_inverse=True)
+    rows: list[str] = [""] * n
+    for g, pattern in enumerate(patterns):
+        members = np.flatnonzero(group.reshape(-1) == g)
+        template = "f 3 %d %d %d" + "".join(
+            f"\n\t\t{head} 3 %d %d %d" for (head, _), on in zip(sets, pattern) if on)
+        cols = [signed[members]] + [a[members] for (_, a), on in zip(sets, pattern) if on]
+        text = (template + "\x00") * len(members) % tuple(np.concatenate(cols, axis=1).ravel().tolist())
+        for i, row in zip(members.tolist(), text.split("\x00")):
+            rows[i] = row
+    return "\n\t\t" + "\n\t\t".join(rows)
 
 
 def _ranges(indices: np.ndarray) -> list[str]:
