@@ -144,3 +144,17 @@ def test_face_mapped_material_on_mirrored_node(tmp_path):
         for k, v in enumerate(loop):
             np.testing.assert_allclose(uvs[face.mu[0][k]], want[i][v])
     assert "GEOMOBJECT/MESH/MESH_FACEMAPLIST" not in report.unhandled
+
+
+def test_dropped_w_coordinates_and_unconverted_projections_are_reported(tmp_path):
+    # Nothing is dropped silently: Maya UVs are 2-D and file textures have no spherical
+    # projection, so both losses must show up in the report.
+    src = (DATA / "face_materials.ase").read_text()
+    src = src.replace("*MESH_TVERT 0\t0.0000\t0.0000\t0.0000", "*MESH_TVERT 0\t0.0000\t0.0000\t0.5000", 1)
+    src = src.replace("*MAP_TYPE Screen", "*MAP_TYPE Spherical", 1)
+    path = tmp_path / "w.ase"
+    path.write_text(src)
+    _, report = convert(path, tmp_path)
+    messages = [p.message for p in report.problems]
+    assert any("W coordinate of 1 texture vertices dropped" in m for m in messages), messages
+    assert any("Spherical projection not converted" in m for m in messages), messages

@@ -190,8 +190,14 @@ def parse_map(block: Block, slot: str, kw_path: str, ctx: ConvertContext) -> Tex
         elif kw == "MAP_GENERIC":
             if child.children is not None:
                 tm.generic.append(parse_map(child, slot, f"{kw_path}/MAP_GENERIC", ctx))
-        elif kw in ("MAP_SUBNO", "MAP_TYPE"):
-            pass  # the slot number is implied by the keyword; MAP_TYPE "Screen" is normal UVs
+        elif kw == "MAP_SUBNO":
+            pass  # the slot number is implied by the keyword
+        elif kw == "MAP_TYPE":
+            # "Explicit" and (in exporter files) "Screen" mean the mesh's own UVs; the
+            # procedural projections have no file-texture equivalent: say so, don't drop it.
+            if child.text().strip().lower() not in ("explicit", "screen"):
+                ctx.problem_at(child, f"map {tm.name or slot!r}: {child.text().strip()} "
+                               "projection not converted; the texture uses the mesh's UVs")
         else:
             v = _float(child, ctx)
             if v is not None:

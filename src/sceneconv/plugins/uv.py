@@ -108,6 +108,9 @@ def _channel(block: Block, mesh: Mesh, name: str, node: Node, ctx: ConvertContex
     tv, tv_present = numeric.by_index(rows, block.get_int("MESH_NUMTVERTEX"), "texture vertex",
                                       tvl, sink)
     tv = numeric.finite_or_zero(tv, "texture vertices", tvl, sink)
+    if tv.shape[1] > 2 and np.any(tv[:, 2] != 0):
+        ctx.problem_at(tvl, f"UV set {name!r} of {node.name!r}: the W coordinate of "
+                       f"{int(np.count_nonzero(tv[:, 2]))} texture vertices dropped (Maya UVs are 2-D)")
     frows = numeric.rows(tfl, "MESH_TFACE", 4, sink)
     return _place_faces(frows, tv[:, :2], tv_present, block.get_int("MESH_NUMTVFACES"),
                         mesh, name, node, tfl, ctx)
