@@ -85,3 +85,18 @@ def test_set_array_writes_every_element_once_in_index_order() -> None:
     w.create_node("transform", "t", dag=True)
     node = parse(w.render()).node("m")
     np.testing.assert_allclose(node.array("vt", width=3), pts, rtol=1e-9)
+
+
+def test_atomic_write_gives_the_file_normal_permissions(tmp_path) -> None:
+    import os
+
+    from sceneconv.core.writer import write_atomic
+
+    target = tmp_path / "out.ma"
+    write_atomic(target, "//Maya ASCII 2018 scene\n")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~umask
+    target.chmod(0o640)
+    write_atomic(target, "//Maya ASCII 2018 scene\n")  # an existing file keeps its mode
+    assert target.stat().st_mode & 0o777 == 0o640
