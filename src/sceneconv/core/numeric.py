@@ -57,18 +57,26 @@ def tagged_rows(
     Returns (kind, values): ``kind[i]`` is the index in ``keywords`` of row i.
     """
     body = block.raw or ""
-    pattern = re.compile(r"\*(" + "|".join(map(re.escape, keywords)) + r")\b")
-    names = pattern.findall(body)
-    if len(names) == body.count("*"):
-        stripped = pattern.sub(" ", body)
+    counts = [body.count("*" + k) for k in keywords]
+    # One C-level pass: each keyword becomes its own number, so the body reads as rows of
+    # ``kind c0 c1 ...``. Longest keywords first, so that no keyword is read as the prefix
+    # of another (MESH_VERTEX / MESH_VERTEXNORMAL).
+    if sum(counts) == body.count("*") and len(set(keywords)) == len(keywords) and not any(
+            k != o and o.startswith(k) for k in keywords for o in keywords):
+        text = body
+        for i, k in sorted(enumerate(keywords), key=lambda e: -len(e[1])):
+            text = text.replace("*" + k, f" {i} ")
         try:
-            flat = np.fromstring(stripped, sep=" ")  # noqa: NPY201
+            flat = np.fromstring(text, sep=" ")  # noqa: NPY201
         except ValueError:
             flat = None
-        if flat is not None and flat.size == len(names) * width:
-            lookup = {k: i for i, k in enumerate(keywords)}
-            kind = np.fromiter((lookup[k] for k in names), dtype=np.int8, count=len(names))
-            return kind, flat.reshape(len(names), width)
+        n = sum(counts)
+        if flat is not None and flat.size == n * (width + 1):
+            table = flat.reshape(n, width + 1)
+            kind = table[:, 0]
+            if ((kind >= 0) & (kind < len(keywords)) & (kind == np.floor(kind))).all() and all(
+                    int((kind == i).sum()) == c for i, c in enumerate(counts)):
+                return kind.astype(np.int8), table[:, 1:]
     return _rows_slow(block, keywords, width, problem)
 
 
@@ -174,6 +182,11 @@ _FACE_PATTERN = (
     r"[^*\n]*(?:\*MESH_SMOOTHING[ \t]*([\d,]*))?[^*\n]*(?:\*MESH_MTLID[ \t]+(-?\d+))?[^*\n]*"
 )
 _FACE = re.compile(_FACE_PATTERN)
+# The 3ds Max exporter's exact spacing (EXP ``export.cpp``): a literal pattern that the
+# regex engine runs ~30% faster; any other layout falls back to the tolerant one.
+_FACE_EXPORTER = re.compile(
+    r"\*MESH_FACE +(\d+): +A: +(\d+) B: +(\d+) C: +(\d+) AB: +\d+ BC: +\d+ CA: +\d+\t "
+    r"\*MESH_SMOOTHING ([\d,]*) ?\t\*MESH_MTLID (\d+)")
 _FACE_ANY_CASE = re.compile(_FACE_PATTERN + r"$", re.IGNORECASE)
 
 
@@ -197,9 +210,15 @@ def _int_column(col: tuple[str, ...], default: str = "0") -> np.ndarray:
 
 def faces(block: Block, problem: Problem) -> FaceTable:
     body = block.raw or ""
-    found = _FACE.findall(body)
     expected = body.count("*MESH_FACE")
-    if len(found) != expected or expected != body.upper().count("*MESH_FACE"):
+    # Every "*" must belong to a face row's own keywords, else (lower case, stray text)
+    # the slow path looks at each line.
+    stars_ok = body.count("*") == (expected + body.count("*MESH_SMOOTHING")
+                                   + body.count("*MESH_MTLID"))
+    found = _FACE_EXPORTER.findall(body) if stars_ok else []
+    if len(found) != expected:
+        found = _FACE.findall(body) if stars_ok else []
+    if len(found) != expected or not stars_ok:
         found = _faces_slow(block, problem)
     if not found:
         empty = np.zeros(0, dtype=np.int64)

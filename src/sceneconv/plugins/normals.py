@@ -58,35 +58,11 @@ def _mesh_normals(block: Block, ctx: ConvertContext) -> None:
     if ctx.options.get("no_file_normals", False):
         ctx.report.count("file_normals_dropped")
         return
-    kind, values = _fast_rows(nb)
-    if kind is None:
-        kind, values = numeric.tagged_rows(nb, KINDS, 4, ctx.sink)
+    kind, values = numeric.tagged_rows(nb, KINDS, 4, ctx.sink)
     normals = corner_normals(kind, values, mesh.faces, mesh.face_valid, node.name, nb, ctx)
     if normals is not None:
         mesh.normals = normals
         ctx.report.count("meshes_with_file_normals")
-
-
-def _fast_rows(block: Block) -> tuple[np.ndarray, np.ndarray] | tuple[None, None]:
-    """The common case in one C-level pass: each keyword becomes its kind number, so the
-    body is a flat list of ``kind index x y z`` rows (3x faster than a regex on 180k faces).
-    Anything irregular returns (None, None) and goes through numeric.tagged_rows."""
-    body = block.raw or ""
-    nfn, nvn = body.count("*MESH_FACENORMAL"), body.count("*MESH_VERTEXNORMAL")
-    if nfn + nvn != body.count("*") or not nfn:
-        return None, None
-    text = body.replace("*MESH_FACENORMAL", " 0 ").replace("*MESH_VERTEXNORMAL", " 1 ")
-    try:
-        flat = np.fromstring(text, sep=" ")  # noqa: NPY201
-    except ValueError:
-        return None, None
-    if flat.size != 5 * (nfn + nvn):
-        return None, None
-    table = flat.reshape(-1, 5)
-    kind = table[:, 0]
-    if not ((kind == 0) | (kind == 1)).all() or int((kind == 0).sum()) != nfn:
-        return None, None
-    return kind.astype(np.int8), table[:, 1:]
 
 
 def corner_normals(kind: np.ndarray, values: np.ndarray, faces: np.ndarray,
