@@ -116,7 +116,7 @@ def test_duplicate_names_get_dag_path_keys():
 def test_pnts_tweaks_and_pivots_are_applied():
     ma = parse_file(MA_DIR / "maya-usd" / "UsdExportMeshTest.ma")
     shape = ma.node("TestNormalsMeshShape")
-    vt = shape.array("vt", width=3)
+    shape.array("vt", width=3)  # the points parse (pt offsets are checked below)
     pt = shape.array("pt", width=3, fill=0.0)
     assert np.abs(pt).max() > 1000  # large tweaks
     tris = mesh_world_triangles(ma, "TestNormalsMeshShape")

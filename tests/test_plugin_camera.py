@@ -11,8 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from support.lightcam import (CORPUS, DATA, angle_deg, convert, hfov_deg, max_view, maya_view,
-                              name_of, node_tms, object_blocks, value)
+from support.lightcam import (CORPUS, DATA, angle_deg, assert_pose_like_max, convert, hfov_deg, max_view, name_of, node_tms, object_blocks, value)
 from support.ma_reader import world_matrix
 
 CORPUS_CAMERAS = ["TargetCameraAnim.ase", "CameraRollAnim.ase", "CameraRollAnimWithChildObject.ase",
@@ -21,13 +20,7 @@ ASE_DIR = CORPUS / "assimp" / "models" / "ASE"
 
 
 def _check_camera(ma, body: str) -> None:
-    name = name_of(body)
-    rows = node_tms(body)[name]
-    pos, view, up = maya_view(ma, name)
-    mpos, mview, mup = max_view(rows)
-    assert np.allclose(pos, mpos, atol=1e-3), name
-    assert angle_deg(view, mview) < 0.1, name
-    assert angle_deg(up, mup) < 0.1, name
+    name = assert_pose_like_max(ma, body)
     shape = ma.node(name + "Shape")
     assert shape.type == "camera"
     hfa, _ = shape.get("cap")

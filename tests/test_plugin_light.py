@@ -9,19 +9,14 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from support.lightcam import (CORPUS, DATA, angle_deg, convert, max_view, maya_view, name_of,
-                              node_tms, object_blocks, value)
+from support.lightcam import (CORPUS, DATA, angle_deg, assert_pose_like_max, convert, maya_view, name_of,
+                              object_blocks, value)
 
 ANIM2 = CORPUS / "assimp" / "models" / "ASE" / "anim2.ASE"
 
 
 def _check_light(ma, body: str, maya_type: str) -> None:
-    name = name_of(body)
-    rows = node_tms(body)[name]
-    pos, view, up = maya_view(ma, name)
-    mpos, mview, mup = max_view(rows)
-    assert np.allclose(pos, mpos, atol=1e-3), name
-    assert angle_deg(view, mview) < 0.1, name
+    name = assert_pose_like_max(ma, body, check_up=False)
     shape = ma.node(name + "Shape")
     assert shape.type == maya_type, name
     assert np.allclose(shape.get("cl"), value(body, "LIGHT_COLOR"), atol=1e-6)

@@ -69,6 +69,19 @@ def max_view(rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return rows[3] @ C, -rows[2] @ C, rows[1] @ C
 
 
+def assert_pose_like_max(ma: MaFile, body: str, check_up: bool = True) -> str:
+    """The object's Maya world position, view direction (-Z) and up (+Y) equal its NODE_TM's
+    (after the axis change) within 1e-3 units and 0.1 degrees; returns its name."""
+    name = name_of(body)
+    pos, view, up = maya_view(ma, name)
+    mpos, mview, mup = max_view(node_tms(body)[name])
+    assert np.allclose(pos, mpos, atol=1e-3), name
+    assert angle_deg(view, mview) < 0.1, name
+    if check_up:
+        assert angle_deg(up, mup) < 0.1, name
+    return name
+
+
 def hfov_deg(fl: float, hfa: float) -> float:
     return math.degrees(2 * math.atan(hfa * 25.4 / 2 / fl))
 
