@@ -187,3 +187,17 @@ def test_module_entry_point():
     proc = subprocess.run([sys.executable, "-m", "sceneconv", "--version"], capture_output=True,
                           text=True)
     assert proc.returncode == 0 and "sceneconv" in proc.stdout
+
+
+def test_parallel_jobs_give_the_same_files_reports_and_exit_code(tree, tmp_path, capsys):
+    (tree / "swatch.ase").write_bytes(b"ASEF\x00\x01\x00\x00")
+    docs = {}
+    for jobs in ("1", "2"):
+        out = tmp_path / f"out{jobs}"
+        assert main(["convert", str(tree), "--out-dir", str(out), "--json", "-j", jobs]) == 1
+        doc = json.loads(capsys.readouterr().out)
+        docs[jobs] = [(Path(f["input"]).name, f["ok"], f["error"], f["stats"]) for f in doc["files"]]
+    assert docs["1"] == docs["2"]
+    for ma in (tmp_path / "out1").rglob("*.ma"):
+        twin = tmp_path / "out2" / ma.relative_to(tmp_path / "out1")
+        assert ma.read_text() == twin.read_text()

@@ -68,6 +68,8 @@ def _build_parser(pm: SceneconvPluginManager | None) -> argparse.ArgumentParser:
     conv.add_argument("--strict", action="store_true",
                       help="treat every repaired or skipped problem as an error")
     conv.add_argument("--skip-existing", action="store_true", help="leave existing outputs alone")
+    conv.add_argument("-j", "--jobs", type=int, default=1, metavar="N",
+                      help="convert N files at a time in worker processes (default 1)")
     conv.add_argument("--json", action="store_true", help="one JSON document on stdout")
     conv.add_argument("-q", "--quiet", action="store_true", help="only errors on stderr")
     _plugin_flags(conv)
@@ -126,38 +128,65 @@ def _outputs(args: argparse.Namespace, files: list[tuple[Path, Path]]) -> list[t
     return [(f, f.with_suffix(".ma")) for f, _ in files]
 
 
+_WORKER_PM: SceneconvPluginManager | None = None
+
+
+def _init_worker(disable: list[str], enable: list[str]) -> None:
+    # A plugin manager cannot be pickled: each worker process builds its own from the names.
+    global _WORKER_PM
+    _WORKER_PM = make_plugin_manager(disable=disable, enable=enable)
+
+
+def _convert_one(src: Path, dst: Path, options: Options,
+                 pm: SceneconvPluginManager | None = None) -> tuple[ConversionReport, str, str]:
+    """Convert one file; returns (report, outcome, message) with outcome "ok", "input",
+    "plugin" or "os". Module level so that worker processes can run it."""
+    try:
+        return convert_file(src, dst, pm or _WORKER_PM, options), "ok", ""
+    except InputError as exc:
+        return failure_report(src, exc), "input", str(exc)
+    except PluginError as exc:
+        return failure_report(src, exc), "plugin", str(exc)
+    except OSError as exc:
+        return failure_report(src, exc), "os", f"{src}: cannot write {dst}: {exc.strerror or exc}"
+
+
 def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console) -> int:
     pairs = _outputs(args, expand_inputs(args.inputs))
     known = {"inputs", "output", "out_dir", "up_axis", "strict", "skip_existing", "json",
-             "quiet", "enable", "disable", "verb"}
+             "quiet", "enable", "disable", "verb", "jobs"}
     plugin_opts = {k: v for k, v in vars(args).items() if k not in known}
     options = Options(up_axis=args.up_axis, strict=args.strict, plugin=plugin_opts)
+    pairs = [(s, d) for s, d in pairs if not (args.skip_existing and d.exists())]
+    jobs = max(1, min(args.jobs or 1, len(pairs)))
+    if jobs == 1:
+        results = (_convert_one(src, dst, options, pm) for src, dst in pairs)
+        return _collect(results, args, err)
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(max_workers=jobs, initializer=_init_worker,
+                             initargs=(_names(args.disable), _names(args.enable))) as pool:
+        # map() keeps input order, so reports and messages come out as with -j 1.
+        results = pool.map(_convert_one, [s for s, _ in pairs], [d for _, d in pairs],
+                           [options] * len(pairs))
+        return _collect(results, args, err)
+
+
+def _collect(results: Any, args: argparse.Namespace, err: Console) -> int:
     reports: list[ConversionReport] = []
     code = ExitCode.OK
-    for src, dst in pairs:
-        if args.skip_existing and dst.exists():
-            continue
-        try:
-            report = convert_file(src, dst, pm, options)
-        except InputError as exc:
-            err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
-            reports.append(failure_report(src, exc))
-            code = max(code, ExitCode.CONVERSION_FAILED)
-            continue
-        except PluginError as exc:
-            err.print(f"[red]internal error[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
-            reports.append(failure_report(src, exc))
-            code = ExitCode.INTERNAL_ERROR
-            continue
-        except OSError as exc:
-            err.print(escape(f"error {src}: cannot write {dst}: {exc.strerror or exc}"),
-                      highlight=False, soft_wrap=True)
-            reports.append(failure_report(src, exc))
-            code = max(code, ExitCode.CONVERSION_FAILED)
-            continue
+    for report, outcome, message in results:
         reports.append(report)
-        if not args.quiet:
-            _print_summary(report, err)
+        if outcome == "ok":
+            if not args.quiet:
+                _print_summary(report, err)
+        elif outcome == "plugin":
+            err.print(f"[red]internal error[/red] {escape(message)}", highlight=False, soft_wrap=True)
+            code = ExitCode.INTERNAL_ERROR
+        else:
+            label = "[red]error[/red] " if outcome == "input" else "error "
+            err.print(label + escape(message), highlight=False, soft_wrap=True)
+            code = max(code, ExitCode.CONVERSION_FAILED)
     if args.json:
         doc = {"sceneconv": __version__, "format": JSON_VERSION, "command": "convert",
                "ok": code == ExitCode.OK, "exit_code": int(code),
