@@ -78,7 +78,9 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
 
     The hierarchy plugin runs first (``tryfirst``): it links parents, breaks cycles and
     assigns every node its unique Maya name (``node.maya_name``). Plugins that name Maya
-    nodes of their own do it here too, through ``ctx.names.claim``.
+    nodes of their own do it here too, through ``ctx.names.claim``. A plugin that will
+    connect a node's channels adds their short names to ``node.driven`` here (a Maya plug
+    takes one input; the light/camera aim constraints check it).
 
     :param scene: the :class:`~sceneconv.core.model.Scene` handlers filled.
     :param ctx: the conversion context.
