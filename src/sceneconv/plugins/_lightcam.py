@@ -21,6 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
 from sceneconv.core.model import Node
 from sceneconv.core.transform import euler_xyz
@@ -73,6 +74,18 @@ def aim_offset(node: Node, ctx: ConvertContext) -> tuple[float, float, float]:
 def world_up(ctx: ConvertContext) -> np.ndarray:
     """Max's world +Z in Maya world coordinates."""
     return ctx.axes.points(np.array([[0.0, 0.0, 1.0]]))[0]
+
+
+def store_settings(node: Node, prefix: str, settings: object, block: Block,
+                   ctx: ConvertContext) -> None:
+    """Keep one parsed ``*_SETTINGS`` snapshot: inside ``*_ANIMATION`` (the scope flag
+    ``<prefix>.animated``) it is one more key, otherwise the static settings (first wins)."""
+    if f"{prefix}.animated" in ctx.scope:
+        node.extras.setdefault(f"{prefix}.keys", []).append(settings)
+    elif f"{prefix}.settings" in node.extras:
+        ctx.problem_at(block, f"second {block.keyword} of {node.name!r} ignored")
+    else:
+        node.extras[f"{prefix}.settings"] = settings
 
 
 def aim_drives_rotation(node: Node) -> bool:

@@ -32,7 +32,8 @@ from sceneconv.core.context import ConvertContext
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.model import Node, Scene
 from sceneconv.core.writer import MaWriter
-from sceneconv.plugins._lightcam import aim_drives_rotation, changes, emit_aim, emit_curve
+from sceneconv.plugins._lightcam import (aim_drives_rotation, changes, emit_aim, emit_curve,
+                                         store_settings)
 
 #: Film aperture written on every camera: 36 x 24 mm (Maya's default 35mm full aperture,
 #: and Max's default aperture width of 36 mm), in inches.
@@ -125,12 +126,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
         ctx.problem_at(block, f"camera {node.name!r}: CAMERA_YON is not beyond CAMERA_HITHER;"
                        " clip planes ignored")
         s = replace(s, hither=None, yon=None)
-    if "camera.animated" in ctx.scope:
-        node.extras.setdefault("camera.keys", []).append(s)
-    elif "camera.settings" in node.extras:
-        ctx.problem_at(block, f"second CAMERA_SETTINGS of {node.name!r} ignored")
-    else:
-        node.extras["camera.settings"] = s
+    store_settings(node, "camera", s, block, ctx)
 
 
 @hookimpl

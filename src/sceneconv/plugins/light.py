@@ -42,7 +42,8 @@ from sceneconv.core.context import ConvertContext
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.model import Node, Scene
 from sceneconv.core.writer import MaWriter
-from sceneconv.plugins._lightcam import aim_drives_rotation, changes, emit_aim, emit_curve
+from sceneconv.plugins._lightcam import (aim_drives_rotation, changes, emit_aim, emit_curve,
+                                         store_settings)
 
 MAYA_TYPES = {"Omni": "pointLight", "Target": "spotLight", "Free": "spotLight",
               "Directional": "directionalLight"}
@@ -144,12 +145,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
                 path = "LIGHTOBJECT/" + ("LIGHT_ANIMATION/" if "light.animated" in ctx.scope
                                          else "") + f"LIGHT_SETTINGS/{kw}"
                 ctx.report.note_unhandled(path, c.line)
-    if "light.animated" in ctx.scope:
-        node.extras.setdefault("light.keys", []).append(s)
-    elif "light.settings" in node.extras:
-        ctx.problem_at(block, f"second LIGHT_SETTINGS of {node.name!r} ignored")
-    else:
-        node.extras["light.settings"] = s
+    store_settings(node, "light", s, block, ctx)
 
 
 def _maya_type(node: Node, s: LightSettings, ctx: ConvertContext) -> str:
