@@ -28,6 +28,10 @@ BULK_KEYWORDS = frozenset(
     }
 )
 
+#: (parse function, its arguments) -> (result, the problems it reported)
+MemoKey = tuple[str, tuple[object, ...]]
+MemoEntry = tuple[object, list[tuple[str, int, int]]]
+
 _ARG = re.compile(r'"([^"\n]*)"?|(\S+)')
 
 
@@ -38,7 +42,7 @@ class Block:
     ``raw`` holds the unparsed body of a bulk list. ``line``/``col`` locate the keyword.
     """
 
-    __slots__ = ("keyword", "args", "children", "raw", "raw_line", "line", "col", "path")
+    __slots__ = ("keyword", "args", "children", "raw", "raw_line", "line", "col", "path", "memo")
 
     def __init__(
         self,
@@ -59,6 +63,18 @@ class Block:
         self.children = children
         self.raw = raw
         self.raw_line = raw_line
+        #: Results of :func:`~sceneconv.core.numeric.prefetchable` parses computed ahead
+        #: of time by the read-ahead process, by call; None when there are none.
+        self.memo: dict[MemoKey, MemoEntry] | None = None
+
+    def __reduce__(self) -> tuple[type[Block], tuple[object, ...], object]:
+        # Positional, not the generic slots state: the read-ahead process sends every
+        # block through pickle, and this halves the cost.
+        return (Block, (self.keyword, self.args, self.line, self.col, self.path,
+                        self.children, self.raw, self.raw_line), self.memo)
+
+    def __setstate__(self, memo: object) -> None:
+        self.memo = memo  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         n = len(self.children) if self.children is not None else "-"

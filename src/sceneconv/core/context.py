@@ -25,6 +25,9 @@ class Options:
 
     up_axis: str = "y"
     strict: bool = False
+    #: Use a second core for one file (read-ahead, output formatting): None = when it
+    #: pays (Linux, more than one core, a big file); False = one process.
+    parallel: bool | None = None
     plugin: dict[str, Any] = field(default_factory=dict)
 
     def get(self, name: str, default: Any = None) -> Any:

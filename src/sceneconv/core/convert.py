@@ -6,6 +6,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from sceneconv.core import forking, readahead
 from sceneconv.core.context import ConvertContext, Options
 from sceneconv.core.dispatch import dispatch
 from sceneconv.core.errors import InputError, PluginError, SceneconvError
@@ -22,7 +23,7 @@ def _options(options: Options | dict[str, Any] | None) -> Options:
         return options
     opts = dict(options)
     return Options(up_axis=opts.pop("up_axis", "y"), strict=bool(opts.pop("strict", False)),
-                   plugin=opts)
+                   parallel=opts.pop("parallel", None), plugin=opts)
 
 
 def read_scene(
@@ -37,17 +38,26 @@ def read_scene(
     ctx = ConvertContext(str(path), opts, report)
     registry = pm.handler_registry()
     pm.hook.sceneconv_begin(ctx=ctx)
+    if opts.parallel is not False and forking.available() and (
+            opts.parallel or readahead.worth_it(path)):
+        blocks = readahead.read_blocks_ahead(path, ctx.sink, registry.prefetches)
+    else:
+        blocks = read_blocks(path, ctx.sink)
     try:
-        for block in read_blocks(path, ctx.sink):
+        for block in blocks:
             dispatch(block, registry, ctx)
         pm.hook.sceneconv_scene_built(scene=ctx.scene, ctx=ctx)
     except InputError as exc:
         raise exc if exc.path else exc.with_path(str(path)) from None
+    finally:
+        blocks.close()  # stops a read-ahead child at once when a handler failed
     return ctx
 
 
 def render(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> str:
-    writer = MaWriter(name, on_problem=ctx.problem)  # NaN/inf: reported, written as 0
+    parallel = ctx.options.parallel is not False and forking.available()
+    writer = MaWriter(name, on_problem=ctx.problem,  # NaN/inf: reported, written as 0
+                      parallel=parallel)
     pm.hook.sceneconv_emit(scene=ctx.scene, writer=writer, ctx=ctx)
     return writer.render()
 

@@ -12,9 +12,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from typing import Any
 
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
+from sceneconv.core.prefetch import is_prefetchable
 
 HandlerFunc = Callable[[Block, ConvertContext], None]
 
@@ -36,6 +38,8 @@ class HandlerRegistry:
         self._exact: dict[str, list[Handler]] = {}
         self._suffix: dict[str, list[Handler]] = {}
         self._cache: dict[str, tuple[Handler, ...]] = {}
+        #: keyword -> [(parse, args)]: what the read-ahead process parses for handlers.
+        self.prefetches: dict[str, list[tuple[Callable[..., Any], tuple[Any, ...]]]] = {}
         self._seq = 0
         self.current_plugin = "?"
 
@@ -56,6 +60,23 @@ class HandlerRegistry:
         else:
             self._exact.setdefault(path, []).append(handler)
         self._cache.clear()
+
+    def prefetch(self, keyword: str, parse: Callable[..., Any], *args: Any) -> None:
+        """Ask for ``parse(block, *args, problem)`` to be computed ahead for every
+        ``*keyword`` block, wherever it sits, when a read-ahead process is used.
+
+        ``parse`` must be :func:`~sceneconv.core.prefetch.prefetchable` (a pure function
+        of the block, like :func:`~sceneconv.core.numeric.rows`); the handler then makes
+        the same call and gets the result without waiting. Purely a speed-up: output and
+        report are the same with or without it.
+        """
+        if not is_prefetchable(parse):
+            raise TypeError(f"{parse!r} is not marked @prefetchable")
+        hash(args)  # the arguments are part of the stored result's key
+        entry = (parse, tuple(args))
+        wanted = self.prefetches.setdefault(keyword.upper(), [])
+        if entry not in wanted:
+            wanted.append(entry)
 
     def lookup(self, path: str) -> tuple[Handler, ...]:
         found = self._cache.get(path)

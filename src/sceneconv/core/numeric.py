@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sceneconv.core.blocks import Block
+from sceneconv.core.prefetch import prefetchable
 
 #: (message, line, col)
 Problem = Callable[[str, int, int], None]
@@ -30,6 +31,7 @@ def _lines(block: Block) -> list[tuple[int, int, str]]:
     return out
 
 
+@prefetchable
 def rows(block: Block, keyword: str, width: int, problem: Problem) -> np.ndarray:
     """Rows ``*KEYWORD c0 c1 ... c{width-1}`` of a bulk list -> float64 array (N, width).
 
@@ -49,6 +51,7 @@ def rows(block: Block, keyword: str, width: int, problem: Problem) -> np.ndarray
     return _rows_slow(block, (keyword,), width, problem)[1]
 
 
+@prefetchable
 def tagged_rows(
     block: Block, keywords: tuple[str, ...], width: int, problem: Problem
 ) -> tuple[np.ndarray, np.ndarray]:
@@ -208,6 +211,7 @@ def _int_column(col: tuple[str, ...], default: str = "0") -> np.ndarray:
     return np.fromstring(" ".join(col), dtype=np.int64, sep=" ")  # noqa: NPY201
 
 
+@prefetchable
 def faces(block: Block, problem: Problem) -> FaceTable:
     body = block.raw or ""
     expected = body.count("*MESH_FACE")

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from sceneconv.core import mel
+from sceneconv.core import forking, mel
 
 MAYA_VERSION = "2018"
 _DATA_BODY = re.compile(r"[0-9A-Za-z_ \t\n.+\-]*\Z")
@@ -50,7 +50,7 @@ class NodeBlock:
         self.name = name
         self.type = node_type
         self.parent = parent
-        self.lines: list[str] = []
+        self.lines: list[str | _Table] = []
 
     def set(self, attr: str, *values: Value, type: str | None = None,
             size: int | None = None, keyable: bool | None = None) -> NodeBlock:
@@ -84,14 +84,16 @@ class NodeBlock:
         n = arr.shape[0]
         if n == 0:
             return self
-        if self.on_problem is not None and arr.dtype.kind == "f" and not np.isfinite(arr).all():
+        if arr.dtype.kind == "f" and not np.isfinite(arr).all():
+            if self.on_problem is None:  # raise here, not when the text is formatted
+                raise ValueError("NaN or infinity cannot be written to a .ma file")
             bad = int((~np.isfinite(arr)).sum())
             self.on_problem(f"{self.name}{attr}: {bad} NaN or infinite value(s) written as 0")
             arr = np.where(np.isfinite(arr), arr, 0.0)
-        body = mel.table(arr, integer=integer)
         typed = f' -type "{type}"' if type else ""
         base = mel.check_attr(attr)
-        self.lines.append(f'\tsetAttr -s {n} "{base}[{start}:{start + n - 1}]"{typed}\n\t\t{body};')
+        self.lines.append(_Table(f'\tsetAttr -s {n} "{base}[{start}:{start + n - 1}]"{typed}\n\t\t',
+                                 arr, integer))
         return self
 
     def set_data(self, attr: str, type: str, body: str, size: int | None = None,
@@ -135,18 +137,95 @@ class NodeBlock:
             f'\taddAttr -ci true{k} -sn "{short_name}" -ln "{long_name}"{extra} -at "{attr_type}";')
         return self
 
+    def tables(self) -> list[_Table]:
+        return [line for line in self.lines if type(line) is _Table]
+
     def render(self) -> str:
-        return "\n".join([self.head, *self.lines])
+        return "\n".join([self.head, *map(str, self.lines)])
+
+
+class _Table:
+    """A ``set_array`` line whose numbers are formatted later, all together, so that the
+    bulk of the formatting can be shared with a second process (:func:`_format_tables`)."""
+
+    __slots__ = ("head", "values", "integer", "text")
+
+    def __init__(self, head: str, values: np.ndarray, integer: bool) -> None:
+        self.head = head
+        self.values = values
+        self.integer = integer
+        self.text: str | None = None
+
+    def format(self) -> str:
+        return mel.table(self.values, integer=self.integer)
+
+    def __str__(self) -> str:
+        if self.text is None:
+            self.text = self.format()
+        return f"{self.head}{self.text};"
+
+
+#: Formatting fewer numbers than this is not worth a fork.
+PARALLEL_MIN_VALUES = 400_000
+_PIECE_VALUES = 150_000
+
+
+def _format_tables(tables: list[_Table], parallel: bool) -> None:
+    """Format every table; with ``parallel``, a forked child formats about half the rows.
+
+    The work is cut into row ranges (a single mesh's normals can be most of a file) and
+    split by number count. Whatever the child fails to deliver, the parent formats
+    itself, so the text is the same either way.
+    """
+    total = sum(t.values.size for t in tables)
+    if not parallel or total < PARALLEL_MIN_VALUES or not forking.available():
+        return
+    pieces: list[tuple[_Table, int, int]] = []
+    steps: dict[int, int] = {}
+    for t in tables:
+        n = len(t.values)
+        step = steps[id(t)] = max(1, _PIECE_VALUES // max(1, t.values.size // max(n, 1)))
+        pieces += [(t, a, min(a + step, n)) for a in range(0, n, step)]
+    # The child also pays for sending its text back: give it a bit less than half.
+    acc, split = 0, len(pieces)
+    for i, (t, a, b) in enumerate(pieces):
+        if acc >= total * 0.47:
+            split = i
+            break
+        acc += t.values[a:b].size
+    mine, theirs = pieces[:split], pieces[split:]
+    texts: dict[int, list[str]] = {}
+
+    def fmt(piece: tuple[_Table, int, int]) -> str:
+        t, a, b = piece
+        return mel.table(t.values[a:b], integer=t.integer)
+
+    with forking.Child(lambda send: send([fmt(p) for p in theirs])) as child:
+        done = [(p, fmt(p)) for p in mine]
+        try:
+            for got in child.messages():
+                done += zip(theirs, got)
+        except forking.ChildGone:
+            pass  # str() formats what is missing
+    for (t, _, _), text in done:
+        texts.setdefault(id(t), []).append(text)
+    for t in tables:
+        parts = texts.get(id(t))
+        if parts and len(parts) == -(-len(t.values) // steps[id(t)]):
+            t.text = "\n\t\t".join(parts)
 
 
 class MaWriter:
     """Collects MA fragments from plugins and renders them in Maya's section order."""
 
     def __init__(self, name: str, application: str = "sceneconv",
-                 on_problem: Callable[[str], None] | None = None) -> None:
+                 on_problem: Callable[[str], None] | None = None,
+                 parallel: bool = False) -> None:
         """``on_problem``: report (and write 0 for) a NaN or infinite attribute value, the
-        last line of defence against a plugin passing one through; without it they raise."""
+        last line of defence against a plugin passing one through; without it they raise.
+        ``parallel``: big outputs share their number formatting with a forked process."""
         self.on_problem = on_problem
+        self.parallel = parallel
         self.name = re.sub(r"[^A-Za-z0-9_.\-]", "_", name)
         self._requires: dict[str, str] = {"maya": MAYA_VERSION}
         self._units: dict[str, str] = {"l": "centimeter", "a": "degree", "t": "film"}
@@ -265,7 +344,10 @@ class MaWriter:
         u = self._units
         parts.append(f"currentUnit -l {u['l']} -a {u['a']} -t {u['t']};")
         parts += [f"fileInfo {mel.quote(k)} {mel.quote(v)};" for k, v in self._file_info.items()]
-        parts += [b.render() for b in self._dag_order()]
+        dag = self._dag_order()
+        blocks = [*dag, *self._dg.values(), *self._defaults.values(), *self._scripts]
+        _format_tables([t for b in blocks for t in b.tables()], self.parallel)
+        parts += [b.render() for b in dag]
         parts += [b.render() for b in self._dg.values()]
         parts += [b.render() for b in self._defaults.values()]
         parts += [b.render() for b in self._scripts]

@@ -28,6 +28,8 @@ SET_NAME = "colorSet1"
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # After the geometry plugin's handler (order 0) has created node.mesh.
+    register.prefetch("MESH_CVERTLIST", numeric.rows, "MESH_VERTCOL", 4)
+    register.prefetch("MESH_CFACELIST", numeric.rows, "MESH_CFACE", 4)
     register("GEOMOBJECT/MESH", _mesh_colors, consumes=(
         "MESH_NUMCVERTEX", "MESH_CVERTLIST", "MESH_NUMCVFACES", "MESH_CFACELIST"), order=11)
 

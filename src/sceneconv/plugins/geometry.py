@@ -28,6 +28,8 @@ from sceneconv.core.writer import MaWriter, NodeBlock
 
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
+    register.prefetch("MESH_VERTEX_LIST", numeric.rows, "MESH_VERTEX", 4)
+    register.prefetch("MESH_FACE_LIST", numeric.faces)
     register("GEOMOBJECT/MESH", _mesh, consumes=("TIMEVALUE", "MESH_NUMVERTEX", "MESH_NUMFACES",
                                                  "MESH_VERTEX_LIST", "MESH_FACE_LIST"))
 

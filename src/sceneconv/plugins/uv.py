@@ -38,6 +38,8 @@ CHANNEL_KEYWORDS = ("MESH_NUMTVERTEX", "MESH_TVERTLIST", "MESH_NUMTVFACES", "MES
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # Runs after the geometry plugin's GEOMOBJECT/MESH handler (order 0), which creates
     # node.mesh; reading the children here makes their order in the file irrelevant.
+    register.prefetch("MESH_TVERTLIST", numeric.rows, "MESH_TVERT", 4)
+    register.prefetch("MESH_TFACELIST", numeric.rows, "MESH_TFACE", 4)
     register("GEOMOBJECT/MESH", _mesh_uvs,
              consumes=(*CHANNEL_KEYWORDS, "MESH_MAPPINGCHANNEL", "MESH_FACEMAPLIST"), order=10)
 

@@ -1,0 +1,132 @@
+"""A second core for one conversion: a forked child that streams pickled results back.
+
+Converting one file is a chain of pure-Python steps, so one process uses one core. On a
+machine with more, sceneconv forks a child for work whose result does not depend on
+anything the parent does meanwhile (reading and pre-parsing the blocks ahead of the
+event loop; formatting part of the output). The rules that keep this invisible:
+
+* The child only ever *computes*: it never writes a file, prints or reports. What it
+  sends is a value the parent would otherwise have computed itself, and the parent
+  can always compute it itself instead: if the child fails, dies or sends something
+  unreadable, the parent carries on alone. Output and report are the same either way.
+* Only ``fork`` is used (the child inherits the loaded plugins and arrays, nothing is
+  pickled on the way in), and only on Linux: macOS's system libraries are not
+  fork-safe and Windows has no fork. Elsewhere everything runs in one process.
+* The child never returns into the caller's stack: it leaves with ``os._exit``.
+"""
+
+from __future__ import annotations
+
+import os
+import pickle
+import signal
+import struct
+import sys
+from collections.abc import Callable, Iterator
+from typing import Any
+
+_LEN = struct.Struct("<Q")
+
+#: Set in a forked child: a child never forks again (no process trees).
+_IN_CHILD = False
+
+
+def available() -> bool:
+    """Whether a conversion may use a forked helper process on this machine."""
+    if _IN_CHILD or not sys.platform.startswith("linux") or not hasattr(os, "fork"):
+        return False
+    try:
+        cpus = len(os.sched_getaffinity(0))
+    except (AttributeError, OSError):  # pragma: no cover - Linux always has it
+        cpus = os.cpu_count() or 1
+    return cpus > 1
+
+
+class ChildGone(Exception):
+    """The child stopped without finishing its stream (crash, kill, error)."""
+
+
+class Child:
+    """A forked process running ``work(send)``; the parent reads what it sends, in order.
+
+    ``send(obj)`` pickles one message to a pipe; the pipe's small buffer makes the child
+    wait when it is ahead, so it never holds more than one message beyond the parent.
+    """
+
+    def __init__(self, work: Callable[[Callable[[Any], None]], None]) -> None:
+        read_fd, write_fd = os.pipe()
+        pid = os.fork()
+        if pid == 0:  # the child
+            os.close(read_fd)
+            _child_main(work, write_fd)
+        os.close(write_fd)
+        self.pid = pid
+        self._stream = os.fdopen(read_fd, "rb", buffering=1 << 20)
+        self._done = False
+
+    def messages(self) -> Iterator[Any]:
+        """Each message, in order. Raises :class:`ChildGone` if the stream stops early."""
+        read = self._stream.read
+        while True:
+            head = read(_LEN.size)
+            if len(head) < _LEN.size:
+                raise ChildGone("the helper process stopped early")
+            (size,) = _LEN.unpack(head)
+            if size == 0:  # the end marker
+                self._done = True
+                return
+            data = read(size)
+            if len(data) < size:
+                raise ChildGone("the helper process stopped mid-message")
+            try:
+                obj = pickle.loads(data)
+            except Exception as exc:  # noqa: BLE001 - any unreadable message: carry on alone
+                raise ChildGone(f"unreadable message from the helper: {exc}") from None
+            yield obj
+
+    def close(self) -> None:
+        """Stop the child (if still running) and reap it. Safe to call more than once."""
+        if self.pid:
+            if not self._done:
+                try:
+                    os.kill(self.pid, signal.SIGKILL)
+                except ProcessLookupError:  # pragma: no cover - already gone
+                    pass
+            try:
+                os.waitpid(self.pid, 0)
+            except ChildProcessError:  # pragma: no cover - already reaped
+                pass
+            self.pid = 0
+        self._stream.close()
+
+    def __enter__(self) -> Child:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+def _child_main(work: Callable[[Callable[[Any], None]], None], fd: int) -> None:
+    global _IN_CHILD
+    _IN_CHILD = True
+    code = 1
+    try:
+        # The parent handles Ctrl-C and kills the child; the child must not print a
+        # KeyboardInterrupt traceback of its own.
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        out = os.fdopen(fd, "wb", buffering=1 << 20)
+
+        def send(obj: Any) -> None:
+            data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+            out.write(_LEN.pack(len(data)))
+            out.write(data)
+            out.flush()  # the parent may be waiting for exactly this message
+
+        work(send)
+        out.write(_LEN.pack(0))
+        out.flush()
+        code = 0
+    except BaseException:  # noqa: BLE001 - the parent notices the missing end marker
+        pass
+    finally:
+        os._exit(code)

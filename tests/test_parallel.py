@@ -1,0 +1,107 @@
+"""A second core changes nothing but the time: same bytes, same report, same errors.
+
+The read-ahead child (reader + prefetched parses) and the writer's shared formatting
+are forced on for small files here (their size thresholds set to 0), and every result
+is compared with the one-process conversion of the same file.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+
+import pytest
+from support.corpus import CORPUS
+
+from sceneconv.core import forking, readahead, writer
+from sceneconv.core.convert import convert_file
+from sceneconv.core.errors import InputError
+
+DATA = Path(__file__).parent / "data"
+
+pytestmark = pytest.mark.skipif(not forking.available(),
+                                reason="no fork on this platform, or a single core")
+
+
+@pytest.fixture
+def eager(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Prefetch every block and share the formatting of any output, however small."""
+    monkeypatch.setattr(readahead, "MIN_LEAD", 0)
+    monkeypatch.setattr(writer, "PARALLEL_MIN_VALUES", 0)
+    monkeypatch.setattr(writer, "_PIECE_VALUES", 50)
+
+
+def _run(src: Path, dst: Path, **options: object) -> tuple[bytes | None, dict | str]:
+    try:
+        report = convert_file(src, dst, options=dict(options))
+    except InputError as exc:
+        return None, str(exc)
+    d = report.to_dict()
+    d.pop("seconds")
+    d.pop("output")
+    return dst.read_bytes(), d
+
+
+def _inputs() -> list:
+    files = sorted((DATA / "golden").glob("*.ase")) + sorted((DATA / "invalid").glob("*.ase"))
+    if CORPUS.is_dir():
+        files += sorted(p for p in CORPUS.rglob("*") if p.is_file()
+                        and (p.suffix.lower() == ".ase" or p.name == "TestFormatDetection"))
+    return [pytest.param(p, id=p.name) for p in files]
+
+
+@pytest.mark.parametrize("src", _inputs())
+def test_parallel_output_and_report_equal_one_process(src: Path, tmp_path: Path,
+                                                      eager: None) -> None:
+    alone = _run(src, tmp_path / "a" / "out.ma", parallel=False)
+    shared = _run(src, tmp_path / "b" / "out.ma", parallel=True)
+    assert shared == alone
+
+
+@pytest.mark.parametrize("name", ["unreadable_number.ase", "stray_text.ase",
+                                  "count_larger.ase", "nan_inf_coordinates.ase"])
+def test_strict_mode_fails_at_the_same_place_with_read_ahead(name: str, tmp_path: Path,
+                                                             eager: None) -> None:
+    src = DATA / "invalid" / name
+    alone = _run(src, tmp_path / "a" / "out.ma", parallel=False, strict=True)
+    shared = _run(src, tmp_path / "b" / "out.ma", parallel=True, strict=True)
+    assert alone[0] is None and shared == alone
+    assert f"{name}:" in str(alone[1])
+
+
+def test_a_child_that_dies_midway_is_replaced_by_the_parent(tmp_path: Path, eager: None,
+                                                           monkeypatch: pytest.MonkeyPatch) -> None:
+    src = _big_enough()
+    alone = _run(src, tmp_path / "a" / "out.ma", parallel=False)
+    real = readahead._read_and_send
+
+    def dies_after_three(path, prefetches, taken, send):  # type: ignore[no-untyped-def]
+        count = 0
+
+        def counting(batch):  # type: ignore[no-untyped-def]
+            nonlocal count
+            count += 1
+            if count > 3:
+                os._exit(3)  # a crash: no end marker
+            send(batch)
+        real(path, prefetches, taken, counting)
+
+    monkeypatch.setattr(readahead, "_read_and_send", dies_after_three)
+    assert _run(src, tmp_path / "b" / "out.ma", parallel=True) == alone
+
+
+def test_no_helper_process_outlives_a_conversion(tmp_path: Path, eager: None) -> None:
+    src = _big_enough()
+    _run(src, tmp_path / "ok.ma", parallel=True)
+    bad = tmp_path / "bad.ase"
+    text = src.read_text(encoding="utf-8", errors="replace")
+    bad.write_text(text[: len(text) * 2 // 3] + "\n*MESH_VERTEX_LIST {\n*MESH_VERTEX 0 x 1 2\n}",
+                   encoding="utf-8")
+    _run(bad, tmp_path / "bad.ma", parallel=True, strict=True)
+    with pytest.raises(ChildProcessError):
+        os.waitpid(-1, os.WNOHANG)  # no child left, running or unreaped
+
+
+def _big_enough() -> Path:
+    """A file with several top-level objects (the golden multi-object sample)."""
+    return Path(__file__).resolve().parents[1] / "src" / "sceneconv" / "samples" / "sample_scene.ase"
