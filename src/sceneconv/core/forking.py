@@ -22,8 +22,8 @@ import pickle
 import signal
 import struct
 import sys
-from collections.abc import Callable, Iterator
-from typing import Any
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any, TypeVar
 
 _LEN = struct.Struct("<Q")
 
@@ -55,6 +55,7 @@ class Child:
 
     def __init__(self, work: Callable[[Callable[[Any], None]], None]) -> None:
         read_fd, write_fd = os.pipe()
+        _widen(write_fd)
         pid = os.fork()
         if pid == 0:  # the child
             os.close(read_fd)
@@ -106,6 +107,17 @@ class Child:
         self.close()
 
 
+def _widen(fd: int) -> None:
+    """Let the pipe hold up to 1 MiB (Linux's default limit; 64 KiB otherwise), so the
+    child can work several messages ahead instead of waiting for each read."""
+    try:
+        import fcntl
+
+        fcntl.fcntl(fd, getattr(fcntl, "F_SETPIPE_SZ", 1031), 1 << 20)
+    except (ImportError, OSError):  # pragma: no cover - a lower system limit: keep 64 KiB
+        pass
+
+
 def _child_main(work: Callable[[Callable[[Any], None]], None], fd: int) -> None:
     global _IN_CHILD
     _IN_CHILD = True
@@ -130,3 +142,49 @@ def _child_main(work: Callable[[Callable[[Any], None]], None], fd: int) -> None:
         pass
     finally:
         os._exit(code)
+
+
+T = TypeVar("T")
+R = TypeVar("R")
+
+
+def map_shared(fn: Callable[[T], R], items: Sequence[T], weights: Sequence[float],
+               enabled: bool = True, finish: Callable[[R], R] | None = None) -> list[R]:
+    """``[fn(x) for x in items]``, with a forked child computing the last part of it.
+
+    For pure, deterministic ``fn`` only (it must not report, write or depend on order).
+    ``weights`` (e.g. face counts) decide the split: the child takes a bit less than
+    half of the total, since it also pays for sending its results back. ``finish``
+    must not change what a result means; when the work is shared it is applied to
+    every result (e.g. to format lazily held text now, on both sides, rather than in
+    the parent alone later). Whatever the child does not deliver, the parent computes
+    itself, so the result is the same either way.
+    """
+    total = float(sum(weights))
+    if not enabled or len(items) < 2 or not available():
+        return [fn(x) for x in items]
+    acc, split = 0.0, len(items)
+    for i, w in enumerate(weights):
+        if acc >= total * 0.47:
+            split = i
+            break
+        acc += w
+    theirs = items[split:]
+    done = finish or (lambda r: r)
+
+    def work(send: Callable[[Any], None]) -> None:
+        # One message at the end: the parent reads only after its own share, and a
+        # pipe holds 64 KiB, so sending as it goes would stall the child meanwhile.
+        send([done(fn(x)) for x in theirs])
+
+    got: list[R] = []
+    with Child(work) as child:
+        out = [done(fn(x)) for x in items[:split]]
+        try:
+            for batch in child.messages():
+                got += batch
+        except ChildGone:
+            pass
+    out += got[: len(theirs)]
+    out += [fn(x) for x in theirs[len(got):]]
+    return out

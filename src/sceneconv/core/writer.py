@@ -137,6 +137,13 @@ class NodeBlock:
             f'\taddAttr -ci true{k} -sn "{short_name}" -ln "{long_name}"{extra} -at "{attr_type}";')
         return self
 
+    def report(self, message: str) -> None:
+        """A problem met building this node's lines elsewhere (e.g. in a helper process,
+        where a detached block collected it): reported now, as if met here."""
+        if self.on_problem is None:
+            raise ValueError(message)
+        self.on_problem(message)
+
     def tables(self) -> list[_Table]:
         return [line for line in self.lines if type(line) is _Table]
 

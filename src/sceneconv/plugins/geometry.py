@@ -14,10 +14,13 @@ Other plugins fill ``node.mesh.uv_sets`` / ``color_sets`` / ``normals`` /
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 
 from sceneconv import hookimpl
-from sceneconv.core import numeric
+from sceneconv.core import forking, numeric
+from sceneconv.core.axes import Axes
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
 from sceneconv.core.dispatch import HandlerRegistry
@@ -190,13 +193,35 @@ def _ranges(indices: np.ndarray) -> list[str]:
 
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
-    for node in scene.nodes:
-        if node.mesh is not None:
-            _emit_mesh(node, node.mesh, writer, ctx)
+    nodes = [node for node in scene.nodes if node.mesh is not None]
+    # The shape attributes of a mesh depend on nothing but its own node: they are
+    # computed (and, in a helper process, formatted) for all meshes first, shared
+    # between two cores on a big scene; then everything else, in node order.
+    parallel = ctx.options.parallel is not False and sum(
+        n.mesh.num_faces for n in nodes) >= PARALLEL_MIN_FACES  # type: ignore[union-attr]
+    bodies = forking.map_shared(
+        lambda node: _shape_lines(node, node.mesh, ctx.axes), nodes,
+        [n.mesh.num_faces + 1 for n in nodes], enabled=parallel,  # type: ignore[union-attr]
+        finish=lambda body: ([str(line) for line in body[0]], body[1]))
+    for node, (lines, problems) in zip(nodes, bodies):
+        shape = writer.create_node("mesh", node.shape_name, node.maya_name)
+        shape.lines.extend(lines)
+        for message in problems:
+            shape.report(message)
+        _emit_shading(node, node.mesh, np.flatnonzero(node.mesh.face_valid),  # type: ignore[union-attr]
+                      shape, writer, ctx)
 
 
-def _emit_mesh(node: Node, mesh: Mesh, writer: MaWriter, ctx: ConvertContext) -> None:
-    axes = ctx.axes
+#: Below this many faces in all, the meshes are not worth a helper process.
+PARALLEL_MIN_FACES = 20_000
+
+
+def _shape_lines(node: Node, mesh: Mesh, axes: Axes) -> tuple[list[str | Any], list[str]]:
+    """The mesh shape's attribute lines (points, edges, normals, UVs, colours, faces) and
+    the problems met writing them. A pure function of the node: safe in a helper process."""
+    problems: list[str] = []
+    shape = NodeBlock("", node.shape_name, "mesh", node.maya_name)
+    shape.on_problem = problems.append
     to_local = np.linalg.inv(node.world) @ np.linalg.inv(axes.frame(node.native_axes))
     points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
     keep = np.flatnonzero(mesh.face_valid)
@@ -207,7 +232,6 @@ def _emit_mesh(node: Node, mesh: Mesh, writer: MaWriter, ctx: ConvertContext) ->
     edges, signed = edge_table(tris, len(points))
     soft = edge_softness(signed, mesh.smoothing[keep], len(edges))
 
-    shape = writer.create_node("mesh", node.shape_name, node.maya_name)
     shape.set(".v", keyable=False)
     uv_faces: list[tuple[int, np.ndarray]] = []
     for s, uv in enumerate(mesh.uv_sets):
@@ -240,7 +264,7 @@ def _emit_mesh(node: Node, mesh: Mesh, writer: MaWriter, ctx: ConvertContext) ->
         shape.set_data(f".fc[0:{len(tris) - 1}]", "polyFaces",
                        _poly_faces(signed, uv_faces, color_faces), size=len(tris),
                        capacity=3 * len(tris))
-    _emit_shading(node, mesh, keep, shape, writer, ctx)
+    return shape.lines, problems
 
 
 def _emit_shading(node: Node, mesh: Mesh, keep: np.ndarray, shape: NodeBlock,

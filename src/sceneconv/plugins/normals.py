@@ -33,6 +33,11 @@ from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.model import Node
 
 KINDS = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
+_LAYOUT = np.array([0, 1, 1, 1], dtype=np.int8)
+
+
+def _arange(n: int) -> np.ndarray:
+    return np.arange(n, dtype=np.float64)
 
 
 @hookimpl
@@ -74,6 +79,14 @@ def corner_normals(kind: np.ndarray, values: np.ndarray, faces: np.ndarray,
     if n == 0:
         return None
     nf = len(faces)
+    if n == 4 * nf:
+        # The exporter's layout, checked in a few whole-array operations: face f's
+        # FACENORMAL, then its corners A, B, C in order, every value finite. Every general
+        # step below would find nothing to report and keep the rows as they are.
+        table = values.reshape(nf, 4, 4)
+        if ((kind.reshape(nf, 4) == _LAYOUT).all() and (table[:, 0, 0] == _arange(nf)).all()
+                and (table[:, 1:, 0] == faces).all() and np.isfinite(table[:, 1:, 1:]).all()):
+            return table[:, 1:, 1:].copy()
     nfn = int((kind == 0).sum())
     if 0 < nfn < n and (kind[:nfn] == 0).all() and n - nfn != 3 * nfn:
         return _per_vertex(values[nfn:], faces, name, where, ctx)
