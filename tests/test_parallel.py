@@ -16,6 +16,7 @@ from support.corpus import CORPUS
 from sceneconv.core import forking, readahead, writer
 from sceneconv.core.convert import convert_file
 from sceneconv.core.errors import InputError
+from sceneconv.plugins import geometry
 
 DATA = Path(__file__).parent / "data"
 
@@ -23,12 +24,20 @@ pytestmark = pytest.mark.skipif(not forking.available(),
                                 reason="no fork on this platform, or a single core")
 
 
-@pytest.fixture
-def eager(monkeypatch: pytest.MonkeyPatch) -> None:
-    """Prefetch every block and share the formatting of any output, however small."""
-    monkeypatch.setattr(readahead, "MIN_LEAD", 0)
+#: How the read-ahead child shares the parses: all before sending each block; each block
+#: sent at once, its parses shared out from both ends; or none (the parent parses).
+MODES = {"ahead": (0, 0), "shared": (10**9, 0), "parent": (10**9, 10**12)}
+
+
+@pytest.fixture(params=sorted(MODES))
+def eager(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Use the helper processes for any input and output, however small."""
+    min_lead, split_chars = MODES[request.param]
+    monkeypatch.setattr(readahead, "MIN_LEAD", min_lead)
+    monkeypatch.setattr(readahead, "SPLIT_CHARS", split_chars)
     monkeypatch.setattr(writer, "PARALLEL_MIN_VALUES", 0)
     monkeypatch.setattr(writer, "_PIECE_VALUES", 50)
+    monkeypatch.setattr(geometry, "PARALLEL_MIN_FACES", 0)
 
 
 def _run(src: Path, dst: Path, **options: object) -> tuple[bytes | None, dict | str]:

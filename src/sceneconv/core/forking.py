@@ -85,6 +85,11 @@ class Child:
                 raise ChildGone(f"unreadable message from the helper: {exc}") from None
             yield obj
 
+    @property
+    def finished(self) -> bool:
+        """Whether the whole stream, end marker included, has been read."""
+        return self._done
+
     def close(self) -> None:
         """Stop the child (if still running) and reap it. Safe to call more than once."""
         if self.pid:

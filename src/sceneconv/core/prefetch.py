@@ -22,11 +22,37 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Callable
-from typing import Any, TypeVar
+from typing import Any, Protocol, TypeVar
 
-from sceneconv.core.blocks import Block
+from sceneconv.core.blocks import Block, MemoEntry
 
 F = TypeVar("F", bound=Callable[..., Any])
+
+
+class _Pending:
+    """Stored in place of a result the read-ahead child may still be computing."""
+
+    __slots__ = ("ordinal",)
+
+    def __init__(self, ordinal: int) -> None:
+        self.ordinal = ordinal
+
+    def __reduce__(self) -> tuple[type[_Pending], tuple[int]]:
+        return (_Pending, (self.ordinal,))
+
+
+class Session(Protocol):
+    def take(self, ordinal: int) -> MemoEntry | None: ...
+
+
+#: The read-ahead in progress in this process, if any (set by :mod:`readahead`).
+_session: Session | None = None
+
+
+def set_session(session: Session | None) -> Session | None:
+    global _session
+    previous, _session = _session, session
+    return previous
 
 
 def prefetchable(fn: F) -> F:
@@ -41,8 +67,10 @@ def prefetchable(fn: F) -> F:
         memo = block.memo
         if memo:
             entry = memo.pop((key, args[:-1]), None)
+            if type(entry) is _Pending:
+                entry = _session.take(entry.ordinal) if _session is not None else None
             if entry is not None:
-                result, problems = entry
+                result, problems = entry  # type: ignore[misc]
                 problem = args[-1]
                 for message, line, col in problems:
                     problem(message, line, col)
@@ -53,12 +81,10 @@ def prefetchable(fn: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
-def compute(block: Block, parse: Callable[..., Any], args: tuple[Any, ...]) -> None:
-    """Run ``parse(block, *args, problem)`` now and store its result on ``block``.
-
-    A parse that raises stores nothing: the handler's own call raises it again, in its
-    place, exactly as without read-ahead.
-    """
+def evaluate(block: Block, parse: Callable[..., Any], args: tuple[Any, ...]) -> MemoEntry | None:
+    """``parse(block, *args, problem)`` now: (result, the problems it reported), or None
+    if it raised (the handler's own call then raises it again, in its place, exactly as
+    without read-ahead)."""
     problems: list[tuple[str, int, int]] = []
 
     def collect(message: str, line: int, col: int) -> None:
@@ -67,10 +93,27 @@ def compute(block: Block, parse: Callable[..., Any], args: tuple[Any, ...]) -> N
     try:
         result = parse.__wrapped__(block, *args, collect)  # type: ignore[attr-defined]
     except Exception:  # noqa: BLE001 - see the docstring
-        return
+        return None
+    return (result, problems)
+
+
+def compute(block: Block, parse: Callable[..., Any], args: tuple[Any, ...]) -> None:
+    """Run the parse now and store its result on ``block`` for the handler's call."""
+    entry = evaluate(block, parse, args)
+    if entry is not None:
+        _store(block, parse, args, entry)
+
+
+def mark_pending(block: Block, parse: Callable[..., Any], args: tuple[Any, ...],
+                 ordinal: int) -> None:
+    """Note on ``block`` that the parse's result will follow separately, as ``ordinal``."""
+    _store(block, parse, args, _Pending(ordinal))
+
+
+def _store(block: Block, parse: Callable[..., Any], args: tuple[Any, ...], entry: Any) -> None:
     if block.memo is None:
         block.memo = {}
-    block.memo[(parse.prefetch_key, args)] = (result, problems)  # type: ignore[attr-defined]
+    block.memo[(parse.prefetch_key, args)] = entry  # type: ignore[attr-defined]
 
 
 def is_prefetchable(parse: Callable[..., Any]) -> bool:
