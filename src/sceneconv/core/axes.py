@@ -42,6 +42,10 @@ class Axes:
         """F: the matrix taking a node's Maya-local axes to its Max-local axes."""
         return np.eye(4) if native else self.change_inv
 
+    def frame_inv(self, native: bool) -> np.ndarray:
+        """F^-1, exactly (F is the identity or a signed permutation)."""
+        return np.eye(4) if native else self.change
+
     def world(self, max_world: np.ndarray, native: bool = False) -> np.ndarray:
         """Maya world matrix of a node whose Max world matrix is ``max_world``."""
         return self.frame(native) @ max_world @ self.change
@@ -74,4 +78,4 @@ class Axes:
 
     def vectors_to_local(self, max_local_vectors: np.ndarray, native: bool = False) -> np.ndarray:
         """Directions in a node's Max-local space (normals) -> its Maya-local space."""
-        return max_local_vectors @ np.linalg.inv(self.frame(native))[:3, :3]
+        return max_local_vectors @ self.frame_inv(native)[:3, :3]

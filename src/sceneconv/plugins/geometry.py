@@ -118,17 +118,32 @@ def edge_table(tris: np.ndarray, nverts: int) -> tuple[np.ndarray, np.ndarray]:
     """Triangles (F, 3) -> unique undirected edges (E, 2) and signed face edges (F, 3).
 
     A face edge ``e >= 0`` runs edges[e][0] -> edges[e][1]; ``-(e+1)`` runs backwards,
-    as polyFaces wants. One int64 key per edge makes this a single 1-D ``np.unique``.
+    as polyFaces wants. One int64 key per edge makes this a single 1-D sort (what
+    ``np.unique(..., return_inverse=True)`` does, without its per-call overhead, which
+    dominates on the small meshes of a big scene).
     """
     a = tris
-    b = np.roll(tris, -1, axis=1)  # corner i runs a[:, i] -> b[:, i]
+    b = tris[:, _NEXT_CORNER]  # corner i runs a[:, i] -> b[:, i]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
-    keys = lo.astype(np.int64) * max(nverts, 1) + hi
-    uniq, inverse = np.unique(keys.ravel(), return_inverse=True)
+    width = max(nverts, 1)
+    keys = (lo.astype(np.int64) * width + hi).ravel()
+    order = keys.argsort(kind="stable")
+    sorted_keys = keys[order]
+    first = np.empty(len(keys), dtype=bool)
+    first[:1] = True
+    np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=first[1:])
+    uniq = sorted_keys[first]
+    inverse = np.empty(len(keys), dtype=np.int64)
+    inverse[order] = np.cumsum(first) - 1
     inverse = inverse.reshape(tris.shape)
-    edges = np.stack([uniq // max(nverts, 1), uniq % max(nverts, 1)], axis=1)
+    edges = np.empty((len(uniq), 2), dtype=np.int64)
+    np.floor_divide(uniq, width, out=edges[:, 0])
+    np.remainder(uniq, width, out=edges[:, 1])
     signed = np.where(a == edges[inverse, 0], inverse, -inverse - 1)
     return edges, signed
+
+
+_NEXT_CORNER = np.array([1, 2, 0])
 
 
 def edge_softness(signed: np.ndarray, smoothing: np.ndarray, nedges: int) -> np.ndarray:
@@ -139,9 +154,12 @@ def edge_softness(signed: np.ndarray, smoothing: np.ndarray, nedges: int) -> np.
     masks = np.repeat(smoothing, 3)
     order = np.argsort(idx, kind="stable")
     idx_s, masks_s = idx[order], masks[order]
-    starts = np.flatnonzero(np.r_[True, idx_s[1:] != idx_s[:-1]])
+    first = np.empty(len(idx_s), dtype=bool)
+    first[0] = True
+    np.not_equal(idx_s[1:], idx_s[:-1], out=first[1:])
+    starts = np.flatnonzero(first)
     common = np.bitwise_and.reduceat(masks_s, starts)
-    counts = np.diff(np.r_[starts, len(idx_s)])
+    counts = np.diff(starts, append=len(idx_s))
     soft = np.zeros(nedges, dtype=np.int64)
     soft[idx_s[starts]] = ((common != 0) & (counts >= 2)).astype(np.int64)
     return soft
@@ -159,9 +177,12 @@ def _poly_faces(signed: np.ndarray, uv_faces: list[tuple[int, np.ndarray]],
     sets = [(f"mu {s}", a) for s, a in uv_faces] + [(f"mc {s}", a) for s, a in color_faces]
     if not sets:
         return ("\n\t\t" + "f 3 %d %d %d\n\t\t" * n % tuple(signed.ravel().tolist())).rstrip()
-    has = np.stack([(a >= 0).all(axis=1) for _, a in sets], axis=1)  # (F, sets)
-    if has.all() or not has.any():  # one group: format everything in one call
-        on = has[0] if n else np.zeros(len(sets), bool)
+    complete = [bool(a.min(initial=0) >= 0) for _, a in sets]
+    has = None if all(complete) else np.stack(
+        [(a >= 0).all(axis=1) for _, a in sets], axis=1)  # (F, sets)
+    if has is None or has.all() or not has.any():  # one group: format everything in one call
+        on = np.ones(len(sets), bool) if has is None else (
+            has[0] if n else np.zeros(len(sets), bool))
         template = "f 3 %d %d %d" + "".join(
             f"\n\t\t{head} 3 %d %d %d" for (head, _), o in zip(sets, on) if o)
         cols = [signed] + [a for (_, a), o in zip(sets, on) if o]
@@ -222,7 +243,7 @@ def _shape_lines(node: Node, mesh: Mesh, axes: Axes) -> tuple[list[str | Any], l
     problems: list[str] = []
     shape = NodeBlock("", node.shape_name, "mesh", node.maya_name)
     shape.on_problem = problems.append
-    to_local = np.linalg.inv(node.world) @ np.linalg.inv(axes.frame(node.native_axes))
+    to_local = np.linalg.inv(node.world) @ axes.frame_inv(node.native_axes)
     points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
     keep = np.flatnonzero(mesh.face_valid)
     tris = mesh.faces[keep]
