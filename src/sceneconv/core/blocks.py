@@ -91,7 +91,10 @@ class Block:
                 yield child
 
     def child(self, keyword: str) -> Block | None:
-        return next(self.iter(keyword), None)
+        for child in self.children or ():
+            if child.keyword == keyword:
+                return child
+        return None
 
     def all(self, keyword: str) -> list[Block]:
         return list(self.iter(keyword))
@@ -113,6 +116,14 @@ class Block:
         return args
 
     def numbers(self, count: int | None = None) -> list[float]:
+        args = self.args
+        if '"' not in args and "," not in args:  # the usual case, without the regex
+            parts = args.split()
+            if count is None or len(parts) >= count:
+                try:
+                    return [float(w) for w in parts[:count]]
+                except ValueError:
+                    pass  # the general path below names the bad word
         words = self.words()
         if count is not None and len(words) < count:
             raise self.error(f"*{self.keyword} needs {count} numbers, found {len(words)}")

@@ -229,9 +229,10 @@ def faces(block: Block, problem: Problem) -> FaceTable:
         return FaceTable(empty, np.zeros((0, 3), np.int64), empty.astype(np.uint64), empty)
     index, a, b, c, smooth, mtl = zip(*found)
     masks = {text: smoothing_mask(text) for text in set(smooth)}
-    smoothing = np.array([masks[t] for t in smooth], dtype=np.uint64)
-    abc = np.stack([_int_column(a), _int_column(b), _int_column(c)], axis=1)
-    return FaceTable(_int_column(index), abc, smoothing, _int_column(mtl))
+    smoothing = np.fromiter(map(masks.__getitem__, smooth), dtype=np.uint64, count=len(smooth))
+    # The five integer columns in one C-level parse.
+    ints = _int_column(index + a + b + c + mtl).reshape(5, len(found))
+    return FaceTable(ints[0].copy(), ints[1:4].T.copy(), smoothing, ints[4].copy())
 
 
 def _faces_slow(block: Block, problem: Problem) -> list[tuple[str, ...]]:
@@ -254,8 +255,7 @@ ABSURD = 1e30
 def finite_or_zero(values: np.ndarray, what: str, block: Block, problem: Problem) -> np.ndarray:
     """Replace NaN/inf (q3map2 writes ``nan`` UVs; ``1e999`` overflows) and absurd
     magnitudes (> :data:`ABSURD`) by 0, reporting it."""
-    with np.errstate(invalid="ignore"):
-        bad = ~(np.abs(values) <= ABSURD)
+    bad = ~(np.abs(values) <= ABSURD)  # NaN fails the comparison (and raises no warning)
     if bad.any():
         rows_bad = int(bad.any(axis=-1).sum()) if values.ndim > 1 else int(bad.sum())
         problem(f"{rows_bad} {what} with NaN, infinite or absurdly large values set to 0"

@@ -40,16 +40,16 @@ def _matrix(tm: Block, ctx: ConvertContext) -> np.ndarray | None:
     if any(r is None for r in rows):
         ctx.problem_at(tm, "NODE_TM without all of TM_ROW0..3; the node keeps an identity transform")
         return None
-    m = np.eye(4)
-    m[:, :3] = np.array(rows, dtype=np.float64)
-    if not (np.abs(m) <= 1e30).all():  # NaN fails the comparison too
+    (a, b, c), (d, e, f), (g, h, i), _ = rows  # type: ignore[misc]
+    # Plain float arithmetic: a numpy call per check costs more than the check, per node.
+    if not all(abs(v) <= 1e30 for r in rows for v in r):  # type: ignore[union-attr]
         ctx.problem_at(tm, "NODE_TM has NaN, infinite or absurdly large values; the node keeps"
                        " an identity transform")
         return None
-    if abs(np.linalg.det(m[:3, :3])) < 1e-12:
+    if abs(a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)) < 1e-12:
         ctx.problem_at(tm, "NODE_TM is singular (zero scale); the node keeps an identity transform")
         return None
-    return m
+    return np.array([[*rows[0], 0.0], [*rows[1], 0.0], [*rows[2], 0.0], [*rows[3], 1.0]])  # type: ignore[misc]
 
 
 def _object(block: Block, ctx: ConvertContext) -> None:
