@@ -88,24 +88,30 @@ def _specials(data: str, start: int, stop: int) -> Iterator[tuple[int, str]]:
     Bulk data has no braces or quotes, so this visits only a handful of characters per
     block instead of every character (a regex scan here cost more than all the rest).
     A string runs to the next quote or the end of its line (ASE strings have no escapes).
+    The next position of each character is kept in a local (-1: none left).
     """
-    nxt = {ch: data.find(ch, start, stop) for ch in '{}"'}
-    while True:
-        live = [(p, ch) for ch, p in nxt.items() if p >= 0]
-        if not live:
-            return
-        pos, ch = min(live)
-        if ch == '"':
-            close = data.find('"', pos + 1, stop)
-            eol = data.find("\n", pos + 1, stop)
+    find = data.find
+    o = find("{", start, stop)
+    c = find("}", start, stop)
+    q = find('"', start, stop)
+    while o >= 0 or c >= 0:
+        if q >= 0 and (o < 0 or q < o) and (c < 0 or q < c):
+            close = find('"', q + 1, stop)
+            eol = find("\n", q + 1, stop)
             end = min(p for p in (close, eol, stop) if p >= 0)
             after = end + 1
-            for k in nxt:
-                if 0 <= nxt[k] < after:
-                    nxt[k] = data.find(k, after, stop)
+            if 0 <= o < after:
+                o = find("{", after, stop)
+            if 0 <= c < after:
+                c = find("}", after, stop)
+            q = find('"', after, stop)
             continue
-        yield pos, ch
-        nxt[ch] = data.find(ch, pos + 1, stop)
+        if o >= 0 and (c < 0 or o < c):
+            yield o, "{"
+            o = find("{", o + 1, stop)
+        else:
+            yield c, "}"
+            c = find("}", c + 1, stop)
 
 
 def _segments(stream: TextIO) -> Iterator[tuple[str, int]]:
@@ -180,9 +186,16 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
         kind = m.lastgroup
         if kind == "end":
             break
-        if m.start("kw") >= 0:
+        star = m.start("kw") - 1
+        if star >= 0:
             kw = m.group("kw").upper()
-            ln, col = locate(m.start("kw") - 1)
+            # locate(star), inlined: this runs for every statement of the file.
+            n = text.count("\n", counted, star)
+            if n:
+                line += n
+                line_start = text.rfind("\n", counted, star) + 1
+            counted = star
+            ln, col = line, star - line_start + 1
             if kw in OBJECT_KEYWORDS and stack:
                 # Objects live at top level or directly inside *GROUP.
                 depth = len(stack)
