@@ -114,55 +114,49 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
 
 
 # -- emitting --------------------------------------------------------------------------
-def edge_table(tris: np.ndarray, nverts: int) -> tuple[np.ndarray, np.ndarray]:
-    """Triangles (F, 3) -> unique undirected edges (E, 2) and signed face edges (F, 3).
+def edge_table(tris: np.ndarray, nverts: int,
+               smoothing: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Triangles (F, 3) -> unique undirected edges (E, 2), signed face edges (F, 3) and
+    edge softness (E,).
 
     A face edge ``e >= 0`` runs edges[e][0] -> edges[e][1]; ``-(e+1)`` runs backwards,
-    as polyFaces wants. One int64 key per edge makes this a single 1-D sort (what
-    ``np.unique(..., return_inverse=True)`` does, without its per-call overhead, which
-    dominates on the small meshes of a big scene).
+    as polyFaces wants. An edge is soft (1) where every face using it shares a smoothing
+    group and there are at least two. One int64 key per edge makes all of it a single
+    1-D sort (what ``np.unique(..., return_inverse=True)`` does, without its per-call
+    overhead, which dominates on the small meshes of a big scene).
     """
     a = tris
     b = tris[:, _NEXT_CORNER]  # corner i runs a[:, i] -> b[:, i]
     lo, hi = np.minimum(a, b), np.maximum(a, b)
     width = max(nverts, 1)
     keys = (lo.astype(np.int64) * width + hi).ravel()
+    n = len(keys)
     order = keys.argsort(kind="stable")
     sorted_keys = keys[order]
-    first = np.empty(len(keys), dtype=bool)
+    first = np.empty(n, dtype=bool)
     first[:1] = True
     np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=first[1:])
-    uniq = sorted_keys[first]
-    inverse = np.empty(len(keys), dtype=np.int64)
+    starts = np.flatnonzero(first)
+    uniq = sorted_keys[starts]
+    inverse = np.empty(n, dtype=np.int64)
     inverse[order] = np.cumsum(first) - 1
     inverse = inverse.reshape(tris.shape)
     edges = np.empty((len(uniq), 2), dtype=np.int64)
     np.floor_divide(uniq, width, out=edges[:, 0])
     np.remainder(uniq, width, out=edges[:, 1])
     signed = np.where(a == edges[inverse, 0], inverse, -inverse - 1)
-    return edges, signed
+    soft = np.zeros(len(uniq), dtype=np.int64)
+    if n:
+        # Corners in key order: each edge's uses are one run starting at ``starts``.
+        common = np.bitwise_and.reduceat(np.repeat(smoothing, 3)[order], starts)
+        counts = np.empty(len(starts), dtype=np.int64)
+        counts[:-1] = starts[1:] - starts[:-1]
+        counts[-1] = n - starts[-1]
+        soft[(common != 0) & (counts >= 2)] = 1
+    return edges, signed, soft
 
 
 _NEXT_CORNER = np.array([1, 2, 0])
-
-
-def edge_softness(signed: np.ndarray, smoothing: np.ndarray, nedges: int) -> np.ndarray:
-    """1 where every face using the edge shares a smoothing group (and there are >= 2)."""
-    idx = np.where(signed >= 0, signed, -signed - 1).ravel()
-    if not len(idx):  # a mesh whose every face was dropped: reduceat needs one element
-        return np.zeros(nedges, dtype=np.int64)
-    masks = np.repeat(smoothing, 3)
-    order = np.argsort(idx, kind="stable")
-    idx_s, masks_s = idx[order], masks[order]
-    first = np.empty(len(idx_s), dtype=bool)
-    first[0] = True
-    np.not_equal(idx_s[1:], idx_s[:-1], out=first[1:])
-    starts = np.flatnonzero(first)
-    common = np.bitwise_and.reduceat(masks_s, starts)
-    counts = np.diff(starts, append=len(idx_s))
-    soft = np.zeros(nedges, dtype=np.int64)
-    soft[idx_s[starts]] = ((common != 0) & (counts >= 2)).astype(np.int64)
-    return soft
 
 
 def _poly_faces(signed: np.ndarray, uv_faces: list[tuple[int, np.ndarray]],
@@ -247,11 +241,10 @@ def _shape_lines(node: Node, mesh: Mesh, axes: Axes) -> tuple[list[str | Any], l
     points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
     keep = np.flatnonzero(mesh.face_valid)
     tris = mesh.faces[keep]
-    swap = node.mirrored
+    swap = bool(np.linalg.det(to_local[:3, :3]) < 0)  # node.mirrored, from the inverse
     corner = [0, 2, 1] if swap else [0, 1, 2]
     tris = tris[:, corner]
-    edges, signed = edge_table(tris, len(points))
-    soft = edge_softness(signed, mesh.smoothing[keep], len(edges))
+    edges, signed, soft = edge_table(tris, len(points), mesh.smoothing[keep])
 
     shape.set(".v", keyable=False)
     uv_faces: list[tuple[int, np.ndarray]] = []
