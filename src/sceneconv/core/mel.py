@@ -139,8 +139,49 @@ def table(values: np.ndarray, integer: bool = False, row_sep: str = "\n\t\t") ->
             raise ValueError("NaN or infinity cannot be written to a .ma file")
         flat = flat + 0.0  # -0.0 -> 0.0
         cell = "%.10g"
+        texts = _decimal_texts(flat)
+        if texts is not None:
+            row = " ".join(["%s"] * width)
+            return ((row + row_sep) * n % tuple(texts))[: -len(row_sep)]
     row = " ".join([cell] * width)
     return ((row + row_sep) * n % tuple(flat.tolist()))[: -len(row_sep)]
+
+
+def _decimal_texts(flat: np.ndarray) -> list[str] | None:
+    """The ``%.10g`` text of each value, when the values are few-decimal numbers.
+
+    UVs, colours and file normals are the file's 4-decimal numbers: a few thousand
+    distinct values repeated over millions of rows. Each distinct value is then formatted
+    once and looked up (3x faster than formatting every one). Only values that *are*
+    exactly ``k / 10**4`` qualify, and the text comes from formatting that very double,
+    so the output is the same as formatting each value. Values in [-1, 1] (normals,
+    most UVs and colours) share one table for the whole process.
+    """
+    if flat.size < 64:
+        return None
+    keys = np.rint(flat * _SCALE)
+    if not (keys / _SCALE == flat).all():
+        return None
+    lo, hi = int(keys.min()), int(keys.max())
+    if -_UNIT <= lo and hi <= _UNIT:
+        global _unit_lut
+        if _unit_lut is None:
+            _unit_lut = _lut(-_UNIT, _UNIT)
+        lut, lo = _unit_lut, -_UNIT
+    elif (hi - lo + 1) * 4 <= flat.size:
+        lut = _lut(lo, hi)
+    else:
+        return None
+    return lut[(keys - lo).astype(np.intp)].tolist()  # type: ignore[no-any-return]
+
+
+def _lut(lo: int, hi: int) -> np.ndarray:
+    return np.array(["%.10g" % (k / _SCALE) for k in range(lo, hi + 1)], dtype=object)
+
+
+_unit_lut: np.ndarray | None = None
+_UNIT = 10_000
+_SCALE = 1e4
 
 
 def boolean(value: bool) -> str:

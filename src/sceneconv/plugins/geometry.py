@@ -272,7 +272,11 @@ def _shape_lines(node: Node, mesh: Mesh, axes: Axes) -> tuple[list[str | Any], l
         length = np.linalg.norm(normals, axis=1, keepdims=True)
         # NaN (no file normal for that corner) or zero length -> Maya's "no user normal".
         ok = np.isfinite(length) & (length > 1e-12)
-        normals = np.where(ok, normals / np.where(ok, length, 1), 1e20)
+        # Unit length to the file's precision: written as the file has them (exact file
+        # values, and a few thousand distinct numbers that format fast); others scaled.
+        unit = ok & (np.abs(length - 1.0) <= 1e-3)
+        normals = np.where(unit, normals,
+                           np.where(ok, normals / np.where(ok, length, 1), 1e20))
         shape.set_array(".n", normals, type="float3")
     if len(tris):
         shape.set_data(f".fc[0:{len(tris) - 1}]", "polyFaces",
