@@ -124,6 +124,12 @@ def _place_faces(frows: np.ndarray, uvs: np.ndarray, uv_present: np.ndarray,
     """TFACE rows (index, a, b, c) -> (F, 3) indices aligned with the mesh face list."""
     placed, present = numeric.by_index(frows, declared, "texture face", where, ctx.sink)
     nf = mesh.num_faces
+    if len(placed) == nf and len(uvs) and present.all() and uv_present.all():
+        # The usual case, in whole-array steps: one texture face per face, every index
+        # an integer naming a texture vertex (NaN and inf fail the equality).
+        idx = placed.astype(np.int64)
+        if (idx == placed).all() and idx.min() >= 0 and idx.max() < len(uvs):
+            return UVSet(name, uvs, idx)
     faces = np.full((nf, 3), -1, dtype=np.int64)
     if len(placed) > nf:
         extra = int(present[nf:].sum())
