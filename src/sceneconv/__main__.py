@@ -1,3 +1,3 @@
-from sceneconv.cli import main
+from sceneconv.cli import run
 
-raise SystemExit(main())
+run()

@@ -318,3 +318,18 @@ def main(argv: Sequence[str] | None = None) -> int:
         if os.environ.get("SCENECONV_DEBUG"):
             raise
         return int(ExitCode.INTERNAL_ERROR)
+
+
+def run() -> None:
+    """The console script: :func:`main`, then exit without the interpreter's teardown.
+
+    Everything is written and flushed by then; freeing a big scene object by object at
+    exit only costs time (about 0.1 s on a 70 MB file), so the process ends at once.
+    """
+    code = main()
+    try:
+        sys.stdout.flush()
+        sys.stderr.flush()
+    except (OSError, ValueError):  # a closed or broken pipe: nothing more can be said
+        pass
+    os._exit(code)

@@ -56,16 +56,26 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
     points = numeric.finite_or_zero(points, "vertices", vlist, sink)
 
     table = numeric.faces(flist, sink)
-    ft = np.column_stack([table.index, table.abc, table.mtlid]).astype(np.float64)
-    placed, face_present = numeric.by_index(ft, nf, "face", flist, sink)
-    # Indices were parsed saturating at int64's limits; clip before the cast back so no
-    # float -> int overflow happens (anything that large is out of range anyway).
-    placed = np.clip(placed, -(2.0**53), 2.0**53)
-    faces = placed[:, :3].astype(np.int64)
-    mtlid = placed[:, 3].astype(np.int64)
-    smoothing = np.zeros(len(placed), dtype=np.uint64)
-    ok_rows = (table.index >= 0) & (table.index < len(placed))
-    smoothing[table.index[ok_rows]] = table.smoothing[ok_rows]
+    n = len(table.index)
+    if n and (nf is None or nf == n) and table.index[-1] == n - 1 and (
+            table.index == np.arange(n)).all():
+        # Faces numbered 0..n-1 in order, as many as declared (by_index's fast path,
+        # without the round trip through floats). The same clip as below.
+        faces = np.clip(table.abc, -(2**53), 2**53)
+        mtlid = np.clip(table.mtlid, -(2**53), 2**53)
+        face_present = np.ones(n, dtype=bool)
+        smoothing = table.smoothing
+    else:
+        ft = np.column_stack([table.index, table.abc, table.mtlid]).astype(np.float64)
+        placed, face_present = numeric.by_index(ft, nf, "face", flist, sink)
+        # Indices were parsed saturating at int64's limits; clip before the cast back so
+        # no float -> int overflow happens (anything that large is out of range anyway).
+        placed = np.clip(placed, -(2.0**53), 2.0**53)
+        faces = placed[:, :3].astype(np.int64)
+        mtlid = placed[:, 3].astype(np.int64)
+        smoothing = np.zeros(len(placed), dtype=np.uint64)
+        ok_rows = (table.index >= 0) & (table.index < len(placed))
+        smoothing[table.index[ok_rows]] = table.smoothing[ok_rows]
 
     nverts = len(points)
     in_range = ((faces >= 0) & (faces < nverts)).all(axis=1)
