@@ -148,26 +148,42 @@ def tool_cmd(tool: str, src: Path, out_dir: Path) -> tuple[list[str], Path]:
     return ["assimp", "export", str(src), str(out), "-f", "obj"], out
 
 
-def bench_tool(tool: str, src: Path, out_dir: Path, repeat: int, timeout: float | None) -> dict:
+def run_once(tool: str, src: Path, out_dir: Path, k: int, repeat: int,
+             timeout: float | None) -> dict:
     cmd, out = tool_cmd(tool, src, out_dir)
-    for old in out_dir.glob(f"{src.stem}.{tool}.*.log"):
-        old.unlink()
-    runs = []
+    if out.exists():
+        out.unlink()
+    log = out_dir / f"{src.stem}.{tool}.{k}.log"
+    r = measure(cmd, log, timeout)
+    r["output_bytes"] = out.stat().st_size if out.exists() else None
+    status = ("TIMEOUT" if r["timed_out"] else
+              "ok" if r["returncode"] == 0 else f"exit {r['returncode']}")
+    print(f"  {tool:9s} run {k + 1}/{repeat}: {r['wall_s']:8.2f} s  "
+          f"{r['maxrss_mib']:8.1f} MiB  {status}", flush=True)
+    if r["returncode"] != 0:
+        tail = log.read_text(errors="replace").strip().splitlines()[-15:]
+        print("    " + "\n    ".join(tail) if tail else "    (no output)", flush=True)
+    return r
+
+
+def bench_file(tools: list[str], src: Path, out_dir: Path, repeat: int,
+               timeout: float | None) -> dict[str, dict]:
+    """Each tool ``repeat`` times, *interleaved* (a, b, a, b, ...): on a shared or
+    throttling machine the speed drifts over minutes, and interleaving exposes both
+    tools to the same drift, so their ratio stays meaningful."""
+    for tool in tools:
+        for old in out_dir.glob(f"{src.stem}.{tool}.*.log"):
+            old.unlink()
+    runs: dict[str, list[dict]] = {tool: [] for tool in tools}
     for k in range(repeat):
-        if out.exists():
-            out.unlink()
-        log = out_dir / f"{src.stem}.{tool}.{k}.log"
-        r = measure(cmd, log, timeout)
-        r["output_bytes"] = out.stat().st_size if out.exists() else None
-        runs.append(r)
-        status = ("TIMEOUT" if r["timed_out"] else
-                  "ok" if r["returncode"] == 0 else f"exit {r['returncode']}")
-        print(f"  {tool:9s} run {k + 1}/{repeat}: {r['wall_s']:8.2f} s  "
-              f"{r['maxrss_mib']:8.1f} MiB  {status}", flush=True)
-        if r["returncode"] != 0:
-            tail = log.read_text(errors="replace").strip().splitlines()[-15:]
-            print("    " + "\n    ".join(tail) if tail else "    (no output)", flush=True)
-            break  # a failing tool is not retried
+        for tool in tools:
+            if runs[tool] and runs[tool][-1]["returncode"] != 0:
+                continue  # a failing tool is not retried
+            runs[tool].append(run_once(tool, src, out_dir, k, repeat, timeout))
+    return {tool: summarize(tool_cmd(tool, src, out_dir)[0], runs[tool]) for tool in tools}
+
+
+def summarize(cmd: list[str], runs: list[dict]) -> dict:
     ok = [r for r in runs if r["returncode"] == 0]
     best = min(ok, key=lambda r: r["wall_s"]) if ok else None
     return {
@@ -250,6 +266,13 @@ def main(argv=None) -> int:
         print("run.py: cannot benchmark:\n  " + "\n  ".join(errors), file=sys.stderr)
         return 2
 
+    if "sceneconv" in tools:
+        # pip byte-compiles an installed package; an editable install under
+        # PYTHONDONTWRITEBYTECODE (set in some sandboxes) would otherwise recompile every
+        # module on every run (~0.08 s), which no user pays.
+        subprocess.run([sys.executable, "-m", "compileall", "-q",
+                        str(Path(importlib.util.find_spec("sceneconv").origin).parent)],
+                       check=False)
     work = Path(args.work_dir)
     out_dir = work / "out"
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -272,8 +295,7 @@ def main(argv=None) -> int:
         res = {"file": src.name, **{k: info[k] for k in
                                     ("bytes", "objects", "vertices", "faces", "scale", "seed")},
                "tools": {}}
-        for tool in tools:
-            res["tools"][tool] = bench_tool(tool, src, out_dir, args.repeat, timeout)
+        res["tools"] = bench_file(list(tools), src, out_dir, args.repeat, timeout)
         if not args.keep_outputs:
             for p in out_dir.glob(f"{src.stem}.*"):
                 if p.suffix != ".log":

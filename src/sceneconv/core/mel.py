@@ -12,6 +12,7 @@ impossible, whatever the ASE file contains:
 
 from __future__ import annotations
 
+import functools
 import re
 
 import numpy as np
@@ -83,6 +84,7 @@ def check_name(name: str) -> str:
     return name
 
 
+@functools.lru_cache(maxsize=4096)  # the same few dozen paths, on every node
 def check_attr(attr: str) -> str:
     if not ATTR_PATH.match(attr):
         raise ValueError(f"illegal attribute path {attr!r}")

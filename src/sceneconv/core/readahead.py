@@ -37,7 +37,7 @@ _FREE, _PARENT, _CHILD = 0, 1, 2
 _CLAIM_SLOTS = 1 << 16
 
 #: Blocks the parent must have in hand before the child spends time parsing ahead.
-MIN_LEAD = 2
+MIN_LEAD = 8
 
 #: A block with this much list text is worth sharing out when the parent waits for it.
 SPLIT_CHARS = 1 << 20
