@@ -152,6 +152,11 @@ def _child_main(work: Callable[[Callable[[Any], None]], None], fd: int) -> None:
 T = TypeVar("T")
 R = TypeVar("R")
 
+#: The child's share of a :func:`map_shared`: less than half, as it also sends its results
+#: back and, touching objects it did not create, pays for copying their memory pages
+#: (fork is copy-on-write); measured on a 2 000-mesh scene.
+_CHILD_SHARE = 0.44
+
 
 def map_shared(fn: Callable[[T], R], items: Sequence[T], weights: Sequence[float],
                enabled: bool = True, finish: Callable[[R], R] | None = None) -> list[R]:
@@ -159,7 +164,7 @@ def map_shared(fn: Callable[[T], R], items: Sequence[T], weights: Sequence[float
 
     For pure, deterministic ``fn`` only (it must not report, write or depend on order).
     ``weights`` (e.g. face counts) decide the split: the child takes a bit less than
-    half of the total, since it also pays for sending its results back. ``finish``
+    half of the total (:data:`_CHILD_SHARE`). ``finish``
     must not change what a result means; when the work is shared it is applied to
     every result (e.g. to format lazily held text now, on both sides, rather than in
     the parent alone later). Whatever the child does not deliver, the parent computes
@@ -170,7 +175,7 @@ def map_shared(fn: Callable[[T], R], items: Sequence[T], weights: Sequence[float
         return [fn(x) for x in items]
     acc, split = 0.0, len(items)
     for i, w in enumerate(weights):
-        if acc >= total * 0.47:
+        if acc >= total * _CHILD_SHARE:
             split = i
             break
         acc += w

@@ -13,6 +13,7 @@ impossible, whatever the ASE file contains:
 from __future__ import annotations
 
 import functools
+import math
 import re
 
 import numpy as np
@@ -97,12 +98,16 @@ def check_plug(plug: str) -> str:
     return plug
 
 
+class NonFiniteError(ValueError):
+    """NaN or infinity, which a ``.ma`` file cannot hold."""
+
+
 def number(value: float) -> str:
     """One number as Maya writes it: integers plain, floats with 10 significant digits."""
     v = float(value)
-    if v != v or v in (float("inf"), float("-inf")):
-        raise ValueError("NaN or infinity cannot be written to a .ma file")
-    if v == int(v) and abs(v) < 1e15:
+    if not math.isfinite(v):
+        raise NonFiniteError("NaN or infinity cannot be written to a .ma file")
+    if v.is_integer() and abs(v) < 1e15:
         return str(int(v))
     return f"{v:.10g}"
 
@@ -111,7 +116,7 @@ def numbers(values: np.ndarray | list[float] | tuple[float, ...]) -> str:
     """Many numbers, space-separated, in one formatting call (fast for big arrays)."""
     arr = np.asarray(values, dtype=np.float64).ravel()
     if not np.isfinite(arr).all():
-        raise ValueError("NaN or infinity cannot be written to a .ma file")
+        raise NonFiniteError("NaN or infinity cannot be written to a .ma file")
     arr = arr + 0.0  # -0.0 -> 0.0
     if not arr.size:
         return ""
@@ -138,7 +143,7 @@ def table(values: np.ndarray, integer: bool = False, row_sep: str = "\n\t\t") ->
     else:
         flat = arr.astype(np.float64).ravel()
         if not np.isfinite(flat).all():
-            raise ValueError("NaN or infinity cannot be written to a .ma file")
+            raise NonFiniteError("NaN or infinity cannot be written to a .ma file")
         flat = flat + 0.0  # -0.0 -> 0.0
         cell = "%.10g"
         texts = _decimal_texts(flat)

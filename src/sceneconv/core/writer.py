@@ -61,13 +61,18 @@ class NodeBlock:
         if size is not None:
             flags += f" -s {int(size)}"
         typed = f" -type {mel.quote(type)}" if type else ""
-        if self.on_problem is not None and any(
-                isinstance(v, (float, np.floating)) and not math.isfinite(v) for v in values):
+        if not values:
+            self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed};')
+            return self
+        try:
+            text = _values(values)
+        except mel.NonFiniteError:
+            if self.on_problem is None:
+                raise
             self.on_problem(f"{self.name}{attr}: NaN or infinite value written as 0")
-            values = tuple(0.0 if isinstance(v, (float, np.floating)) and not math.isfinite(v)
-                           else v for v in values)
-        self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed} {_values(values)};'
-                          if values else f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed};')
+            text = _values(tuple(0.0 if isinstance(v, (float, np.floating)) and not math.isfinite(v)
+                                 else v for v in values))
+        self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed} {text};')
         return self
 
     def set_string(self, attr: str, text: str) -> NodeBlock:
@@ -86,7 +91,7 @@ class NodeBlock:
             return self
         if arr.dtype.kind == "f" and not np.isfinite(arr).all():
             if self.on_problem is None:  # raise here, not when the text is formatted
-                raise ValueError("NaN or infinity cannot be written to a .ma file")
+                raise mel.NonFiniteError("NaN or infinity cannot be written to a .ma file")
             bad = int((~np.isfinite(arr)).sum())
             self.on_problem(f"{self.name}{attr}: {bad} NaN or infinite value(s) written as 0")
             arr = np.where(np.isfinite(arr), arr, 0.0)
