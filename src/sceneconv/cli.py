@@ -70,6 +70,9 @@ def _build_parser(pm: SceneconvPluginManager | None) -> argparse.ArgumentParser:
     conv.add_argument("--skip-existing", action="store_true", help="leave existing outputs alone")
     conv.add_argument("-j", "--jobs", type=int, default=1, metavar="N",
                       help="convert N files at a time in worker processes (default 1)")
+    conv.add_argument("--one-process", action="store_true",
+                      help="never use a helper process for a big file (by default one file "
+                           "of 2 MB or more uses a second core on Linux)")
     conv.add_argument("--json", action="store_true", help="one JSON document on stdout")
     conv.add_argument("-q", "--quiet", action="store_true", help="only errors on stderr")
     _plugin_flags(conv)
@@ -154,11 +157,14 @@ def _convert_one(src: Path, dst: Path, options: Options,
 def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console) -> int:
     pairs = _outputs(args, expand_inputs(args.inputs))
     known = {"inputs", "output", "out_dir", "up_axis", "strict", "skip_existing", "json",
-             "quiet", "enable", "disable", "verb", "jobs"}
+             "quiet", "enable", "disable", "verb", "jobs", "one_process"}
     plugin_opts = {k: v for k, v in vars(args).items() if k not in known}
-    options = Options(up_axis=args.up_axis, strict=args.strict, plugin=plugin_opts)
     pairs = [(s, d) for s, d in pairs if not (args.skip_existing and d.exists())]
     jobs = max(1, min(args.jobs or 1, len(pairs)))
+    # Several files at a time already keep the cores busy: no helper processes then.
+    parallel = False if args.one_process or jobs > 1 else None
+    options = Options(up_axis=args.up_axis, strict=args.strict, parallel=parallel,
+                      plugin=plugin_opts)
     if jobs == 1:
         results = (_convert_one(src, dst, options, pm) for src, dst in pairs)
         return _collect(results, args, err)
