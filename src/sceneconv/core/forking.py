@@ -159,12 +159,13 @@ _CHILD_SHARE = 0.44
 
 
 def map_shared(fn: Callable[[T], R], items: Sequence[T], weights: Sequence[float],
-               enabled: bool = True, finish: Callable[[R], R] | None = None) -> list[R]:
+               enabled: bool = True, finish: Callable[[R], R] | None = None,
+               share: float = _CHILD_SHARE) -> list[R]:
     """``[fn(x) for x in items]``, with a forked child computing the last part of it.
 
     For pure, deterministic ``fn`` only (it must not report, write or depend on order).
     ``weights`` (e.g. face counts) decide the split: the child takes a bit less than
-    half of the total (:data:`_CHILD_SHARE`). ``finish``
+    half of the total (``share``, :data:`_CHILD_SHARE` by default). ``finish``
     must not change what a result means; when the work is shared it is applied to
     every result (e.g. to format lazily held text now, on both sides, rather than in
     the parent alone later). Whatever the child does not deliver, the parent computes
@@ -175,7 +176,7 @@ def map_shared(fn: Callable[[T], R], items: Sequence[T], weights: Sequence[float
         return [fn(x) for x in items]
     acc, split = 0.0, len(items)
     for i, w in enumerate(weights):
-        if acc >= total * _CHILD_SHARE:
+        if acc >= total * share:
             split = i
             break
         acc += w

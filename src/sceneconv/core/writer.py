@@ -186,45 +186,29 @@ def _format_tables(tables: list[_Table], parallel: bool) -> None:
     """Format every table; with ``parallel``, a forked child formats about half the rows.
 
     The work is cut into row ranges (a single mesh's normals can be most of a file) and
-    split by number count. Whatever the child fails to deliver, the parent formats
-    itself, so the text is the same either way.
+    split by number count (:func:`forking.map_shared`: the text is the same either way).
     """
     total = sum(t.values.size for t in tables)
     if not parallel or total < PARALLEL_MIN_VALUES or not forking.available():
         return
     pieces: list[tuple[_Table, int, int]] = []
-    steps: dict[int, int] = {}
     for t in tables:
         n = len(t.values)
-        step = steps[id(t)] = max(1, _PIECE_VALUES // max(1, t.values.size // max(n, 1)))
+        step = max(1, _PIECE_VALUES // max(1, t.values.size // max(n, 1)))
         pieces += [(t, a, min(a + step, n)) for a in range(0, n, step)]
-    # The child also pays for sending its text back: give it a bit less than half.
-    acc, split = 0, len(pieces)
-    for i, (t, a, b) in enumerate(pieces):
-        if acc >= total * 0.47:
-            split = i
-            break
-        acc += t.values[a:b].size
-    mine, theirs = pieces[:split], pieces[split:]
     texts: dict[int, list[str]] = {}
 
     def fmt(piece: tuple[_Table, int, int]) -> str:
         t, a, b = piece
         return mel.table(t.values[a:b], integer=t.integer)
 
-    with forking.Child(lambda send: send([fmt(p) for p in theirs])) as child:
-        done = [(p, fmt(p)) for p in mine]
-        try:
-            for got in child.messages():
-                done += zip(theirs, got)
-        except forking.ChildGone:
-            pass  # str() formats what is missing
-    for (t, _, _), text in done:
+    # Plain arrays, little else touched: the child's share can be closer to half.
+    done = forking.map_shared(fmt, pieces, [t.values[a:b].size for t, a, b in pieces],
+                              share=0.47)
+    for (t, _, _), text in zip(pieces, done):
         texts.setdefault(id(t), []).append(text)
     for t in tables:
-        parts = texts.get(id(t))
-        if parts and len(parts) == -(-len(t.values) // steps[id(t)]):
-            t.text = "\n\t\t".join(parts)
+        t.text = "\n\t\t".join(texts[id(t)])
 
 
 class MaWriter:
