@@ -129,7 +129,7 @@ def by_index(
     idx_f = table[:, 0] if n else np.zeros(0)
     # Fast path, the normal case: rows numbered 0..n-1 in order, as many as declared.
     if n and (declared is None or declared == n) and idx_f[0] == 0 and idx_f[-1] == n - 1 \
-            and (idx_f == np.arange(n)).all():
+            and (idx_f == _counting(n)).all():
         return table[:, 1:].copy(), np.ones(n, dtype=bool)
     ok = np.isfinite(idx_f) & (idx_f == np.floor(idx_f)) & (idx_f >= 0)
     # The output is sized by the largest index, so one absurd index (1e12) under a count
@@ -160,6 +160,17 @@ def by_index(
         problem(f"{int((~present).sum())} {what} index(es) missing in *{block.keyword}",
                 block.line, block.col)
     return out, present
+
+
+_COUNTING = np.arange(1 << 12, dtype=np.float64)
+
+
+def _counting(n: int) -> np.ndarray:
+    """0., 1., ... n-1. (a view of one shared array; grown when needed)."""
+    global _COUNTING
+    if n > len(_COUNTING):
+        _COUNTING = np.arange(max(n, 2 * len(_COUNTING)), dtype=np.float64)
+    return _COUNTING[:n]
 
 
 def max_index_for(rows_present: int) -> int:

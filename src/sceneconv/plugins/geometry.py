@@ -61,8 +61,9 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
             table.index == np.arange(n)).all():
         # Faces numbered 0..n-1 in order, as many as declared (by_index's fast path,
         # without the round trip through floats). The same clip as below.
-        faces = np.clip(table.abc, -(2**53), 2**53)
-        mtlid = np.clip(table.mtlid, -(2**53), 2**53)
+        # np.minimum/np.maximum: np.clip's argument checks cost more than the clip here.
+        faces = np.minimum(np.maximum(table.abc, -(2**53)), 2**53)
+        mtlid = np.minimum(np.maximum(table.mtlid, -(2**53)), 2**53)
         face_present = np.ones(n, dtype=bool)
         smoothing = table.smoothing
     else:
@@ -167,6 +168,7 @@ def edge_table(tris: np.ndarray, nverts: int,
 
 
 _NEXT_CORNER = np.array([1, 2, 0])
+_SWAPPED = np.array([0, 2, 1])  # corners A, C, B: the winding of a mirrored node
 
 
 def _poly_faces(signed: np.ndarray, uv_faces: list[tuple[int, np.ndarray]],
@@ -249,19 +251,24 @@ def _shape_lines(node: Node, mesh: Mesh, axes: Axes) -> tuple[list[str | Any], l
     shape.on_problem = problems.append
     to_local = np.linalg.inv(node.world) @ axes.frame_inv(node.native_axes)
     points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
-    keep = np.flatnonzero(mesh.face_valid)
-    tris = mesh.faces[keep]
     swap = bool(np.linalg.det(to_local[:3, :3]) < 0)  # node.mirrored, from the inverse
-    corner = [0, 2, 1] if swap else [0, 1, 2]
-    tris = tris[:, corner]
-    edges, signed, soft = edge_table(tris, len(points), mesh.smoothing[keep])
+    every = bool(mesh.face_valid.all())
+
+    def per_face(a: np.ndarray) -> np.ndarray:
+        """Kept faces, corners in output order (an identity is skipped: no copy)."""
+        a = a if every else a[mesh.face_valid]
+        return a[:, _SWAPPED] if swap else a
+
+    tris = per_face(mesh.faces)
+    edges, signed, soft = edge_table(tris, len(points), mesh.smoothing if every
+                                     else mesh.smoothing[mesh.face_valid])
 
     shape.set(".v", keyable=False)
     uv_faces: list[tuple[int, np.ndarray]] = []
     for s, uv in enumerate(mesh.uv_sets):
         shape.set_string(f".uvst[{s}].uvsn", uv.name)
         shape.set_array(f".uvst[{s}].uvsp", uv.uvs, type="float2")
-        uv_faces.append((s, uv.faces[keep][:, corner]))
+        uv_faces.append((s, per_face(uv.faces)))
     if mesh.uv_sets:
         shape.set_string(".cuvs", mesh.uv_sets[0].name)
     color_faces: list[tuple[int, np.ndarray]] = []
@@ -270,14 +277,14 @@ def _shape_lines(node: Node, mesh: Mesh, axes: Axes) -> tuple[list[str | Any], l
         if cs.colors.shape[1] == 3:
             shape.set(f".clst[{s}].rprt", 3)
         shape.set_array(f".clst[{s}].clsp", cs.colors)
-        color_faces.append((s, cs.faces[keep][:, corner]))
+        color_faces.append((s, per_face(cs.faces)))
     if mesh.color_sets:
         shape.set_string(".ccls", mesh.color_sets[0].name)
         shape.set(".dcol", True)
     shape.set_array(".vt", points)
     shape.set_array(".ed", np.column_stack([edges, soft]), integer=True)
     if mesh.normals is not None:
-        normals = axes.vectors_to_local(mesh.normals[keep][:, corner].reshape(-1, 3),
+        normals = axes.vectors_to_local(per_face(mesh.normals).reshape(-1, 3),
                                         node.native_axes)
         length = np.linalg.norm(normals, axis=1, keepdims=True)
         # NaN (no file normal for that corner) or zero length -> Maya's "no user normal".

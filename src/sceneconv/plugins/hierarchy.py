@@ -35,8 +35,12 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
                                                 "BOUNDINGBOX_MAX"))
 
 
+_TM_ROWS = ("TM_ROW0", "TM_ROW1", "TM_ROW2", "TM_ROW3")
+
+
 def _matrix(tm: Block, ctx: ConvertContext) -> np.ndarray | None:
-    rows = [tm.get_numbers(f"TM_ROW{i}", 3) for i in range(4)]
+    found = {c.keyword: c for c in reversed(tm.children or ()) if c.keyword in _TM_ROWS}
+    rows = [found[k].numbers(3) if k in found else None for k in _TM_ROWS]  # first of each
     if any(r is None for r in rows):
         ctx.problem_at(tm, "NODE_TM without all of TM_ROW0..3; the node keeps an identity transform")
         return None
