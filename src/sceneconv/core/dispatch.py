@@ -38,6 +38,7 @@ class HandlerRegistry:
         self._exact: dict[str, list[Handler]] = {}
         self._suffix: dict[str, list[Handler]] = {}
         self._cache: dict[str, tuple[Handler, ...]] = {}
+        self._consumed: dict[str, frozenset[str]] = {}
         #: keyword -> [(parse, args)]: what the read-ahead process parses for handlers.
         self.prefetches: dict[str, list[tuple[Callable[..., Any], tuple[Any, ...]]]] = {}
         self._seq = 0
@@ -60,6 +61,7 @@ class HandlerRegistry:
         else:
             self._exact.setdefault(path, []).append(handler)
         self._cache.clear()
+        self._consumed.clear()
 
     def prefetch(self, keyword: str, parse: Callable[..., Any], *args: Any) -> None:
         """Ask for ``parse(block, *args, problem)`` to be computed ahead for every
@@ -87,6 +89,14 @@ class HandlerRegistry:
                     hs.extend(more)
             found = tuple(sorted(hs, key=lambda h: (h.order, h.seq)))
             self._cache[path] = found
+        return found
+
+    def consumed(self, path: str) -> frozenset[str]:
+        """The child keywords the handlers of ``path`` read themselves (cached)."""
+        found = self._consumed.get(path)
+        if found is None:
+            found = frozenset().union(*(h.consumes for h in self.lookup(path)))
+            self._consumed[path] = found
         return found
 
     def claims(self) -> list[tuple[str, str]]:
@@ -125,7 +135,7 @@ def dispatch(block: Block, registry: HandlerRegistry, ctx: ConvertContext, paren
         if not handlers:
             ctx.report.note_unhandled(path, blk.line)
         if has_children:
-            consumed = frozenset().union(*(h.consumes for h in handlers)) if handlers else ()
+            consumed = registry.consumed(path)
             child_path = "" if blk.keyword == "GROUP" else path
             stack.append(None)
             for child in reversed(blk.children or ()):

@@ -10,6 +10,7 @@ deterministic: the same calls give byte-identical files.
 
 from __future__ import annotations
 
+import functools
 import math
 import os
 import re
@@ -38,6 +39,11 @@ def _values(values: Iterable[Value]) -> str:
     return " ".join(out)
 
 
+@functools.lru_cache(maxsize=256)  # "double3", "float3", ... on every node
+def _typed(type_name: str) -> str:
+    return f" -type {mel.quote(type_name)}"
+
+
 class NodeBlock:
     """The ``createNode`` (or ``select -ne``) statement of one node and its attribute lines."""
 
@@ -60,7 +66,7 @@ class NodeBlock:
             flags += f" -k {'on' if keyable else 'off'}"
         if size is not None:
             flags += f" -s {int(size)}"
-        typed = f" -type {mel.quote(type)}" if type else ""
+        typed = _typed(type) if type else ""
         if not values:
             self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed};')
             return self
