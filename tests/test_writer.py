@@ -7,7 +7,7 @@ import pytest
 from support.ma_reader import iter_strings, parse
 
 from sceneconv.core import mel
-from sceneconv.core.writer import MaWriter
+from sceneconv.core.writer import MaWriter, NodeBlock
 
 
 @pytest.mark.parametrize(
@@ -100,3 +100,29 @@ def test_atomic_write_gives_the_file_normal_permissions(tmp_path) -> None:
     target.chmod(0o640)
     write_atomic(target, "//Maya ASCII 2018 scene\n")  # an existing file keeps its mode
     assert target.stat().st_mode & 0o777 == 0o640
+
+
+@pytest.mark.parametrize("rows", [
+    [[0.0, -0.0, 1.0], [-5.0, 123456789.0, 9999999999.0]],  # integers print plain, -0 as 0
+    [[0.1, -2.5e-7, 1e-320], [3.14159265358979, -1e9 - 0.5, 7.0]],
+    [[1.5e10, 12345678901.0, -2.0**40], [1e14, 0.25, -1e15]],  # beyond the one-call range
+])
+def test_set_each_writes_what_set_writes_row_by_row(rows: list[list[float]]) -> None:
+    w = MaWriter("x")
+    one = [w.create_node("transform", f"a{i}") for i in range(len(rows))]
+    many = [w.create_node("transform", f"b{i}") for i in range(len(rows))]
+    for block, row in zip(one, rows):
+        block.set(".t", *row, type="double3")
+    NodeBlock.set_each(many, ".t", np.array(rows), type="double3")
+    assert [b.lines for b in many] == [b.lines for b in one]
+
+
+def test_set_each_reports_non_finite_values_like_set() -> None:
+    problems: list[str] = []
+    w = MaWriter("x", on_problem=problems.append)
+    blocks = [w.create_node("transform", "a"), w.create_node("transform", "b")]
+    NodeBlock.set_each(blocks, ".t", np.array([[1.0, np.nan, 2.0], [0.5, 0.5, 0.5]]),
+                       type="double3")
+    assert blocks[0].lines == ['\tsetAttr ".t" -type "double3" 1 0 2;']
+    assert blocks[1].lines == ['\tsetAttr ".t" -type "double3" 0.5 0.5 0.5;']
+    assert len(problems) == 1 and "a.t" in problems[0]

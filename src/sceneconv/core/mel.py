@@ -123,6 +123,23 @@ def numbers(values: np.ndarray | list[float] | tuple[float, ...]) -> str:
     return ("%.10g " * arr.size % tuple(arr.tolist()))[:-1]
 
 
+def number_rows(values: np.ndarray) -> list[str]:
+    """Each row of an (N, k) float array as :func:`number` would write its values, joined
+    by spaces: one formatting call when every value is finite and below 1e10 in magnitude
+    (where ``%.10g`` of ``v + 0.0`` and :func:`number` agree: integers print plain, -0 as
+    0), else value by value. Raises :class:`NonFiniteError` for NaN or infinity."""
+    arr = np.asarray(values, dtype=np.float64)
+    n, k = arr.shape
+    if not n:
+        return []
+    if not np.isfinite(arr).all():
+        raise NonFiniteError("NaN or infinity cannot be written to a .ma file")
+    if np.abs(arr).max() < 1e10:
+        row = " ".join(["%.10g"] * k)
+        return ((row + "\x00") * n % tuple((arr + 0.0).ravel().tolist())).split("\x00")[:-1]
+    return [" ".join(number(v) for v in r) for r in arr.tolist()]
+
+
 def integers(values: np.ndarray | list[int]) -> str:
     arr = np.asarray(values, dtype=np.int64).ravel()
     if not arr.size:

@@ -85,10 +85,15 @@ def decompose_stack(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     return m[:, 3, :3].copy(), rot, np.stack([sx, sy, sz], axis=1), shear
 
 
+def decompose_arrays(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Maya translate, rotate (degrees, XYZ), scale, shear, each (K, 3), of a stack (K, 4, 4)."""
+    t, rot, s, sh = decompose_stack(np.asarray(m, dtype=np.float64))
+    return t, euler_xyz(rot), s, sh
+
+
 def decompose_many(m: np.ndarray) -> list[TRS]:
     """:func:`decompose` for a stack (K, 4, 4), in one vectorised pass."""
-    t, rot, s, sh = decompose_stack(np.asarray(m, dtype=np.float64))
-    r = euler_xyz(rot)
+    t, r, s, sh = decompose_arrays(m)
     return [TRS(tuple(a), tuple(b), tuple(c), tuple(d))  # type: ignore[arg-type]
             for a, b, c, d in zip(t.tolist(), r.tolist(), s.tolist(), sh.tolist())]
 

@@ -81,6 +81,20 @@ class NodeBlock:
         self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed} {text};')
         return self
 
+    @staticmethod
+    def set_each(blocks: Sequence[NodeBlock], attr: str, values: np.ndarray,
+                 type: str | None = None) -> None:
+        """``blocks[i].set(attr, *values[i], type=type)`` for every i, formatted in one call
+        (the same text; thousands of transforms' ``.t``/``.r``/``.s`` in a big scene)."""
+        arr = np.asarray(values, dtype=np.float64)
+        if not np.isfinite(arr).all():  # the per-block path reports and repairs them
+            for block, row in zip(blocks, arr.tolist()):
+                block.set(attr, *row, type=type)
+            return
+        head = f'\tsetAttr "{mel.check_attr(attr)}"{_typed(type) if type else ""} '
+        for block, text in zip(blocks, mel.number_rows(arr)):
+            block.lines.append(f"{head}{text};")
+
     def set_string(self, attr: str, text: str) -> NodeBlock:
         self.lines.append(f'\tsetAttr "{mel.check_attr(attr)}" -type "string" {mel.quote(text)};')
         return self

@@ -18,8 +18,8 @@ from sceneconv.core.context import ConvertContext
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.errors import InputError
 from sceneconv.core.model import Node, Scene
-from sceneconv.core.transform import decompose_many
-from sceneconv.core.writer import MaWriter
+from sceneconv.core.transform import decompose_arrays
+from sceneconv.core.writer import MaWriter, NodeBlock
 
 OBJECTS = ("GEOMOBJECT", "HELPEROBJECT", "CAMERAOBJECT", "LIGHTOBJECT", "SHAPEOBJECT")
 NODE_KEYWORDS = ("NODE_NAME", "NODE_PARENT", "NODE_TM")
@@ -185,24 +185,25 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     max_local = worlds @ np.linalg.inv(parent_worlds)
     native = np.array([n.native_axes for n in nodes])
     parent_native = np.where(parent_of >= 0, native[parent_of].astype(int), -1)
-    all_trs = decompose_many(ctx.axes.local_many(max_local, native, parent_native))
-    for node, trs in zip(nodes, all_trs):
+    t, r, s, sh = decompose_arrays(ctx.axes.local_many(max_local, native, parent_native))
+    blocks = []
+    for node in nodes:
         parent = node.parent
-        t = writer.create_node("transform", node.maya_name,
-                               parent.maya_name if parent else None, dag=True)
-        t.add_string_attr("aseName", "aseName")
-        t.set_string(".aseName", node.name)
-        # Default values are left out, as Maya does (plain max() is far cheaper than allclose).
-        if max(map(abs, trs.translate)) > _TOL:
-            t.set(".t", *trs.translate, type="double3")
-        if max(map(abs, trs.rotate)) > _TOL:
-            t.set(".r", *trs.rotate, type="double3")
-        if max(abs(v - 1.0) for v in trs.scale) > _TOL:
-            t.set(".s", *trs.scale, type="double3")
-        if max(map(abs, trs.shear)) > _TOL:
-            t.set(".sh", *trs.shear, type="double3")
+        block = writer.create_node("transform", node.maya_name,
+                                   parent.maya_name if parent else None, dag=True)
+        block.add_string_attr("aseName", "aseName")
+        block.set_string(".aseName", node.name)
+        blocks.append(block)
         if node.shape_type == "locator":
             _emit_locator(node, writer, ctx)
+    # Default values are left out, as Maya does; each channel formatted for all nodes at
+    # once (each block keeps its own line order: .t, .r, .s, .sh).
+    for attr, values, default in ((".t", t, 0.0), (".r", r, 0.0), (".s", s, 1.0),
+                                  (".sh", sh, 0.0)):
+        # NaN compares false, so "not <=": a NaN channel is written (and reported).
+        used = np.flatnonzero(~(np.abs(values - default) <= _TOL).all(axis=1))
+        NodeBlock.set_each([blocks[i] for i in used.tolist()], attr, values[used],
+                           type="double3")
 
 
 def _emit_locator(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
