@@ -139,3 +139,17 @@ def test_cli_one_process_flag_and_jobs_use_no_helper(tmp_path: Path,
                  "--one-process"]) == 0
     assert not started
     assert (tmp_path / "a" / "s.ma").read_bytes() == (tmp_path / "b" / "s.ma").read_bytes()
+
+
+def test_no_helper_is_forked_beside_other_threads() -> None:
+    import threading
+
+    stop = threading.Event()
+    other = threading.Thread(target=stop.wait)
+    other.start()
+    try:
+        assert not forking.available()  # a lock held by that thread would stay held in a child
+    finally:
+        stop.set()
+        other.join()
+    assert forking.available()

@@ -10,8 +10,9 @@ event loop; formatting part of the output). The rules that keep this invisible:
   can always compute it itself instead: if the child fails, dies or sends something
   unreadable, the parent carries on alone. Output and report are the same either way.
 * Only ``fork`` is used (the child inherits the loaded plugins and arrays, nothing is
-  pickled on the way in), and only on Linux: macOS's system libraries are not
-  fork-safe and Windows has no fork. Elsewhere everything runs in one process.
+  pickled on the way in), and only on Linux, from a single-threaded process: macOS's
+  system libraries are not fork-safe, Windows has no fork, and forking beside other
+  threads can deadlock the child. Otherwise everything runs in one process.
 * The child never returns into the caller's stack: it leaves with ``os._exit``.
 """
 
@@ -22,6 +23,7 @@ import pickle
 import signal
 import struct
 import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
@@ -32,8 +34,14 @@ _IN_CHILD = False
 
 
 def available() -> bool:
-    """Whether a conversion may use a forked helper process on this machine."""
+    """Whether a conversion may use a forked helper process on this machine.
+
+    Not from a process running other threads: a fork copies only the calling thread, and
+    a lock another thread held at that moment would stay locked in the child forever.
+    """
     if _IN_CHILD or not sys.platform.startswith("linux") or not hasattr(os, "fork"):
+        return False
+    if threading.active_count() > 1:
         return False
     try:
         cpus = len(os.sched_getaffinity(0))
