@@ -112,7 +112,7 @@ def test_no_helper_process_outlives_a_conversion(tmp_path: Path, eager: None) ->
 
 
 def _big_enough() -> Path:
-    """A file with several top-level objects (the golden multi-object sample)."""
+    """A file with several top-level objects (the sample shipped with the package)."""
     return Path(__file__).resolve().parents[1] / "src" / "sceneconv" / "samples" / "sample_scene.ase"
 
 

@@ -55,9 +55,8 @@ def read_scene(
 
 
 def render(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> str:
-    parallel = ctx.options.parallel is not False and forking.available()
     writer = MaWriter(name, on_problem=ctx.problem,  # NaN/inf: reported, written as 0
-                      parallel=parallel)
+                      parallel=ctx.options.parallel is not False)
     pm.hook.sceneconv_emit(scene=ctx.scene, writer=writer, ctx=ctx)
     return writer.render()
 

@@ -57,8 +57,8 @@ class ChildGone(Exception):
 class Child:
     """A forked process running ``work(send)``; the parent reads what it sends, in order.
 
-    ``send(obj)`` pickles one message to a pipe; the pipe's small buffer makes the child
-    wait when it is ahead, so it never holds more than one message beyond the parent.
+    ``send(obj)`` pickles one message to a pipe; a full pipe (1 MiB, :func:`_widen`)
+    makes the child wait, so it never runs more than that far ahead of the parent.
     """
 
     def __init__(self, work: Callable[[Callable[[Any], None]], None]) -> None:
@@ -192,8 +192,8 @@ def map_shared(fn: Callable[[T], R], items: Sequence[T], weights: Sequence[float
     done = finish or (lambda r: r)
 
     def work(send: Callable[[Any], None]) -> None:
-        # One message at the end: the parent reads only after its own share, and a
-        # pipe holds 64 KiB, so sending as it goes would stall the child meanwhile.
+        # One message at the end: the parent reads only after its own share, and the
+        # results outgrow the pipe, so sending as it goes would stall the child meanwhile.
         send([done(fn(x)) for x in theirs])
 
     got: list[R] = []

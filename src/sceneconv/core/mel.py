@@ -101,12 +101,15 @@ def check_plug(plug: str) -> str:
 class NonFiniteError(ValueError):
     """NaN or infinity, which a ``.ma`` file cannot hold."""
 
+    def __init__(self, message: str = "NaN or infinity cannot be written to a .ma file") -> None:
+        super().__init__(message)
+
 
 def number(value: float) -> str:
     """One number as Maya writes it: integers plain, floats with 10 significant digits."""
     v = float(value)
     if not math.isfinite(v):
-        raise NonFiniteError("NaN or infinity cannot be written to a .ma file")
+        raise NonFiniteError()
     if v.is_integer() and abs(v) < 1e15:
         return str(int(v))
     return f"{v:.10g}"
@@ -116,7 +119,7 @@ def numbers(values: np.ndarray | list[float] | tuple[float, ...]) -> str:
     """Many numbers, space-separated, in one formatting call (fast for big arrays)."""
     arr = np.asarray(values, dtype=np.float64).ravel()
     if not np.isfinite(arr).all():
-        raise NonFiniteError("NaN or infinity cannot be written to a .ma file")
+        raise NonFiniteError()
     arr = arr + 0.0  # -0.0 -> 0.0
     if not arr.size:
         return ""
@@ -133,7 +136,7 @@ def number_rows(values: np.ndarray) -> list[str]:
     if not n:
         return []
     if not np.isfinite(arr).all():
-        raise NonFiniteError("NaN or infinity cannot be written to a .ma file")
+        raise NonFiniteError()
     if np.abs(arr).max() < 1e10:
         row = " ".join(["%.10g"] * k)
         return ((row + "\x00") * n % tuple((arr + 0.0).ravel().tolist())).split("\x00")[:-1]
@@ -160,7 +163,7 @@ def table(values: np.ndarray, integer: bool = False, row_sep: str = "\n\t\t") ->
     else:
         flat = arr.astype(np.float64).ravel()
         if not np.isfinite(flat).all():
-            raise NonFiniteError("NaN or infinity cannot be written to a .ma file")
+            raise NonFiniteError()
         flat = flat + 0.0  # -0.0 -> 0.0
         cell = "%.10g"
         texts = _decimal_texts(flat)

@@ -49,9 +49,7 @@ Prefetches = dict[str, list[tuple[Callable[..., Any], tuple[Any, ...]]]]
 
 
 def worth_it(path: str | Path) -> bool:
-    """Whether reading ``path`` ahead in a child is expected to be faster."""
-    if not forking.available():
-        return False
+    """Whether ``path`` is big enough for reading it ahead in a child to pay."""
     try:
         return os.path.getsize(path) >= MIN_BYTES
     except OSError:
@@ -63,7 +61,6 @@ class _Session:
     parses the child sent a block ahead of (see :func:`_read_and_send`)."""
 
     def __init__(self, child: forking.Child, claims: mmap.mmap, lock: Any) -> None:
-        self.child = child
         self.stream = child.messages()
         self.claims = claims
         self.lock = lock
@@ -187,7 +184,6 @@ def _read_and_send(path: str, prefetches: Prefetches, taken: mmap.mmap, claims: 
                     prefetch.compute(blk, parse, args)
             elif len(calls) <= _CLAIM_SLOTS // 2 and sum(
                     len(blk.raw or "") for blk, _, _ in calls) >= SPLIT_CHARS:
-                late = []
                 for blk, parse, args in calls:
                     claims[ordinal % len(claims)] = _FREE
                     prefetch.mark_pending(blk, parse, args, ordinal)

@@ -111,7 +111,7 @@ class NodeBlock:
             return self
         if arr.dtype.kind == "f" and not np.isfinite(arr).all():
             if self.on_problem is None:  # raise here, not when the text is formatted
-                raise mel.NonFiniteError("NaN or infinity cannot be written to a .ma file")
+                raise mel.NonFiniteError()
             bad = int((~np.isfinite(arr)).sum())
             self.on_problem(f"{self.name}{attr}: {bad} NaN or infinite value(s) written as 0")
             arr = np.where(np.isfinite(arr), arr, 0.0)
@@ -166,7 +166,7 @@ class NodeBlock:
         """A problem met building this node's lines elsewhere (e.g. in a helper process,
         where a detached block collected it): reported now, as if met here."""
         if self.on_problem is None:
-            raise ValueError(message)
+            raise mel.NonFiniteError(message)
         self.on_problem(message)
 
     def tables(self) -> list[_Table]:
@@ -188,12 +188,9 @@ class _Table:
         self.integer = integer
         self.text: str | None = None
 
-    def format(self) -> str:
-        return mel.table(self.values, integer=self.integer)
-
     def __str__(self) -> str:
         if self.text is None:
-            self.text = self.format()
+            self.text = mel.table(self.values, integer=self.integer)
         return f"{self.head}{self.text};"
 
 
@@ -208,9 +205,8 @@ def _format_tables(tables: list[_Table], parallel: bool) -> None:
     The work is cut into row ranges (a single mesh's normals can be most of a file) and
     split by number count (:func:`forking.map_shared`: the text is the same either way).
     """
-    total = sum(t.values.size for t in tables)
-    if not parallel or total < PARALLEL_MIN_VALUES or not forking.available():
-        return
+    if not parallel or sum(t.values.size for t in tables) < PARALLEL_MIN_VALUES:
+        return  # (map_shared also formats alone where no helper can be forked)
     pieces: list[tuple[_Table, int, int]] = []
     for t in tables:
         n = len(t.values)
