@@ -42,8 +42,12 @@ def rows(block: Block, keyword: str, width: int, problem: Problem) -> np.ndarray
     marker = "*" + keyword
     n = body.count(marker)
     if n == body.count("*"):
+        text = body.replace(marker, " ")
+        table = _fixed_point(text, n, width, 1)
+        if table is not None:
+            return table
         try:
-            flat = np.fromstring(body.replace(marker, " "), sep=" ")  # noqa: NPY201
+            flat = np.fromstring(text, sep=" ")  # noqa: NPY201
         except ValueError:
             flat = None
         if flat is not None and flat.size == n * width:
@@ -69,18 +73,86 @@ def tagged_rows(
         text = body
         for i, k in sorted(enumerate(keywords), key=lambda e: -len(e[1])):
             text = text.replace("*" + k, f" {i} ")
-        try:
-            flat = np.fromstring(text, sep=" ")  # noqa: NPY201
-        except ValueError:
-            flat = None
         n = sum(counts)
-        if flat is not None and flat.size == n * (width + 1):
-            table = flat.reshape(n, width + 1)
+        table = _fixed_point(text, n, width + 1, 2)
+        if table is None:
+            try:
+                flat = np.fromstring(text, sep=" ")  # noqa: NPY201
+            except ValueError:
+                flat = None
+            if flat is not None and flat.size == n * (width + 1):
+                table = flat.reshape(n, width + 1)
+        if table is not None:
             kind = table[:, 0]
             if ((kind >= 0) & (kind < len(keywords)) & (kind == np.floor(kind))).all() and all(
                     int((kind == i).sum()) == c for i, c in enumerate(counts)):
                 return kind.astype(np.int8), table[:, 1:]
     return _rows_slow(block, keywords, width, problem)
+
+
+#: Row values below this magnitude (as integers, once the point is removed) convert to
+#: float64 exactly, so ``k / 10**4`` is the correctly rounded value of the decimal text.
+_EXACT_INT = 2**53
+_DECIMALS = 4
+_SPACE = 32  # bytes up to this are whitespace to numpy's ``sep=" "`` (or make it fail)
+
+
+def _fixed_point(text: str, n: int, width: int, lead: int) -> np.ndarray | None:
+    """``text`` (rows of ``width`` numbers, keywords already blanked) as an (n, width) float
+    array, when it is what 3ds Max writes: the first ``lead`` numbers of a row integers,
+    the others ``%.4f``. Else None, and the caller parses the general way.
+
+    Why: numpy parses integers about 4x faster than floats, and normals, vertices and
+    UVs are most of a file. With the points removed, each value ``d.dddd`` reads as the
+    integer ``k``, and ``k / 10**4`` is exactly the double the decimal text names (both
+    are the correctly rounded value of the same number). That holds only if every value
+    has exactly four decimals and no integer column has a point, so the tokens are
+    checked first. The one difference: ``-0.0000`` reads as 0.0, not -0.0.
+    """
+    try:
+        data = text.encode("ascii")
+    except UnicodeEncodeError:
+        return None
+    dotless = data.replace(b".", b"")
+    points = len(data) - len(dotless)
+    if points == 0:  # integers only (MESH_TFACE): nothing to place
+        return _integers(dotless, n, width)
+    if points != n * (width - lead) or len(data) < _FIXED_POINT_MIN_CHARS:
+        return None  # (a short list: numpy's per-call costs outweigh the faster parse)
+    if data[-1] > _SPACE:
+        data += b" "
+    b = np.frombuffer(data, dtype=np.uint8)
+    space = b <= _SPACE
+    # The last character of every token. Each value token must end in ".dddd": its point
+    # four places before its end. As many points as value tokens, all of them placed so,
+    # means one point in each value token and none in the integer columns.
+    ends = np.flatnonzero(space[1:] > space[:-1])
+    if len(ends) != n * width:
+        return None
+    if not (ends.reshape(n, width)[:, lead:].ravel() - _DECIMALS
+            == np.flatnonzero(b == 46)).all():  # 46: '.'
+        return None
+    out = _integers(dotless, n, width)
+    if out is not None:
+        out[:, lead:] /= 10.0**_DECIMALS
+    return out
+
+
+def _integers(data: bytes, n: int, width: int) -> np.ndarray | None:
+    """Whitespace-separated integers -> (n, width) float64, or None unless there are
+    exactly that many and each converts exactly."""
+    try:
+        ints = np.fromstring(data, dtype=np.int64, sep=" ")  # noqa: NPY201
+    except ValueError:
+        return None
+    if ints.size != n * width or not n or not (
+            -_EXACT_INT < ints.min() and ints.max() < _EXACT_INT):
+        return None
+    return ints.reshape(n, width).astype(np.float64)
+
+
+#: Below this much text, :func:`_fixed_point` is not faster than parsing floats.
+_FIXED_POINT_MIN_CHARS = 6144
 
 
 def _rows_slow(

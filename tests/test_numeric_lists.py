@@ -1,0 +1,131 @@
+"""Bulk numeric lists: the fixed-point fast path reads exactly what the float parse reads.
+
+``numeric._fixed_point`` parses 3ds Max's ``%.4f`` lists as integers (4x faster). It is
+only allowed to answer when its answer equals numpy's float parse of the same text;
+otherwise it must decline (None) so the general parse runs.
+"""
+
+from __future__ import annotations
+
+import random
+
+import numpy as np
+import pytest
+
+from sceneconv.core import numeric
+from sceneconv.core.blocks import Block
+
+BIG = numeric._FIXED_POINT_MIN_CHARS  # the fast path only runs on lists this long
+
+
+def _float_parse(text: str, n: int, width: int) -> np.ndarray | None:
+    flat = np.fromstring(text, sep=" ")  # noqa: NPY201
+    return flat.reshape(n, width) if flat.size == n * width else None
+
+
+def _rows_text(rows: list[list[str]], keyword: str = "*MESH_VERTEX") -> str:
+    lines = [f"\t\t\t{keyword} " + "\t".join(r) for r in rows]
+    return "\n" + "\n".join(lines) + "\n\t\t"
+
+
+def _exporter_rows(rng: random.Random, n: int) -> list[list[str]]:
+    return [[f"{i:4d}"] + [f"{rng.uniform(-500, 500):.4f}" for _ in range(3)] for i in range(n)]
+
+
+def test_exporter_rows_read_the_same_as_the_float_parse():
+    rng = random.Random(1)
+    rows = _exporter_rows(rng, 400)
+    rows[3][1] = "-0.0000"
+    rows[4][2] = "123456789.1234"
+    text = _rows_text(rows).replace("*MESH_VERTEX", " ")
+    fast = numeric._fixed_point(text, 400, 4, 1)
+    assert fast is not None  # the point of the fast path: it does take exporter output
+    assert np.array_equal(fast, _float_parse(text, 400, 4) + 0.0)
+    assert fast[4, 2] == 123456789.1234
+
+
+@pytest.mark.parametrize("damage", [
+    "three decimals", "five decimals", "point in the index", "point in index and not in x",
+    "exponent", "nan", "missing value", "extra value", "extra integer", "two points",
+    "integer value",
+])
+def test_anything_but_four_decimals_in_the_value_columns_is_declined(damage):
+    rng = random.Random(2)
+    rows = _exporter_rows(rng, 400)
+    r = rows[200]
+    if damage == "three decimals":
+        r[2] = "1.500"
+    elif damage == "five decimals":
+        r[2] = "1.50000"
+    elif damage == "point in the index":
+        r[0] = "200.0000"
+    elif damage == "point in index and not in x":  # same number of points in all
+        r[0], r[1] = "0.0000", "5"
+    elif damage == "exponent":
+        r[3] = "1.0000e5"
+    elif damage == "nan":
+        r[3] = "nan"
+    elif damage == "missing value":
+        del r[3]
+    elif damage == "extra value":
+        r.append("7.0000")
+    elif damage == "extra integer":
+        r.append("7")
+    elif damage == "two points":
+        r[1] = "1.2.3456"
+    elif damage == "integer value":
+        r[1] = "12345"
+    text = _rows_text(rows).replace("*MESH_VERTEX", " ")
+    assert numeric._fixed_point(text, 400, 4, 1) is None
+
+
+def test_integer_lists_take_the_integer_parse_at_any_length():
+    text = _rows_text([[str(i), str(i), str(i + 1), str(i + 2)] for i in range(5)],
+                      "*MESH_TFACE").replace("*MESH_TFACE", " ")
+    fast = numeric._fixed_point(text, 5, 4, 1)
+    assert fast is not None and fast.dtype == np.float64
+    assert fast[4].tolist() == [4.0, 4.0, 5.0, 6.0]
+    huge = text.replace(" 4\t4\t5\t6", " 4\t4\t5\t99999999999999999999")
+    assert numeric._fixed_point(huge, 5, 4, 1) is None  # beyond 2**53: the float parse
+
+
+def test_random_token_soup_is_read_exactly_or_declined():
+    """Random rows built from valid and invalid tokens: whenever the fast path answers,
+    its answer is the float parse's, value for value."""
+    rng = random.Random(3)
+    pieces = ["0", "7", "-3", "12.5000", "-0.0000", "3.1416", ".5000", "-.2500", "1.5",
+              "2.00000", "1e3", "1.0000e1", "9007199254740993.0000", "12345678.9012"]
+    answered = 0
+    for trial in range(300):
+        n = rng.randint(300, 500)
+        rows = _exporter_rows(rng, n)
+        for _ in range(rng.choice([0, 0, 1, 3])):
+            rows[rng.randrange(n)][rng.randrange(4)] = rng.choice(pieces)
+        text = _rows_text(rows).replace("*MESH_VERTEX", " ")
+        assert len(text) >= BIG
+        fast = numeric._fixed_point(text, n, 4, 1)
+        if fast is None:
+            continue
+        answered += 1
+        slow = _float_parse(text, n, 4)
+        assert slow is not None, trial
+        assert np.array_equal(fast, slow + 0.0), trial
+    assert answered > 100  # the fast path really ran
+
+
+def test_normals_lists_use_the_fast_path_and_keep_their_kinds():
+    rng = random.Random(4)
+    lines = []
+    for f in range(300):
+        lines.append(f"\t\t\t*MESH_FACENORMAL {f}\t" + "\t".join(
+            f"{rng.uniform(-1, 1):.4f}" for _ in range(3)))
+        for c in range(3):
+            lines.append(f"\t\t\t\t*MESH_VERTEXNORMAL {3 * f + c}\t" + "\t".join(
+                f"{rng.uniform(-1, 1):.4f}" for _ in range(3)))
+    body = "\n" + "\n".join(lines) + "\n\t\t"
+    block = Block("MESH_NORMALS", "", 1, 1, "x.ase", children=[], raw=body, raw_line=2)
+    kind, values = numeric.tagged_rows(block, ("MESH_FACENORMAL", "MESH_VERTEXNORMAL"), 4,
+                                       lambda *a: pytest.fail(f"problem {a}"))
+    assert kind.tolist() == [0, 1, 1, 1] * 300
+    assert values[5].tolist() == [float(x) for x in lines[5].split()[1:]]
+    assert values[-1, 0] == 899.0
