@@ -17,7 +17,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import sceneconv
-from sceneconv.core import numeric
+from sceneconv.core import facelist, numeric
 from sceneconv.core.blocks import Block
 from sceneconv.core.errors import AseSyntaxError
 from sceneconv.core.mel import quote
@@ -119,7 +119,7 @@ def test_numeric_lists_never_raise_and_stay_small(body: str, declared: int | Non
     assert len(values) == len(present) <= numeric.max_index_for(len(table))
     assert np.isfinite(numeric.finite_or_zero(values, "v", block, problem)).all()
     fblock = Block("MESH_FACE_LIST", "", 3, 1, "t.ase", children=[], raw=body, raw_line=3)
-    faces = numeric.faces(fblock, problem)
+    faces = facelist.faces(fblock, problem)
     assert len(faces.index) == len(faces.abc) == len(faces.mtlid) == len(faces.smoothing)
 
 

@@ -12,7 +12,7 @@ import random
 import numpy as np
 import pytest
 
-from sceneconv.core import numeric
+from sceneconv.core import facelist, numeric
 from sceneconv.core.blocks import Block
 
 BIG = numeric._FIXED_POINT_MIN_CHARS  # the fast path only runs on lists this long
@@ -129,3 +129,73 @@ def test_normals_lists_use_the_fast_path_and_keep_their_kinds():
     assert kind.tolist() == [0, 1, 1, 1] * 300
     assert values[5].tolist() == [float(x) for x in lines[5].split()[1:]]
     assert values[-1, 0] == 899.0
+
+
+# -- face lists ------------------------------------------------------------------------
+def _face_row(i: int, a: int, b: int, c: int, smoothing: str = "1", mtl: str = "0") -> str:
+    return (f"\t\t\t*MESH_FACE {i:4d}:    A: {a:4d} B: {b:4d} C: {c:4d} AB:    1 BC:    1"
+            f" CA:    0\t *MESH_SMOOTHING {smoothing} \t*MESH_MTLID {mtl}")
+
+
+def _face_block(rows: list[str]) -> Block:
+    return Block("MESH_FACE_LIST", "", 10, 3, "x.ase", children=[],
+                 raw="\n" + "\n".join(rows) + "\n\t\t", raw_line=10)
+
+
+def _both_readings(block: Block):
+    fast, fast_problems = [], []
+    table = facelist.faces(block, lambda *p: fast_problems.append(p))
+    slow_problems = []
+    body = block.raw
+    general = facelist._regex_faces(block, body, body.count("*MESH_FACE"),
+                                    lambda *p: slow_problems.append(p))
+    return table, fast_problems, general, slow_problems
+
+
+def _same(t1, t2) -> bool:
+    return all(getattr(t1, k).dtype == getattr(t2, k).dtype
+               and np.array_equal(getattr(t1, k), getattr(t2, k))
+               for k in ("index", "abc", "smoothing", "mtlid"))
+
+
+def test_exporter_face_lists_take_the_fast_path_and_read_every_column():
+    rows = [_face_row(i, i, i + 1, i + 2, smoothing=str(i % 70), mtl=str(i % 3))
+            for i in range(100)]
+    block = _face_block(rows)
+    assert facelist._exporter_faces(block.raw, 100) is not None
+    table, problems, general, _ = _both_readings(block)
+    assert problems == [] and _same(table, general)
+    assert table.abc[7].tolist() == [7, 8, 9]
+    assert table.mtlid[8] == 2
+    assert table.smoothing[3] == 1 << 2  # group 3
+    assert table.smoothing[0] == 0 and table.smoothing[65] == 0  # group 0, group 65: none
+
+
+@pytest.mark.parametrize("variant", [
+    "two groups", "no group", "no AB", "negative index", "plus sign", "lower case",
+    "extra token", "no colon", "two colons", "huge group", "junk after mtlid", "wrong label",
+    "one token more here, one fewer in the next row",
+])
+def test_face_rows_the_fast_path_cannot_vouch_for_read_as_the_regexes_read_them(variant):
+    rows = [_face_row(i, i, i + 1, i + 2) for i in range(50)]
+    r = _face_row(20, 5, 6, 7)
+    r = {
+        "two groups": r.replace("SMOOTHING 1", "SMOOTHING 1,3"),
+        "no group": r.replace("SMOOTHING 1", "SMOOTHING"),
+        "no AB": r.replace(" AB:    1 BC:    1 CA:    0", ""),
+        "negative index": r.replace("A:    5", "A:   -5"),
+        "plus sign": r.replace("A:    5", "A:   +5"),
+        "lower case": r.replace("*MESH_FACE", "*mesh_face"),
+        "extra token": r.replace("B:    6", "B:    6 9"),
+        "no colon": r.replace("  20:", "  20"),
+        "two colons": r.replace("  20:", "  20::"),
+        "huge group": r.replace("SMOOTHING 1", "SMOOTHING 99999999999999999999999"),
+        "junk after mtlid": r + " 4",
+        "wrong label": r.replace("B:", "D:"),
+        "one token more here, one fewer in the next row": r.replace("B:    6", "B:    6 9"),
+    }[variant]
+    rows[20] = r
+    if variant.startswith("one token more"):  # the row count of tokens still adds up
+        rows[21] = rows[21].replace("SMOOTHING 1", "SMOOTHING")
+    table, problems, general, slow_problems = _both_readings(_face_block(rows))
+    assert _same(table, general) and problems == slow_problems

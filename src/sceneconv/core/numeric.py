@@ -9,9 +9,7 @@ not add up does the slow path walk the body line by line, so a bad row costs its
 from __future__ import annotations
 
 import math
-import re
 from collections.abc import Callable
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -22,7 +20,7 @@ from sceneconv.core.prefetch import prefetchable
 Problem = Callable[[str, int, int], None]
 
 
-def _lines(block: Block) -> list[tuple[int, int, str]]:
+def body_lines(block: Block) -> list[tuple[int, int, str]]:
     """(line, col offset, text) of every non-empty line in a bulk body."""
     out = []
     for i, text in enumerate((block.raw or "").split("\n")):
@@ -161,7 +159,7 @@ def _rows_slow(
     kinds: list[int] = []
     values: list[list[float]] = []
     upper = [k.upper() for k in keywords]
-    for line, _, text in _lines(block):
+    for line, _, text in body_lines(block):
         parts = text.split()
         col = text.find(parts[0]) + 1
         head = parts[0].lstrip("*").upper()
@@ -249,90 +247,6 @@ def max_index_for(rows_present: int) -> int:
     """Exclusive bound on the row index a list of ``rows_present`` rows may use, so memory
     follows the file's content, not what its counts and indices claim."""
     return 2 * rows_present + 1024
-
-
-@dataclass(slots=True)
-class FaceTable:
-    """``*MESH_FACE_LIST`` as arrays, rows in file order (index not yet applied)."""
-
-    index: np.ndarray  # (F,) int64
-    abc: np.ndarray  # (F, 3) int64 vertex indices
-    smoothing: np.ndarray  # (F,) uint64 bit mask, bit g-1 for group g; 0 = none
-    mtlid: np.ndarray  # (F,) int64, 0 where missing
-
-    def __reduce__(self) -> tuple[type[FaceTable], tuple[np.ndarray, ...]]:
-        # Positional: the read-ahead process sends one per mesh (the generic slots
-        # protocol costs several times more).
-        return (FaceTable, (self.index, self.abc, self.smoothing, self.mtlid))
-
-
-# One face row. Tolerates: no colon after the index, no AB/BC/CA, empty or missing
-# MESH_SMOOTHING, missing MESH_MTLID. Text between the known parts is skipped ([^*\n]*).
-_FACE_PATTERN = (
-    r"\*MESH_FACE[ \t]+(-?\d+)[ \t]*:?[ \t]*A:[ \t]*(-?\d+)[ \t]+B:[ \t]*(-?\d+)[ \t]+C:[ \t]*(-?\d+)"
-    r"[^*\n]*(?:\*MESH_SMOOTHING[ \t]*([\d,]*))?[^*\n]*(?:\*MESH_MTLID[ \t]+(-?\d+))?[^*\n]*"
-)
-_FACE = re.compile(_FACE_PATTERN)
-# The 3ds Max exporter's exact spacing (EXP ``export.cpp``): a literal pattern that the
-# regex engine runs ~30% faster; any other layout falls back to the tolerant one.
-_FACE_EXPORTER = re.compile(
-    r"\*MESH_FACE +(\d+): +A: +(\d+) B: +(\d+) C: +(\d+) AB: +\d+ BC: +\d+ CA: +\d+\t "
-    r"\*MESH_SMOOTHING ([\d,]*) ?\t\*MESH_MTLID (\d+)")
-_FACE_ANY_CASE = re.compile(_FACE_PATTERN + r"$", re.IGNORECASE)
-
-
-def smoothing_mask(text: str) -> int:
-    """``"1,3"`` -> 0b101. Groups are 1-based; empty and ``0`` mean "no group"."""
-    mask = 0
-    for part in re.split(r"[,\s]+", text.strip()):
-        if part.isdigit():
-            g = int(part)
-            if 1 <= g <= 64:
-                mask |= 1 << (g - 1)
-    return mask
-
-
-def _int_column(col: tuple[str, ...], default: str = "0") -> np.ndarray:
-    # Joining and one C-level parse beats numpy's str -> int casting by ~10x.
-    if "" in col:
-        col = tuple(c or default for c in col)
-    return np.fromstring(" ".join(col), dtype=np.int64, sep=" ")  # noqa: NPY201
-
-
-@prefetchable
-def faces(block: Block, problem: Problem) -> FaceTable:
-    body = block.raw or ""
-    expected = body.count("*MESH_FACE")
-    # Every "*" must belong to a face row's own keywords, else (lower case, stray text)
-    # the slow path looks at each line.
-    stars_ok = body.count("*") == (expected + body.count("*MESH_SMOOTHING")
-                                   + body.count("*MESH_MTLID"))
-    found = _FACE_EXPORTER.findall(body) if stars_ok else []
-    if len(found) != expected:
-        found = _FACE.findall(body) if stars_ok else []
-    if len(found) != expected or not stars_ok:
-        found = _faces_slow(block, problem)
-    if not found:
-        empty = np.zeros(0, dtype=np.int64)
-        return FaceTable(empty, np.zeros((0, 3), np.int64), empty.astype(np.uint64), empty)
-    index, a, b, c, smooth, mtl = zip(*found)
-    masks = {text: smoothing_mask(text) for text in set(smooth)}
-    smoothing = np.fromiter(map(masks.__getitem__, smooth), dtype=np.uint64, count=len(smooth))
-    # The five integer columns in one C-level parse.
-    ints = _int_column(index + a + b + c + mtl).reshape(5, len(found))
-    return FaceTable(ints[0].copy(), ints[1:4].T.copy(), smoothing, ints[4].copy())
-
-
-def _faces_slow(block: Block, problem: Problem) -> list[tuple[str, ...]]:
-    out = []
-    for line, _, text in _lines(block):
-        m = _FACE_ANY_CASE.match(text.strip())
-        if m is None:
-            col = len(text) - len(text.lstrip()) + 1
-            problem(f"unreadable *MESH_FACE row {text.strip()[:60]!r}; face skipped", line, col)
-            continue
-        out.append(m.groups(default=""))
-    return out
 
 
 #: Magnitudes beyond this are treated like infinity: no scene is 1e30 units across, and

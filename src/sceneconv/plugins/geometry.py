@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from sceneconv import hookimpl
-from sceneconv.core import forking, numeric
+from sceneconv.core import facelist, forking, numeric
 from sceneconv.core.axes import Axes
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
@@ -32,7 +32,7 @@ from sceneconv.core.writer import MaWriter, NodeBlock
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register.prefetch("MESH_VERTEX_LIST", numeric.rows, "MESH_VERTEX", 4)
-    register.prefetch("MESH_FACE_LIST", numeric.faces)
+    register.prefetch("MESH_FACE_LIST", facelist.faces)
     register("GEOMOBJECT/MESH", _mesh, consumes=("TIMEVALUE", "MESH_NUMVERTEX", "MESH_NUMFACES",
                                                  "MESH_VERTEX_LIST", "MESH_FACE_LIST"))
 
@@ -55,7 +55,7 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
     points, present = numeric.by_index(rows, nv, "vertex", vlist, sink)
     points = numeric.finite_or_zero(points, "vertices", vlist, sink)
 
-    table = numeric.faces(flist, sink)
+    table = facelist.faces(flist, sink)
     n = len(table.index)
     if n and (nf is None or nf == n) and table.index[-1] == n - 1 and (
             table.index == np.arange(n)).all():

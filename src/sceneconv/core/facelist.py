@@ -1,0 +1,159 @@
+"""``*MESH_FACE_LIST`` -> :class:`FaceTable`: the exporter's layout fast, any other exactly.
+
+Three readers, fastest first, each used only when it reads the body completely:
+
+1. :func:`_exporter_faces`: the 3ds Max exporter's row layout, checked for the whole
+   body at once, then every number in one integer parse (no per-row Python work);
+2. a regex per row (``findall``), exact spacing first, then a tolerant one (no colon
+   after the index, no AB/BC/CA, empty or missing smoothing and material id, several
+   smoothing groups);
+3. line by line, so that an unreadable row costs its ``path:line:col`` and is skipped.
+"""
+
+from __future__ import annotations
+
+import re
+from dataclasses import dataclass
+
+import numpy as np
+
+from sceneconv.core.blocks import Block
+from sceneconv.core.numeric import Problem, body_lines
+from sceneconv.core.prefetch import prefetchable
+
+
+@dataclass(slots=True)
+class FaceTable:
+    """``*MESH_FACE_LIST`` as arrays, rows in file order (index not yet applied)."""
+
+    index: np.ndarray  # (F,) int64
+    abc: np.ndarray  # (F, 3) int64 vertex indices
+    smoothing: np.ndarray  # (F,) uint64 bit mask, bit g-1 for group g; 0 = none
+    mtlid: np.ndarray  # (F,) int64, 0 where missing
+
+    def __reduce__(self) -> tuple[type[FaceTable], tuple[np.ndarray, ...]]:
+        # Positional: the read-ahead process sends one per mesh (the generic slots
+        # protocol costs several times more).
+        return (FaceTable, (self.index, self.abc, self.smoothing, self.mtlid))
+
+
+# One face row. Tolerates: no colon after the index, no AB/BC/CA, empty or missing
+# MESH_SMOOTHING, missing MESH_MTLID. Text between the known parts is skipped ([^*\n]*).
+_FACE_PATTERN = (
+    r"\*MESH_FACE[ \t]+(-?\d+)[ \t]*:?[ \t]*A:[ \t]*(-?\d+)[ \t]+B:[ \t]*(-?\d+)[ \t]+C:[ \t]*(-?\d+)"
+    r"[^*\n]*(?:\*MESH_SMOOTHING[ \t]*([\d,]*))?[^*\n]*(?:\*MESH_MTLID[ \t]+(-?\d+))?[^*\n]*"
+)
+_FACE = re.compile(_FACE_PATTERN)
+# The 3ds Max exporter's exact spacing (EXP ``export.cpp``): a literal pattern that the
+# regex engine runs ~30% faster; any other layout falls back to the tolerant one.
+_FACE_EXPORTER = re.compile(
+    r"\*MESH_FACE +(\d+): +A: +(\d+) B: +(\d+) C: +(\d+) AB: +\d+ BC: +\d+ CA: +\d+\t "
+    r"\*MESH_SMOOTHING ([\d,]*) ?\t\*MESH_MTLID (\d+)")
+_FACE_ANY_CASE = re.compile(_FACE_PATTERN + r"$", re.IGNORECASE)
+
+
+def smoothing_mask(text: str) -> int:
+    """``"1,3"`` -> 0b101. Groups are 1-based; empty and ``0`` mean "no group"."""
+    mask = 0
+    for part in re.split(r"[,\s]+", text.strip()):
+        if part.isdigit():
+            g = int(part)
+            if 1 <= g <= 64:
+                mask |= 1 << (g - 1)
+    return mask
+
+
+def _int_column(col: tuple[str, ...], default: str = "0") -> np.ndarray:
+    # Joining and one C-level parse beats numpy's str -> int casting by ~10x.
+    if "" in col:
+        col = tuple(c or default for c in col)
+    return np.fromstring(" ".join(col), dtype=np.int64, sep=" ")  # noqa: NPY201
+
+
+# The exporter's face row, split at whitespace: 18 tokens, the labels at fixed places.
+_ROW_TOKENS = 18
+_LABEL_AT = ((0, b"*MESH_FACE"), (2, b"A:"), (4, b"B:"), (6, b"C:"), (8, b"AB:"), (10, b"BC:"),
+             (12, b"CA:"), (14, b"*MESH_SMOOTHING"), (16, b"*MESH_MTLID"))
+# index ("0:"), A, B, C, smoothing group, material id (AB/BC/CA are not read, as below).
+_NUMBER_AT = (1, 3, 5, 7, 15, 17)
+
+
+def _exporter_faces(body: str, n: int) -> FaceTable | None:
+    """The face list in the 3ds Max exporter's layout (one smoothing group per face), all
+    numbers in one integer parse; None for any other layout (the regexes read it).
+
+    Every label must be in its place in every row, so each number is the one its slot
+    names: a missing or extra token anywhere shifts the labels after it.
+    """
+    try:
+        data = body.encode("ascii")
+    except UnicodeEncodeError:
+        return None
+    tokens = data.split()
+    if len(tokens) != _ROW_TOKENS * n or b"+" in data:  # (the regexes take no "+5")
+        return None
+    for at, label in _LABEL_AT:
+        if tokens[at::_ROW_TOKENS].count(label) != n:
+            return None
+    index = b" ".join(tokens[1::_ROW_TOKENS]) + b" "
+    if index.count(b":") != n or index.count(b": ") != n:  # "0:": one colon, at the end
+        return None
+    columns = [index.replace(b":", b"")]
+    columns.extend(b" ".join(tokens[at::_ROW_TOKENS]) for at in _NUMBER_AT[1:])
+    try:  # (a smoothing list "1,2" does not parse: the regexes read it)
+        ints = np.fromstring(b" ".join(columns), dtype=np.int64, sep=" ")  # noqa: NPY201
+    except ValueError:
+        return None
+    if ints.size != 6 * n:
+        return None
+    cols = ints.reshape(6, n)
+    # smoothing_mask of one group number: 0 (none) and anything beyond 1..64 give 0.
+    smoothing = _GROUP_BIT.take(np.minimum(np.maximum(cols[4], 0), 65))
+    return FaceTable(cols[0], cols[1:4].T.copy(), smoothing, cols[5])
+
+
+_GROUP_BIT = np.array([0] + [1 << (g - 1) for g in range(1, 65)] + [0], dtype=np.uint64)
+
+
+@prefetchable
+def faces(block: Block, problem: Problem) -> FaceTable:
+    body = block.raw or ""
+    expected = body.count("*MESH_FACE")
+    if expected:
+        table = _exporter_faces(body, expected)
+        if table is not None:
+            return table
+    return _regex_faces(block, body, expected, problem)
+
+
+def _regex_faces(block: Block, body: str, expected: int, problem: Problem) -> FaceTable:
+    # Every "*" must belong to a face row's own keywords, else (lower case, stray text)
+    # the slow path looks at each line.
+    stars_ok = body.count("*") == (expected + body.count("*MESH_SMOOTHING")
+                                   + body.count("*MESH_MTLID"))
+    found = _FACE_EXPORTER.findall(body) if stars_ok else []
+    if len(found) != expected:
+        found = _FACE.findall(body) if stars_ok else []
+    if len(found) != expected or not stars_ok:
+        found = _faces_slow(block, problem)
+    if not found:
+        empty = np.zeros(0, dtype=np.int64)
+        return FaceTable(empty, np.zeros((0, 3), np.int64), empty.astype(np.uint64), empty)
+    index, a, b, c, smooth, mtl = zip(*found)
+    masks = {text: smoothing_mask(text) for text in set(smooth)}
+    smoothing = np.fromiter(map(masks.__getitem__, smooth), dtype=np.uint64, count=len(smooth))
+    # The five integer columns in one C-level parse.
+    ints = _int_column(index + a + b + c + mtl).reshape(5, len(found))
+    return FaceTable(ints[0].copy(), ints[1:4].T.copy(), smoothing, ints[4].copy())
+
+
+def _faces_slow(block: Block, problem: Problem) -> list[tuple[str, ...]]:
+    out = []
+    for line, _, text in body_lines(block):
+        m = _FACE_ANY_CASE.match(text.strip())
+        if m is None:
+            col = len(text) - len(text.lstrip()) + 1
+            problem(f"unreadable *MESH_FACE row {text.strip()[:60]!r}; face skipped", line, col)
+            continue
+        out.append(m.groups(default=""))
+    return out
