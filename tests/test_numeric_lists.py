@@ -199,3 +199,27 @@ def test_face_rows_the_fast_path_cannot_vouch_for_read_as_the_regexes_read_them(
         rows[21] = rows[21].replace("SMOOTHING 1", "SMOOTHING")
     table, problems, general, slow_problems = _both_readings(_face_block(rows))
     assert _same(table, general) and problems == slow_problems
+
+
+def test_long_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
+    monkeypatch.setattr(numeric, "_PIECE_CHARS", 1000)  # about 30 rows a piece
+    rng = random.Random(5)
+    rows = _exporter_rows(rng, 400)
+    text = _rows_text(rows).replace("*MESH_VERTEX", " ")
+    fast = numeric._fixed_point(text, 400, 4, 1)
+    assert fast is not None and np.array_equal(fast, _float_parse(text, 400, 4) + 0.0)
+    assert numeric._fixed_point(text, 401, 4, 1) is None  # the row count is still checked
+    # A row broken over two lines: whichever piece holds the break fails its checks.
+    broken = text.replace("\t" + rows[200][2], "\n\t" + rows[200][2], 1)
+    assert numeric._fixed_point(broken, 400, 4, 1) is None or np.array_equal(
+        numeric._fixed_point(broken, 400, 4, 1), _float_parse(broken, 400, 4) + 0.0)
+
+
+def test_long_face_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
+    monkeypatch.setattr(facelist, "_PIECE_BYTES", 700)  # about 6 rows a piece
+    rows = [_face_row(i, i, i + 1, i + 2, smoothing=str(i % 9)) for i in range(200)]
+    block = _face_block(rows)
+    assert facelist._exporter_faces(block.raw, 200) is not None
+    table, problems, general, _ = _both_readings(block)
+    assert problems == [] and _same(table, general)
+    assert facelist._exporter_faces(block.raw, 199) is None  # the row count is still checked

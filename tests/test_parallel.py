@@ -84,7 +84,8 @@ def test_a_child_that_dies_midway_is_replaced_by_the_parent(tmp_path: Path, eage
     alone = _run(src, tmp_path / "a" / "out.ma", parallel=False)
     real = readahead._read_and_send
 
-    def dies_after_three(path, prefetches, taken, send):  # type: ignore[no-untyped-def]
+    def dies_after_three(*args):  # type: ignore[no-untyped-def]
+        *rest, send = args
         count = 0
 
         def counting(batch):  # type: ignore[no-untyped-def]
@@ -93,7 +94,7 @@ def test_a_child_that_dies_midway_is_replaced_by_the_parent(tmp_path: Path, eage
             if count > 3:
                 os._exit(3)  # a crash: no end marker
             send(batch)
-        real(path, prefetches, taken, counting)
+        real(*rest, counting)
 
     monkeypatch.setattr(readahead, "_read_and_send", dies_after_three)
     assert _run(src, tmp_path / "b" / "out.ma", parallel=True) == alone
@@ -153,3 +154,46 @@ def test_no_helper_is_forked_beside_other_threads() -> None:
         stop.set()
         other.join()
     assert forking.available()
+
+
+# -- map_shared: the emit's and the writer's shared loops --------------------------------
+def _where(x: int) -> tuple[int, int]:
+    return x * x, os.getpid()
+
+
+def test_map_shared_splits_the_work_and_keeps_the_order() -> None:
+    items = list(range(300))
+    out = forking.map_shared(_where, items)
+    assert [v for v, _ in out] == [x * x for x in items]
+    pids = [p for _, p in out]
+    me = os.getpid()
+    assert me in pids and len(set(pids)) == 2  # both processes took a share...
+    cut = pids.index(next(p for p in pids if p != me))
+    assert set(pids[:cut]) == {me} and me not in pids[cut:]  # ...the parent's from the front
+
+
+def test_map_shared_computes_what_a_dead_child_claimed() -> None:
+    me = os.getpid()
+
+    def dies_on_its_tenth(x: int) -> int:
+        if os.getpid() != me and x < 290:
+            os._exit(3)  # the child dies after claiming items it never delivers
+        return -x
+
+    assert forking.map_shared(dies_on_its_tenth, list(range(300))) == [-x for x in range(300)]
+
+
+def test_map_shared_goes_on_alone_when_the_child_dies_holding_the_lock(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(forking, "_LOCK_PATIENCE", 0.05)
+    me = os.getpid()
+    real = forking._Claim.__enter__
+
+    def child_dies_inside(self):  # type: ignore[no-untyped-def]
+        entered = real(self)
+        if os.getpid() != me:
+            os._exit(3)  # with the lock held: the parent must not wait forever
+        return entered
+
+    monkeypatch.setattr(forking._Claim, "__enter__", child_dies_inside)
+    assert forking.map_shared(lambda x: x + 1, list(range(50))) == list(range(1, 51))

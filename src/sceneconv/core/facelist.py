@@ -83,14 +83,39 @@ def _exporter_faces(body: str, n: int) -> FaceTable | None:
     numbers in one integer parse; None for any other layout (the regexes read it).
 
     Every label must be in its place in every row, so each number is the one its slot
-    names: a missing or extra token anywhere shifts the labels after it.
+    names: a missing or extra token anywhere shifts the labels after it. A long list
+    goes in pieces of whole lines, which bounds the memory its tokens take.
     """
     try:
         data = body.encode("ascii")
     except UnicodeEncodeError:
         return None
+    if b"+" in data:  # (the regexes take no "+5")
+        return None
+    pieces = []
+    start = 0
+    while start < len(data):
+        stop = data.find(b"\n", start + _PIECE_BYTES) + 1 or len(data)
+        piece = _exporter_piece(data[start:stop])
+        if piece is None:
+            return None
+        pieces.append(piece)
+        start = stop
+    if not pieces:
+        return None
+    cols = pieces[0] if len(pieces) == 1 else np.concatenate(pieces, axis=1)
+    if cols.shape[1] != n:
+        return None
+    # smoothing_mask of one group number: 0 (none) and anything beyond 1..64 give 0.
+    smoothing = _GROUP_BIT.take(np.minimum(np.maximum(cols[4], 0), 65))
+    return FaceTable(cols[0], cols[1:4].T.copy(), smoothing, cols[5])
+
+
+def _exporter_piece(data: bytes) -> np.ndarray | None:
+    """Whole exporter rows -> (6, rows) int64: index, A, B, C, smoothing group, material."""
     tokens = data.split()
-    if len(tokens) != _ROW_TOKENS * n or b"+" in data:  # (the regexes take no "+5")
+    n = len(tokens) // _ROW_TOKENS
+    if len(tokens) != _ROW_TOKENS * n or not n:
         return None
     for at, label in _LABEL_AT:
         if tokens[at::_ROW_TOKENS].count(label) != n:
@@ -100,18 +125,16 @@ def _exporter_faces(body: str, n: int) -> FaceTable | None:
         return None
     columns = [index.replace(b":", b"")]
     columns.extend(b" ".join(tokens[at::_ROW_TOKENS]) for at in _NUMBER_AT[1:])
+    del tokens
     try:  # (a smoothing list "1,2" does not parse: the regexes read it)
         ints = np.fromstring(b" ".join(columns), dtype=np.int64, sep=" ")  # noqa: NPY201
     except ValueError:
         return None
-    if ints.size != 6 * n:
-        return None
-    cols = ints.reshape(6, n)
-    # smoothing_mask of one group number: 0 (none) and anything beyond 1..64 give 0.
-    smoothing = _GROUP_BIT.take(np.minimum(np.maximum(cols[4], 0), 65))
-    return FaceTable(cols[0], cols[1:4].T.copy(), smoothing, cols[5])
+    return ints.reshape(6, n) if ints.size == 6 * n else None
 
 
+#: Pieces of about this many bytes bound the tokens' memory (~20 bytes of objects per byte).
+_PIECE_BYTES = 1 << 20
 _GROUP_BIT = np.array([0] + [1 << (g - 1) for g in range(1, 65)] + [0], dtype=np.uint64)
 
 

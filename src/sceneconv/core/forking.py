@@ -18,6 +18,8 @@ event loop; formatting part of the output). The rules that keep this invisible:
 
 from __future__ import annotations
 
+import mmap
+import multiprocessing
 import os
 import pickle
 import signal
@@ -93,6 +95,19 @@ class Child:
                 raise ChildGone(f"unreadable message from the helper: {exc}") from None
             yield obj
 
+    def alive(self) -> bool:
+        """Whether the child is still running (a zombie counts as gone)."""
+        if not self.pid:
+            return False
+        try:
+            pid, _ = os.waitpid(self.pid, os.WNOHANG)
+        except ChildProcessError:
+            return False
+        if pid:
+            self.pid = 0  # reaped here: close() must not wait for it again
+            return False
+        return True
+
     @property
     def finished(self) -> bool:
         """Whether the whole stream, end marker included, has been read."""
@@ -160,50 +175,85 @@ def _child_main(work: Callable[[Callable[[Any], None]], None], fd: int) -> None:
 T = TypeVar("T")
 R = TypeVar("R")
 
-#: The child's share of a :func:`map_shared`: less than half, as it also sends its results
-#: back and, touching objects it did not create, pays for copying their memory pages
-#: (fork is copy-on-write); measured on a 2 000-mesh scene.
-_CHILD_SHARE = 0.44
+_ENDS = struct.Struct("<qq")  # [first unclaimed item, one past the last unclaimed item]
+
+#: How long a claim waits for the lock before checking that the other process lives.
+_LOCK_PATIENCE = 1.0
 
 
-def map_shared(fn: Callable[[T], R], items: Sequence[T], weights: Sequence[float],
-               enabled: bool = True, finish: Callable[[R], R] | None = None,
-               share: float = _CHILD_SHARE) -> list[R]:
-    """``[fn(x) for x in items]``, with a forked child computing the last part of it.
+def map_shared(fn: Callable[[T], R], items: Sequence[T], enabled: bool = True,
+               finish: Callable[[R], R] | None = None) -> list[R]:
+    """``[fn(x) for x in items]``, with a forked child computing part of it.
 
     For pure, deterministic ``fn`` only (it must not report, write or depend on order).
-    ``weights`` (e.g. face counts) decide the split: the child takes a bit less than
-    half of the total (``share``, :data:`_CHILD_SHARE` by default). ``finish``
-    must not change what a result means; when the work is shared it is applied to
-    every result (e.g. to format lazily held text now, on both sides, rather than in
-    the parent alone later). Whatever the child does not deliver, the parent computes
-    itself, so the result is the same either way.
+    The parent takes items from the front and the child from the back, each claiming
+    one item at a time in shared memory, until they meet: the split follows the real
+    cost of each item on each core (no estimate to tune), and both finish together.
+    ``finish`` must not change what a result means; when the work is shared it is
+    applied to every result (e.g. to format lazily held text now, on both sides, rather
+    than in the parent alone later). Whatever the child does not deliver, the parent
+    computes itself, so the result is the same either way.
     """
-    total = float(sum(weights))
-    if not enabled or len(items) < 2 or not available():
+    n = len(items)
+    if not enabled or n < 2 or not available():
         return [fn(x) for x in items]
-    acc, split = 0.0, len(items)
-    for i, w in enumerate(weights):
-        if acc >= total * share:
-            split = i
-            break
-        acc += w
-    theirs = items[split:]
     done = finish or (lambda r: r)
+    ends = mmap.mmap(-1, _ENDS.size)
+    _ENDS.pack_into(ends, 0, 0, n)
+    lock = multiprocessing.get_context("fork").Lock()
+    parent = os.getpid()
 
     def work(send: Callable[[Any], None]) -> None:
         # One message at the end: the parent reads only after its own share, and the
         # results outgrow the pipe, so sending as it goes would stall the child meanwhile.
-        send([done(fn(x)) for x in theirs])
+        mine: list[R] = []
+        while True:
+            with _Claim(lock, lambda: os.getppid() == parent) as claim:
+                lo, hi = _ENDS.unpack_from(ends, 0)
+                if hi <= lo or not claim.held:
+                    break
+                _ENDS.pack_into(ends, 0, lo, hi - 1)
+            mine.append(done(fn(items[hi - 1])))
+        send(mine)  # items n-1, n-2, ... in that order
 
-    got: list[R] = []
     with Child(work) as child:
-        out = [done(fn(x)) for x in items[:split]]
+        out: list[R] = []
+        while True:
+            with _Claim(lock, child.alive) as claim:
+                lo, hi = _ENDS.unpack_from(ends, 0)
+                if hi <= lo or not claim.held:
+                    break  # (not held: the child died; the rest is computed below)
+                _ENDS.pack_into(ends, 0, lo + 1, hi)
+            out.append(done(fn(items[lo])))
+        got: list[R] = []
         try:
             for batch in child.messages():
                 got += batch
         except ChildGone:
             pass
-    out += got[: len(theirs)]
-    out += [fn(x) for x in theirs[len(got):]]
+    theirs = got[: n - len(out)]
+    # What the child claimed and did not deliver (it stopped early) is computed here.
+    out += [done(fn(x)) for x in items[len(out) : n - len(theirs)]]
+    out += reversed(theirs)
     return out
+
+
+class _Claim:
+    """``with _Claim(lock, other_alive):`` the shared lock, unless the other process died
+    (possibly holding it): then the caller goes on alone (``held`` is False)."""
+
+    def __init__(self, lock: Any, other_alive: Callable[[], bool]) -> None:
+        self.lock = lock
+        self.other_alive = other_alive
+        self.held = False
+
+    def __enter__(self) -> _Claim:
+        while not self.lock.acquire(timeout=_LOCK_PATIENCE):
+            if not self.other_alive():
+                return self
+        self.held = True
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self.held:
+            self.lock.release()

@@ -106,7 +106,29 @@ def _fixed_point(text: str, n: int, width: int, lead: int) -> np.ndarray | None:
     are the correctly rounded value of the same number). That holds only if every value
     has exactly four decimals and no integer column has a point, so the tokens are
     checked first. The one difference: ``-0.0000`` reads as 0.0, not -0.0.
+
+    A long list goes in pieces of whole lines (the checks need several bytes of work
+    space per character; a piece that does not hold whole rows fails them).
     """
+    if len(text) < _FIXED_POINT_MIN_CHARS and "." in text:
+        return None  # (a short list: numpy's per-call costs outweigh the faster parse)
+    pieces = []
+    start = 0
+    while start < len(text):
+        stop = text.find("\n", start + _PIECE_CHARS) + 1 or len(text)
+        table = _fixed_point_piece(text[start:stop], width, lead)
+        if table is None:
+            return None
+        pieces.append(table)
+        start = stop
+    if not pieces:
+        return None
+    out = pieces[0] if len(pieces) == 1 else np.concatenate(pieces)
+    return out if len(out) == n else None
+
+
+def _fixed_point_piece(text: str, width: int, lead: int) -> np.ndarray | None:
+    """:func:`_fixed_point` of whole rows, however many there are."""
     try:
         data = text.encode("ascii")
     except UnicodeEncodeError:
@@ -114,9 +136,7 @@ def _fixed_point(text: str, n: int, width: int, lead: int) -> np.ndarray | None:
     dotless = data.replace(b".", b"")
     points = len(data) - len(dotless)
     if points == 0:  # integers only (MESH_TFACE): nothing to place
-        return _integers(dotless, n, width)
-    if points != n * (width - lead) or len(data) < _FIXED_POINT_MIN_CHARS:
-        return None  # (a short list: numpy's per-call costs outweigh the faster parse)
+        return _integers(dotless, width)
     if data[-1] > _SPACE:
         data += b" "
     b = np.frombuffer(data, dtype=np.uint8)
@@ -125,32 +145,36 @@ def _fixed_point(text: str, n: int, width: int, lead: int) -> np.ndarray | None:
     # four places before its end. As many points as value tokens, all of them placed so,
     # means one point in each value token and none in the integer columns.
     ends = np.flatnonzero(space[1:] > space[:-1])
-    if len(ends) != n * width:
+    rows = len(ends) // width
+    if len(ends) != rows * width or points != rows * (width - lead):
         return None
-    if not (ends.reshape(n, width)[:, lead:].ravel() - _DECIMALS
+    if not (ends.reshape(rows, width)[:, lead:].ravel() - _DECIMALS
             == np.flatnonzero(b == 46)).all():  # 46: '.'
         return None
-    out = _integers(dotless, n, width)
-    if out is not None:
-        out[:, lead:] /= 10.0**_DECIMALS
+    out = _integers(dotless, width)
+    if out is None or len(out) != rows:
+        return None
+    out[:, lead:] /= 10.0**_DECIMALS
     return out
 
 
-def _integers(data: bytes, n: int, width: int) -> np.ndarray | None:
-    """Whitespace-separated integers -> (n, width) float64, or None unless there are
-    exactly that many and each converts exactly."""
+def _integers(data: bytes, width: int) -> np.ndarray | None:
+    """Whitespace-separated integers -> (rows, width) float64, or None unless they fill
+    whole rows and each converts exactly."""
     try:
         ints = np.fromstring(data, dtype=np.int64, sep=" ")  # noqa: NPY201
     except ValueError:
         return None
-    if ints.size != n * width or not n or not (
+    if not ints.size or ints.size % width or not (
             -_EXACT_INT < ints.min() and ints.max() < _EXACT_INT):
         return None
-    return ints.reshape(n, width).astype(np.float64)
+    return ints.reshape(-1, width).astype(np.float64)
 
 
 #: Below this much text, :func:`_fixed_point` is not faster than parsing floats.
 _FIXED_POINT_MIN_CHARS = 6144
+#: Pieces of about this many characters bound its working memory.
+_PIECE_CHARS = 1 << 20
 
 
 def _rows_slow(

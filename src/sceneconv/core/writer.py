@@ -219,8 +219,7 @@ def _format_tables(tables: list[_Table], parallel: bool) -> None:
         return mel.table(t.values[a:b], integer=t.integer)
 
     # Plain arrays, little else touched: the child's share can be closer to half.
-    done = forking.map_shared(fmt, pieces, [t.values[a:b].size for t, a, b in pieces],
-                              share=0.47)
+    done = forking.map_shared(fmt, pieces)
     for (t, _, _), text in zip(pieces, done):
         texts.setdefault(id(t), []).append(text)
     for t in tables:

@@ -227,9 +227,8 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     parallel = ctx.options.parallel is not False and sum(
         n.mesh.num_faces for n in nodes) >= PARALLEL_MIN_FACES  # type: ignore[union-attr]
     bodies = forking.map_shared(
-        lambda node: _shape_lines(node, node.mesh, ctx.axes), nodes,
-        [n.mesh.num_faces + 1 for n in nodes], enabled=parallel,  # type: ignore[union-attr]
-        finish=lambda body: ([str(line) for line in body[0]], body[1]))
+        lambda node: _shape_lines(node, node.mesh, ctx.axes), nodes,  # type: ignore[arg-type]
+        enabled=parallel, finish=lambda body: ([str(line) for line in body[0]], body[1]))
     for node, (lines, problems) in zip(nodes, bodies):
         shape = writer.create_node("mesh", node.shape_name, node.maya_name)
         shape.lines.extend(lines)
