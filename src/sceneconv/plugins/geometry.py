@@ -60,11 +60,13 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
     if n and (nf is None or nf == n) and table.index[-1] == n - 1 and (
             table.index == np.arange(n)).all():
         # Faces numbered 0..n-1 in order, as many as declared (by_index's fast path,
-        # without the round trip through floats). The same clip as below.
+        # without the round trip through floats). The same clip as below for the material
+        # ids (vertex indices out of range are dropped below, whatever their size).
         # np.minimum/np.maximum: np.clip's argument checks cost more than the clip here.
-        faces = np.minimum(np.maximum(table.abc, -(2**53)), 2**53)
+        faces = table.abc
         mtlid = np.minimum(np.maximum(table.mtlid, -(2**53)), 2**53)
         face_present = np.ones(n, dtype=bool)
+        every_face = True
         smoothing = table.smoothing
     else:
         ft = np.column_stack([table.index, table.abc, table.mtlid]).astype(np.float64)
@@ -77,8 +79,18 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
         smoothing = np.zeros(len(placed), dtype=np.uint64)
         ok_rows = (table.index >= 0) & (table.index < len(placed))
         smoothing[table.index[ok_rows]] = table.smoothing[ok_rows]
+        every_face = False
 
     nverts = len(points)
+    if every_face and len(faces) and faces.min() >= 0 and faces.max() < nverts \
+            and present.all():
+        # The usual case in a few whole-array steps: every face present, every index in
+        # range, every vertex present; only degenerate faces remain to be found (a
+        # repeated vertex shows as two equal neighbours once a face's indices are sorted).
+        ordered = np.sort(faces, axis=1)
+        if not (ordered[:, 1:] == ordered[:, :-1]).any():
+            _store(node, points, faces, face_present, smoothing, mtlid, ctx)
+            return
     in_range = ((faces >= 0) & (faces < nverts)).all(axis=1)
     valid = face_present & in_range
     if (face_present & ~in_range).any():
@@ -92,11 +104,16 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
         ctx.problem_at(flist, f"{int(degenerate.sum())} degenerate face(s) of {node.name!r}"
                        " (a repeated vertex) dropped")
         valid &= ~degenerate
-    node.mesh = Mesh(points=points, faces=safe, face_valid=valid, smoothing=smoothing,
+    _store(node, points, safe, valid, smoothing, mtlid, ctx)
+
+
+def _store(node: Node, points: np.ndarray, faces: np.ndarray, valid: np.ndarray,
+           smoothing: np.ndarray, mtlid: np.ndarray, ctx: ConvertContext) -> None:
+    node.mesh = Mesh(points=points, faces=faces, face_valid=valid, smoothing=smoothing,
                      material_ids=mtlid)
     node.shape_type = "mesh"
     ctx.report.count("meshes")
-    ctx.report.count("vertices", nverts)
+    ctx.report.count("vertices", len(points))
     ctx.report.count("faces", int(valid.sum()))
 
 
