@@ -154,28 +154,69 @@ def table(values: np.ndarray, integer: bool = False, row_sep: str = "\n\t\t") ->
     """An (N, width) array as N lines of numbers, formatted in one call."""
     arr = np.asarray(values)
     n = arr.shape[0]
-    width = int(np.prod(arr.shape[1:])) if arr.ndim > 1 else 1
+    width = math.prod(arr.shape[1:])  # (np.prod of a tuple costs ~20 us a call)
     if not n:
         return ""
     if integer:
         flat = arr.astype(np.int64).ravel()
         cell = "%d"
+        cells = integer_cells(flat)
     else:
         flat = arr.astype(np.float64).ravel()
         if not np.isfinite(flat).all():
             raise NonFiniteError()
         flat = flat + 0.0  # -0.0 -> 0.0
         cell = "%.10g"
-        texts = _decimal_texts(flat)
-        if texts is not None:
-            row = " ".join(["%s"] * width)
-            return ((row + row_sep) * n % tuple(texts))[: -len(row_sep)]
+        cells = _decimal_cells(flat)
+    if cells is not None:
+        return joined_cells(cells, width, [" "] * (width - 1) + [row_sep])[: -len(row_sep)]
     row = " ".join([cell] * width)
     return ((row + row_sep) * n % tuple(flat.tolist()))[: -len(row_sep)]
 
 
-def _decimal_texts(flat: np.ndarray) -> list[str] | None:
-    """The ``%.10g`` text of each value, when the values are few-decimal numbers.
+class Cells:
+    """Values as indices into a table of their texts (``texts[index]``), for
+    :func:`joined_cells`. ``key`` names a table shared by many calls (None: this call's
+    own), under which the texts with each separator appended are kept."""
+
+    __slots__ = ("index", "texts", "key")
+
+    def __init__(self, index: np.ndarray, texts: np.ndarray, key: object) -> None:
+        self.index = index
+        self.texts = texts
+        self.key = key
+
+
+def joined_cells(cells: Cells, width: int, after: list[str]) -> str:
+    """Rows of ``width`` cells, cell ``c`` followed by ``after[c]``, as one string.
+
+    Each text is looked up with its separator already appended, and the whole output is
+    one ``str.join``: copying strings, no formatting (about twice as fast as ``%``).
+    """
+    index = cells.index.reshape(-1, width)
+    out = np.empty(index.shape, dtype=object)
+    for c in range(width):
+        out[:, c] = _with_suffix(cells, after[c])[index[:, c]]
+    return "".join(out.ravel().tolist())
+
+
+def _with_suffix(cells: Cells, suffix: str) -> np.ndarray:
+    if cells.key is None:
+        return np.array([t + suffix for t in cells.texts.tolist()], dtype=object)
+    found = _SUFFIXED.get((cells.key, suffix))
+    if found is None:
+        found = np.array([t + suffix for t in cells.texts.tolist()], dtype=object)
+        _SUFFIXED[(cells.key, suffix)] = found
+    return found
+
+
+#: (table key, separator) -> the table's texts with the separator appended.
+_SUFFIXED: dict[tuple[object, str], np.ndarray] = {}
+
+
+def _decimal_cells(flat: np.ndarray) -> Cells | None:
+    """The values as :class:`Cells` of their ``%.10g`` texts, when they are few-decimal
+    numbers.
 
     UVs, colours and file normals are the file's 4-decimal numbers: a few thousand
     distinct values repeated over millions of rows. Each distinct value is then formatted
@@ -186,6 +227,11 @@ def _decimal_texts(flat: np.ndarray) -> list[str] | None:
     """
     if flat.size < 64:
         return None
+    # A look at a few values first: transformed points are seldom 4-decimal numbers, and
+    # the whole-array test below costs tens of microseconds per mesh.
+    for v in flat[:4].tolist():
+        if round(v * _SCALE) / _SCALE != v:
+            return None
     keys = np.rint(flat * _SCALE)
     if not (keys / _SCALE == flat).all():
         return None
@@ -194,12 +240,10 @@ def _decimal_texts(flat: np.ndarray) -> list[str] | None:
         global _unit_lut
         if _unit_lut is None:
             _unit_lut = _lut(-_UNIT, _UNIT)
-        lut, lo = _unit_lut, -_UNIT
-    elif (hi - lo + 1) * 4 <= flat.size:
-        lut = _lut(lo, hi)
-    else:
-        return None
-    return lut[(keys - lo).astype(np.intp)].tolist()  # type: ignore[no-any-return]
+        return Cells((keys + _UNIT).astype(np.intp), _unit_lut, "unit decimals")
+    if (hi - lo + 1) * 4 <= flat.size:
+        return Cells((keys - lo).astype(np.intp), _lut(lo, hi), None)
+    return None
 
 
 def _lut(lo: int, hi: int) -> np.ndarray:
@@ -209,6 +253,31 @@ def _lut(lo: int, hi: int) -> np.ndarray:
 _unit_lut: np.ndarray | None = None
 _UNIT = 10_000
 _SCALE = 1e4
+
+
+def integer_cells(flat: np.ndarray) -> Cells | None:
+    """Integers in ``[-_INT_SPAN, _INT_SPAN)`` as :class:`Cells` of their ``%d`` texts
+    (edge and face indices of all but huge meshes); None for others."""
+    if flat.size < 64:
+        return None
+    lo, hi = int(flat.min()), int(flat.max())
+    if lo < -_INT_SPAN or hi >= _INT_SPAN:
+        return None
+    global _int_lut
+    span = len(_int_lut) // 2
+    if not (-span <= lo and hi < span):
+        span = max(span * 2, 1 << 10)
+        while not (-span <= lo and hi < span):
+            span *= 2
+        _int_lut = np.array([str(k) for k in range(-span, span)], dtype=object)
+        for key in [k for k in _SUFFIXED if k[0] == "integers"]:
+            del _SUFFIXED[key]
+    return Cells(flat + span, _int_lut, "integers")
+
+
+_int_lut: np.ndarray = np.array([], dtype=object)
+#: The largest integer table kept: 2 * 2**15 texts (about 3.5 MB, and as much per separator).
+_INT_SPAN = 1 << 15
 
 
 def boolean(value: bool) -> str:

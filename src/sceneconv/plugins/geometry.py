@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 from sceneconv import hookimpl
-from sceneconv.core import facelist, forking, numeric
+from sceneconv.core import facelist, forking, mel, numeric
 from sceneconv.core.axes import Axes
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
@@ -198,18 +198,23 @@ def _poly_faces(signed: np.ndarray, uv_faces: list[tuple[int, np.ndarray]],
     """
     n = len(signed)
     sets = [(f"mu {s}", a) for s, a in uv_faces] + [(f"mc {s}", a) for s, a in color_faces]
-    if not sets:
-        return ("\n\t\t" + "f 3 %d %d %d\n\t\t" * n % tuple(signed.ravel().tolist())).rstrip()
     complete = [bool(a.min(initial=0) >= 0) for _, a in sets]
     has = None if all(complete) else np.stack(
         [(a >= 0).all(axis=1) for _, a in sets], axis=1)  # (F, sets)
     if has is None or has.all() or not has.any():  # one group: format everything in one call
         on = np.ones(len(sets), bool) if has is None else (
             has[0] if n else np.zeros(len(sets), bool))
-        template = "f 3 %d %d %d" + "".join(
-            f"\n\t\t{head} 3 %d %d %d" for (head, _), o in zip(sets, on) if o)
-        cols = [signed] + [a for (_, a), o in zip(sets, on) if o]
-        flat = np.concatenate(cols, axis=1).ravel().tolist()
+        heads = [head for (head, _), o in zip(sets, on) if o]
+        table = np.concatenate([signed] + [a for (_, a), o in zip(sets, on) if o], axis=1)
+        cells = mel.integer_cells(table.ravel())
+        if cells is not None:  # the same text, joined from looked-up numbers
+            after = []
+            for nxt in [*heads, "f"]:
+                after += [" ", " ", f"\n\t\t{nxt} 3 "]
+            return "\n\t\tf 3 " + mel.joined_cells(cells, table.shape[1], after)[
+                : -len("\n\t\tf 3 ")]
+        template = "f 3 %d %d %d" + "".join(f"\n\t\t{head} 3 %d %d %d" for head in heads)
+        flat = table.ravel().tolist()
         return ("\n\t\t" + (template + "\n\t\t") * n % tuple(flat)).rstrip()
     patterns, group = np.unique(has, axis=0, return_inverse=True)
     rows: list[str] = [""] * n
