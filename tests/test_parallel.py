@@ -187,7 +187,7 @@ def test_map_shared_goes_on_alone_when_the_child_dies_holding_the_lock(
         monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setattr(forking, "_LOCK_PATIENCE", 0.05)
     me = os.getpid()
-    real = forking._Claim.__enter__
+    real = forking.Claim.__enter__
 
     def child_dies_inside(self):  # type: ignore[no-untyped-def]
         entered = real(self)
@@ -195,5 +195,25 @@ def test_map_shared_goes_on_alone_when_the_child_dies_holding_the_lock(
             os._exit(3)  # with the lock held: the parent must not wait forever
         return entered
 
-    monkeypatch.setattr(forking._Claim, "__enter__", child_dies_inside)
+    monkeypatch.setattr(forking.Claim, "__enter__", child_dies_inside)
     assert forking.map_shared(lambda x: x + 1, list(range(50))) == list(range(1, 51))
+
+
+def test_read_ahead_goes_on_alone_when_the_child_dies_holding_the_lock(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    src = _big_enough()
+    alone = _run(src, tmp_path / "a" / "out.ma", parallel=False)
+    monkeypatch.setattr(readahead, "MIN_LEAD", 10**9)  # every block's parses shared out
+    monkeypatch.setattr(readahead, "SPLIT_CHARS", 0)
+    monkeypatch.setattr(forking, "_LOCK_PATIENCE", 0.05)
+    me = os.getpid()
+    real = forking.Claim.__enter__
+
+    def child_dies_inside(self):  # type: ignore[no-untyped-def]
+        entered = real(self)
+        if os.getpid() != me:
+            os._exit(3)
+        return entered
+
+    monkeypatch.setattr(forking.Claim, "__enter__", child_dies_inside)
+    assert _run(src, tmp_path / "b" / "out.ma", parallel=True) == alone

@@ -208,7 +208,7 @@ def map_shared(fn: Callable[[T], R], items: Sequence[T], enabled: bool = True,
         # results outgrow the pipe, so sending as it goes would stall the child meanwhile.
         mine: list[R] = []
         while True:
-            with _Claim(lock, lambda: os.getppid() == parent) as claim:
+            with Claim(lock, lambda: os.getppid() == parent) as claim:
                 lo, hi = _ENDS.unpack_from(ends, 0)
                 if hi <= lo or not claim.held:
                     break
@@ -219,7 +219,7 @@ def map_shared(fn: Callable[[T], R], items: Sequence[T], enabled: bool = True,
     with Child(work) as child:
         out: list[R] = []
         while True:
-            with _Claim(lock, child.alive) as claim:
+            with Claim(lock, child.alive) as claim:
                 lo, hi = _ENDS.unpack_from(ends, 0)
                 if hi <= lo or not claim.held:
                     break  # (not held: the child died; the rest is computed below)
@@ -238,16 +238,17 @@ def map_shared(fn: Callable[[T], R], items: Sequence[T], enabled: bool = True,
     return out
 
 
-class _Claim:
-    """``with _Claim(lock, other_alive):`` the shared lock, unless the other process died
-    (possibly holding it): then the caller goes on alone (``held`` is False)."""
+class Claim:
+    """``with Claim(lock, other_alive) as claim:`` the lock parent and child share, unless
+    the other process died (possibly holding it, which would block this one forever):
+    then ``claim.held`` is False and the caller goes on alone."""
 
     def __init__(self, lock: Any, other_alive: Callable[[], bool]) -> None:
         self.lock = lock
         self.other_alive = other_alive
         self.held = False
 
-    def __enter__(self) -> _Claim:
+    def __enter__(self) -> Claim:
         while not self.lock.acquire(timeout=_LOCK_PATIENCE):
             if not self.other_alive():
                 return self

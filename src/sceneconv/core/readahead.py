@@ -61,6 +61,7 @@ class _Session:
     parses the child sent a block ahead of (see :func:`_read_and_send`)."""
 
     def __init__(self, child: forking.Child, claims: mmap.mmap, lock: Any) -> None:
+        self.child = child
         self.stream = child.messages()
         self.claims = claims
         self.lock = lock
@@ -91,7 +92,9 @@ class _Session:
         """The child's result for parse ``ordinal``, waiting if the child is on it; None
         when the caller must parse itself (the child had not started it, or is gone)."""
         slot = ordinal % len(self.claims)
-        with self.lock:
+        with forking.Claim(self.lock, self.child.alive) as claim:
+            if not claim.held:
+                return None  # the child is gone
             state = self.claims[slot]
             if state == _FREE:
                 self.claims[slot] = _PARENT
@@ -170,6 +173,10 @@ def _read_and_send(path: str, prefetches: Prefetches, taken: mmap.mmap, claims: 
     batch: list[Any] = []
     sent = 0
     ordinal = 0
+    parent = os.getppid()
+
+    def parent_alive() -> bool:
+        return os.getppid() == parent
 
     def collect(message: str, line: int, col: int) -> None:
         batch.append((message, line, col))
@@ -195,7 +202,9 @@ def _read_and_send(path: str, prefetches: Prefetches, taken: mmap.mmap, claims: 
             batch = []
             for k, blk, parse, args in reversed(late):
                 slot = k % len(claims)
-                with lock:
+                with forking.Claim(lock, parent_alive) as claim:
+                    if not claim.held:
+                        return  # the parent is gone
                     if claims[slot] != _FREE:
                         continue  # the parent has it
                     claims[slot] = _CHILD
