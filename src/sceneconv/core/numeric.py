@@ -1,9 +1,10 @@
 """Bulk numeric lists -> numpy arrays, fast path first, exact positions on failure.
 
-Fast path: the whole body of a list goes through one C-level call
-(``np.fromstring`` / one regex ``findall``). Only when that fails or the row count does
-not add up does the slow path walk the body line by line, so a bad row costs its
-``path:line:col`` and is skipped (reported), never a silent shift of every later row.
+Fast paths: the whole body of a list goes through one C-level parse, as integers when
+it is 3ds Max's ``%.4f`` layout (:func:`_fixed_point`), else as floats. Only when that
+fails or the row count does not add up does the slow path walk the body line by line, so
+a bad row costs its ``path:line:col`` and is skipped (reported), never a silent shift of
+every later row. Face lists, with their labels, are read by :mod:`sceneconv.core.facelist`.
 """
 
 from __future__ import annotations
