@@ -183,8 +183,8 @@ def test_map_shared_computes_what_a_dead_child_claimed() -> None:
     assert forking.map_shared(dies_on_its_tenth, list(range(300))) == [-x for x in range(300)]
 
 
-def test_map_shared_goes_on_alone_when_the_child_dies_holding_the_lock(
-        monkeypatch: pytest.MonkeyPatch) -> None:
+def _child_dies_holding_the_lock(monkeypatch: pytest.MonkeyPatch) -> None:
+    """Make a helper die at its first claim, with the shared lock held."""
     monkeypatch.setattr(forking, "_LOCK_PATIENCE", 0.05)
     me = os.getpid()
     real = forking.Claim.__enter__
@@ -196,6 +196,11 @@ def test_map_shared_goes_on_alone_when_the_child_dies_holding_the_lock(
         return entered
 
     monkeypatch.setattr(forking.Claim, "__enter__", child_dies_inside)
+
+
+def test_map_shared_goes_on_alone_when_the_child_dies_holding_the_lock(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    _child_dies_holding_the_lock(monkeypatch)
     assert forking.map_shared(lambda x: x + 1, list(range(50))) == list(range(1, 51))
 
 
@@ -205,15 +210,5 @@ def test_read_ahead_goes_on_alone_when_the_child_dies_holding_the_lock(
     alone = _run(src, tmp_path / "a" / "out.ma", parallel=False)
     monkeypatch.setattr(readahead, "MIN_LEAD", 10**9)  # every block's parses shared out
     monkeypatch.setattr(readahead, "SPLIT_CHARS", 0)
-    monkeypatch.setattr(forking, "_LOCK_PATIENCE", 0.05)
-    me = os.getpid()
-    real = forking.Claim.__enter__
-
-    def child_dies_inside(self):  # type: ignore[no-untyped-def]
-        entered = real(self)
-        if os.getpid() != me:
-            os._exit(3)
-        return entered
-
-    monkeypatch.setattr(forking.Claim, "__enter__", child_dies_inside)
+    _child_dies_holding_the_lock(monkeypatch)
     assert _run(src, tmp_path / "b" / "out.ma", parallel=True) == alone
