@@ -223,3 +223,44 @@ def test_long_face_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
     table, problems, general, _ = _both_readings(block)
     assert problems == [] and _same(table, general)
     assert facelist._exporter_faces(block.raw, 199) is None  # the row count is still checked
+
+
+def test_random_normals_soup_reads_as_the_float_parse_reads_it(monkeypatch):
+    """Whole ``tagged_rows`` calls on damaged normals lists: the same kinds, values and
+    problems with the fixed-point path as without it."""
+    rng = random.Random(6)
+    pieces = ["0", "-1", "2.5", "-0.0000", "1.00000", ".5000", "nan", "*MESH_FACENORMAL",
+              "*MESH_VERTEXNORMAL", "7.0000 8", ""]
+    kinds = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
+    fast_answers = 0
+    real_fixed_point = numeric._fixed_point
+
+    def counted(*args):  # type: ignore[no-untyped-def]
+        nonlocal fast_answers
+        out = real_fixed_point(*args)
+        fast_answers += out is not None
+        return out
+
+    for trial in range(150):
+        lines = []
+        for f in range(rng.randint(60, 120)):
+            for kw in ["*MESH_FACENORMAL"] + ["\t*MESH_VERTEXNORMAL"] * 3:
+                row = [str(f), *(f"{rng.uniform(-1, 1):.4f}" for _ in range(3))]
+                if rng.random() < 0.004:
+                    row[rng.randrange(4)] = rng.choice(pieces)
+                lines.append(f"\t\t\t{kw} " + "\t".join(row))
+        block = Block("MESH_NORMALS", "", 1, 1, "x.ase", children=[],
+                      raw="\n" + "\n".join(lines) + "\n\t\t", raw_line=2)
+        problems = []
+        monkeypatch.setattr(numeric, "_FIXED_POINT_MIN_CHARS", 0)
+        monkeypatch.setattr(numeric, "_fixed_point", counted)
+        kind, values = numeric.tagged_rows(block, kinds, 4, lambda *p: problems.append(p))
+        monkeypatch.setattr(numeric, "_fixed_point", lambda *a: None)
+        ref_problems = []
+        ref_kind, ref_values = numeric.tagged_rows(block, kinds, 4,
+                                                   lambda *p: ref_problems.append(p))
+        monkeypatch.undo()
+        assert problems == ref_problems, trial
+        assert np.array_equal(kind, ref_kind), trial
+        assert np.array_equal(values, ref_values + 0.0, equal_nan=True), trial
+    assert 30 < fast_answers < 150  # both the fast path and the fallback really ran
