@@ -143,7 +143,7 @@ def _face_block(rows: list[str]) -> Block:
 
 
 def _both_readings(block: Block):
-    fast, fast_problems = [], []
+    fast_problems: list = []
     table = facelist.faces(block, lambda *p: fast_problems.append(p))
     slow_problems = []
     body = block.raw
