@@ -63,29 +63,39 @@ def tagged_rows(
     Returns (kind, values): ``kind[i]`` is the index in ``keywords`` of row i.
     """
     body = block.raw or ""
-    counts = [body.count("*" + k) for k in keywords]
     # One C-level pass: each keyword becomes its own number, so the body reads as rows of
-    # ``kind c0 c1 ...``. Longest keywords first, so that no keyword is read as the prefix
-    # of another (MESH_VERTEX / MESH_VERTEXNORMAL).
-    if sum(counts) == body.count("*") and len(set(keywords)) == len(keywords) and not any(
+    # ``kind c0 c1 ...``. No keyword may be the prefix of another (MESH_VERTEX /
+    # MESH_VERTEXNORMAL would be read wrongly), and then no two can overlap, so each
+    # replacement's change of length counts that keyword's rows.
+    if len(set(keywords)) == len(keywords) and not any(
             k != o and o.startswith(k) for k in keywords for o in keywords):
         text = body
-        for i, k in sorted(enumerate(keywords), key=lambda e: -len(e[1])):
-            text = text.replace("*" + k, f" {i} ")
+        counts = []
+        for i, k in enumerate(keywords):
+            marker, tag = "*" + k, f" {i} "
+            replaced = text.replace(marker, tag)
+            counts.append((len(text) - len(replaced)) // (len(marker) - len(tag))
+                          if len(marker) != len(tag) else text.count(marker))
+            text = replaced
         n = sum(counts)
-        table = _fixed_point(text, n, width + 1, 2)
-        if table is None:
+        table = _fixed_point(text, n, width + 1, 2) if "*" not in text else None
+        if table is not None:
+            # Integers below 2**53 by construction: only their range and counts to check.
+            kind = table[:, 0].astype(np.intp)
+            if kind.min() >= 0 and kind.max() < len(keywords) and np.bincount(
+                    kind, minlength=len(keywords)).tolist() == counts:
+                return kind.astype(np.int8), table[:, 1:]
+        elif "*" not in text:
             try:
                 flat = np.fromstring(text, sep=" ")  # noqa: NPY201
             except ValueError:
                 flat = None
             if flat is not None and flat.size == n * (width + 1):
                 table = flat.reshape(n, width + 1)
-        if table is not None:
-            kind = table[:, 0]
-            if ((kind >= 0) & (kind < len(keywords)) & (kind == np.floor(kind))).all() and all(
-                    int((kind == i).sum()) == c for i, c in enumerate(counts)):
-                return kind.astype(np.int8), table[:, 1:]
+                kind = table[:, 0]
+                if ((kind >= 0) & (kind < len(keywords)) & (kind == np.floor(kind))).all() \
+                        and all(int((kind == i).sum()) == c for i, c in enumerate(counts)):
+                    return kind.astype(np.int8), table[:, 1:]
     return _rows_slow(block, keywords, width, problem)
 
 
