@@ -202,8 +202,9 @@ _PIECE_VALUES = 150_000
 def _format_tables(tables: list[_Table], parallel: bool) -> None:
     """Format every table; with ``parallel``, a forked child formats about half the rows.
 
-    The work is cut into row ranges (a single mesh's normals can be most of a file) and
-    split by number count (:func:`forking.map_shared`: the text is the same either way).
+    The work is cut into row ranges (a single mesh's normals can be most of a file) that
+    parent and child take from opposite ends (:func:`forking.map_shared`: the text is the
+    same either way).
     """
     if not parallel or sum(t.values.size for t in tables) < PARALLEL_MIN_VALUES:
         return  # (map_shared also formats alone where no helper can be forked)
