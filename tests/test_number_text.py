@@ -69,3 +69,14 @@ def test_poly_faces_text_is_the_same_with_and_without_lookups(monkeypatch) -> No
     assert not fast.endswith((" ", "\t", "\n"))
     assert geometry._poly_faces(signed, [], []) == (
         "\n\t\t" + "f 3 %d %d %d\n\t\t" * 200 % tuple(signed.ravel().tolist())).rstrip()
+
+
+def test_many_uv_sets_do_not_grow_the_kept_tables_without_bound() -> None:
+    rng = np.random.default_rng(10)
+    signed = rng.integers(-900, 900, (100, 3))
+    uv = [(s, rng.integers(0, 300, (100, 3))) for s in range(40)]
+    fast = geometry._poly_faces(signed, uv, [])
+    assert len(mel._SUFFIXED) <= mel._SUFFIXED_MAX
+    template = "f 3 %d %d %d" + "".join(f"\n\t\tmu {s} 3 %d %d %d" for s in range(40))
+    flat = np.concatenate([signed] + [a for _, a in uv], axis=1).ravel().tolist()
+    assert fast == ("\n\t\t" + (template + "\n\t\t") * 100 % tuple(flat)).rstrip()

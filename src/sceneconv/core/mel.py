@@ -196,15 +196,24 @@ def joined_cells(cells: Cells, width: int, after: list[str]) -> str:
     index = cells.index.reshape(-1, width)
     out = np.empty(index.shape, dtype=object)
     for c in range(width):
-        out[:, c] = _with_suffix(cells, after[c])[index[:, c]]
+        suffixed = _with_suffix(cells, after[c])
+        if suffixed is not None:
+            out[:, c] = suffixed[index[:, c]]
+        else:  # (a rare separator: appended to this column's texts only)
+            out[:, c] = [t + after[c] for t in cells.texts[index[:, c]].tolist()]
     return "".join(out.ravel().tolist())
 
 
-def _with_suffix(cells: Cells, suffix: str) -> np.ndarray:
+def _with_suffix(cells: Cells, suffix: str) -> np.ndarray | None:
+    """The table's texts with ``suffix`` appended: kept for a shared table, up to
+    :data:`_SUFFIXED_MAX` of them (one per UV set's ``mu`` line would otherwise grow
+    without bound); None when there is no room."""
     if cells.key is None:
         return np.array([t + suffix for t in cells.texts.tolist()], dtype=object)
     found = _SUFFIXED.get((cells.key, suffix))
     if found is None:
+        if len(_SUFFIXED) >= _SUFFIXED_MAX:
+            return None
         found = np.array([t + suffix for t in cells.texts.tolist()], dtype=object)
         _SUFFIXED[(cells.key, suffix)] = found
     return found
@@ -212,6 +221,7 @@ def _with_suffix(cells: Cells, suffix: str) -> np.ndarray:
 
 #: (table key, separator) -> the table's texts with the separator appended.
 _SUFFIXED: dict[tuple[object, str], np.ndarray] = {}
+_SUFFIXED_MAX = 12
 
 
 def _decimal_cells(flat: np.ndarray) -> Cells | None:
