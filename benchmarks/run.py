@@ -23,6 +23,7 @@ import os
 import platform
 import shutil
 import subprocess
+import statistics
 import sys
 import threading
 import time
@@ -197,6 +198,14 @@ def summarize(cmd: list[str], runs: list[dict]) -> dict:
     }
 
 
+def _pair_ratios(tools: dict) -> list[float]:
+    """sceneconv / assimp for each interleaved pair of runs (the same moment of the host)."""
+    sc = tools.get("sceneconv", {}).get("runs", [])
+    aa = tools.get("assimp", {}).get("runs", [])
+    return [s["wall_s"] / a["wall_s"] for s, a in zip(sc, aa)
+            if s.get("returncode") == 0 and a.get("returncode") == 0 and a["wall_s"] > 0]
+
+
 def _fmt(v, spec: str, width: int) -> str:
     return (format(v, spec) if v is not None else "n/a").rjust(width)
 
@@ -225,6 +234,11 @@ def print_table(results: list[dict], floor: float) -> None:
             _fmt(aa.get("peak_rss_mib"), ".1f", widths[8]),
         ]
         print("  ".join(cells))
+    for res in results:
+        pairs = res.get("pair_ratios") or []
+        if len(pairs) > 1:
+            print(f"{res['file']}: ratio of each interleaved pair {min(pairs):.2f}-{max(pairs):.2f}"
+                  f" (median {statistics.median(pairs):.2f})")
     print("\n(best wall time of --repeat runs; ratio = sceneconv / assimp; MiB = max ru_maxrss"
           f" of the child over runs, which cannot go below the {floor:.1f} MiB spawn floor)")
 
@@ -303,6 +317,7 @@ def main(argv=None) -> int:
         s_t = res["tools"].get("sceneconv", {}).get("best_wall_s")
         a_t = res["tools"].get("assimp", {}).get("best_wall_s")
         res["ratio_sceneconv_over_assimp"] = s_t / a_t if s_t is not None and a_t else None
+        res["pair_ratios"] = _pair_ratios(res["tools"])
         results.append(res)
 
     print_table(results, floor)
