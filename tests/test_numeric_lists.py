@@ -23,6 +23,12 @@ def _float_parse(text: str, n: int, width: int) -> np.ndarray | None:
     return flat.reshape(n, width) if flat.size == n * width else None
 
 
+def _identical(a: np.ndarray, b: np.ndarray) -> bool:
+    """Same values, NaN where NaN, and the same sign on every zero."""
+    return (a.shape == b.shape and np.array_equal(a, b, equal_nan=True)
+            and np.array_equal(np.signbit(a), np.signbit(b)))
+
+
 def _rows_text(rows: list[list[str]], keyword: str = "*MESH_VERTEX") -> str:
     lines = [f"\t\t\t{keyword} " + "\t".join(r) for r in rows]
     return "\n" + "\n".join(lines) + "\n\t\t"
@@ -36,12 +42,15 @@ def test_exporter_rows_read_the_same_as_the_float_parse():
     rng = random.Random(1)
     rows = _exporter_rows(rng, 400)
     rows[3][1] = "-0.0000"
+    rows[5][3] = "-.0000"
+    rows[6][1] = "0.0000"
     rows[4][2] = "123456789.1234"
     text = _rows_text(rows).replace("*MESH_VERTEX", " ")
     fast = numeric._fixed_point(text, 400, 4, 1)
     assert fast is not None  # the point of the fast path: it does take exporter output
-    assert np.array_equal(fast, _float_parse(text, 400, 4) + 0.0)
+    assert _identical(fast, _float_parse(text, 400, 4))
     assert fast[4, 2] == 123456789.1234
+    assert np.signbit(fast[3, 1]) and np.signbit(fast[5, 3]) and not np.signbit(fast[6, 1])
 
 
 @pytest.mark.parametrize("damage", [
@@ -79,6 +88,14 @@ def test_anything_but_four_decimals_in_the_value_columns_is_declined(damage):
     assert numeric._fixed_point(text, 400, 4, 1) is None
 
 
+def test_integer_lists_keep_a_negative_zero():
+    text = _rows_text([[str(i), "-0" if i == 2 else "0", "3", "-00"] for i in range(30)],
+                      "*MESH_TFACE").replace("*MESH_TFACE", " ")
+    fast = numeric._fixed_point(text, 30, 4, 1)
+    assert fast is not None and _identical(fast, _float_parse(text, 30, 4))
+    assert np.signbit(fast[2, 1]) and np.signbit(fast[0, 3]) and not np.signbit(fast[0, 1])
+
+
 def test_integer_lists_take_the_integer_parse_at_any_length():
     text = _rows_text([[str(i), str(i), str(i + 1), str(i + 2)] for i in range(5)],
                       "*MESH_TFACE").replace("*MESH_TFACE", " ")
@@ -109,7 +126,7 @@ def test_random_token_soup_is_read_exactly_or_declined():
         answered += 1
         slow = _float_parse(text, n, 4)
         assert slow is not None, trial
-        assert np.array_equal(fast, slow + 0.0), trial
+        assert _identical(fast, slow), trial
     assert answered > 100  # the fast path really ran
 
 
@@ -207,12 +224,12 @@ def test_long_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
     rows = _exporter_rows(rng, 400)
     text = _rows_text(rows).replace("*MESH_VERTEX", " ")
     fast = numeric._fixed_point(text, 400, 4, 1)
-    assert fast is not None and np.array_equal(fast, _float_parse(text, 400, 4) + 0.0)
+    assert fast is not None and _identical(fast, _float_parse(text, 400, 4))
     assert numeric._fixed_point(text, 401, 4, 1) is None  # the row count is still checked
     # A row broken over two lines: whichever piece holds the break fails its checks.
     broken = text.replace("\t" + rows[200][2], "\n\t" + rows[200][2], 1)
-    assert numeric._fixed_point(broken, 400, 4, 1) is None or np.array_equal(
-        numeric._fixed_point(broken, 400, 4, 1), _float_parse(broken, 400, 4) + 0.0)
+    assert numeric._fixed_point(broken, 400, 4, 1) is None or _identical(
+        numeric._fixed_point(broken, 400, 4, 1), _float_parse(broken, 400, 4))
 
 
 def test_long_face_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
@@ -262,5 +279,5 @@ def test_random_normals_soup_reads_as_the_float_parse_reads_it(monkeypatch):
         monkeypatch.undo()
         assert problems == ref_problems, trial
         assert np.array_equal(kind, ref_kind), trial
-        assert np.array_equal(values, ref_values + 0.0, equal_nan=True), trial
+        assert _identical(values, ref_values), trial
     assert 30 < fast_answers < 150  # both the fast path and the fallback really ran

@@ -116,7 +116,7 @@ def _fixed_point(text: str, n: int, width: int, lead: int) -> np.ndarray | None:
     integer ``k``, and ``k / 10**4`` is exactly the double the decimal text names (both
     are the correctly rounded value of the same number). That holds only if every value
     has exactly four decimals and no integer column has a point, so the tokens are
-    checked first. The one difference: ``-0.0000`` reads as 0.0, not -0.0.
+    checked first; and ``-0.0000`` gets its sign back.
 
     A long list goes in pieces of whole lines (the checks need several bytes of work
     space per character; a piece that does not hold whole rows fails them).
@@ -146,16 +146,19 @@ def _fixed_point_piece(text: str, width: int, lead: int) -> np.ndarray | None:
         return None
     dotless = data.replace(b".", b"")
     points = len(data) - len(dotless)
-    if points == 0:  # integers only (MESH_TFACE): nothing to place
-        return _integers(dotless, width)
     if data[-1] > _SPACE:
         data += b" "
     b = np.frombuffer(data, dtype=np.uint8)
+    if points == 0:  # integers only (MESH_TFACE): nothing to place
+        out = _integers(dotless, width)
+        if out is not None and b"-0" in data:
+            _keep_negative_zeros(out, b, _token_edges(b <= _SPACE)[0])
+        return out
     space = b <= _SPACE
     # The last character of every token. Each value token must end in ".dddd": its point
     # four places before its end. As many points as value tokens, all of them placed so,
     # means one point in each value token and none in the integer columns.
-    ends = np.flatnonzero(space[1:] > space[:-1])
+    starts, ends = _token_edges(space)
     rows = len(ends) // width
     if len(ends) != rows * width or points != rows * (width - lead):
         return None
@@ -166,7 +169,28 @@ def _fixed_point_piece(text: str, width: int, lead: int) -> np.ndarray | None:
     if out is None or len(out) != rows:
         return None
     out[:, lead:] /= 10.0**_DECIMALS
+    if b"-0" in data or b"-." in data:
+        _keep_negative_zeros(out, b, starts)
     return out
+
+
+def _token_edges(space: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(first, last) character of every token, for text that ends in whitespace: the
+    changes between space and not space alternate between the two."""
+    change = np.flatnonzero(space[1:] != space[:-1])
+    if space[0]:
+        return change[0::2] + 1, change[1::2]
+    return np.concatenate([[0], change[1::2] + 1]), change[0::2]
+
+
+def _keep_negative_zeros(out: np.ndarray, b: np.ndarray, starts: np.ndarray) -> None:
+    """Give ``-0.0000`` (read as the integer 0) its sign back: the float parse keeps it,
+    and a sign can matter downstream (``atan2(-0.0, -1)`` is -pi). One token per value."""
+    flat = out.reshape(-1)
+    if len(starts) != len(flat):  # (cannot happen: each token parsed as one number)
+        return
+    zero = np.flatnonzero(flat == 0)
+    flat[zero[b[starts[zero]] == 45]] = -0.0  # 45: '-'
 
 
 def _integers(data: bytes, width: int) -> np.ndarray | None:
