@@ -219,7 +219,7 @@ def test_face_rows_the_fast_path_cannot_vouch_for_read_as_the_regexes_read_them(
 
 
 def test_long_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
-    monkeypatch.setattr(numeric, "_PIECE_CHARS", 1000)  # about 30 rows a piece
+    monkeypatch.setattr(numeric, "PIECE_CHARS", 1000)  # about 30 rows a piece
     rng = random.Random(5)
     rows = _exporter_rows(rng, 400)
     text = _rows_text(rows).replace("*MESH_VERTEX", " ")
@@ -233,7 +233,7 @@ def test_long_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
 
 
 def test_long_face_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
-    monkeypatch.setattr(facelist, "_PIECE_BYTES", 700)  # about 6 rows a piece
+    monkeypatch.setattr(numeric, "PIECE_CHARS", 700)  # about 6 rows a piece
     rows = [_face_row(i, i, i + 1, i + 2, smoothing=str(i % 9)) for i in range(200)]
     block = _face_block(rows)
     assert facelist._exporter_faces(block.raw, 200) is not None

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sceneconv.core.blocks import Block
-from sceneconv.core.numeric import Problem, body_lines
+from sceneconv.core.numeric import Problem, body_lines, line_pieces
 from sceneconv.core.prefetch import prefetchable
 
 
@@ -84,7 +84,8 @@ def _exporter_faces(body: str, n: int) -> FaceTable | None:
 
     Every label must be in its place in every row, so each number is the one its slot
     names: a missing or extra token anywhere shifts the labels after it. A long list
-    goes in pieces of whole lines, which bounds the memory its tokens take.
+    goes in pieces of whole lines, which bounds the memory its tokens take (about 60
+    bytes of objects per token).
     """
     try:
         data = body.encode("ascii")
@@ -93,14 +94,11 @@ def _exporter_faces(body: str, n: int) -> FaceTable | None:
     if b"+" in data:  # (the regexes take no "+5")
         return None
     pieces = []
-    start = 0
-    while start < len(data):
-        stop = data.find(b"\n", start + _PIECE_BYTES) + 1 or len(data)
-        piece = _exporter_piece(data[start:stop])
+    for text in line_pieces(data):
+        piece = _exporter_piece(text)
         if piece is None:
             return None
         pieces.append(piece)
-        start = stop
     if not pieces:
         return None
     cols = pieces[0] if len(pieces) == 1 else np.concatenate(pieces, axis=1)
@@ -133,8 +131,6 @@ def _exporter_piece(data: bytes) -> np.ndarray | None:
     return ints.reshape(6, n) if ints.size == 6 * n else None
 
 
-#: Pieces of about this many bytes bound the tokens' memory (~20 bytes of objects per byte).
-_PIECE_BYTES = 1 << 20
 _GROUP_BIT = np.array([0] + [1 << (g - 1) for g in range(1, 65)] + [0], dtype=np.uint64)
 
 

@@ -10,7 +10,8 @@ every later row. Face lists, with their labels, are read by :mod:`sceneconv.core
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from typing import TypeVar
 
 import numpy as np
 
@@ -78,25 +79,37 @@ def tagged_rows(
                           if len(marker) != len(tag) else text.count(marker))
             text = replaced
         n = sum(counts)
-        table = _fixed_point(text, n, width + 1, 2) if "*" not in text else None
-        if table is not None:
-            # Integers below 2**53 by construction: only their range and counts to check.
-            kind = table[:, 0].astype(np.intp)
-            if kind.min() >= 0 and kind.max() < len(keywords) and np.bincount(
-                    kind, minlength=len(keywords)).tolist() == counts:
-                return kind.astype(np.int8), table[:, 1:]
-        elif "*" not in text:
-            try:
-                flat = np.fromstring(text, sep=" ")  # noqa: NPY201
-            except ValueError:
-                flat = None
-            if flat is not None and flat.size == n * (width + 1):
-                table = flat.reshape(n, width + 1)
-                kind = table[:, 0]
-                if ((kind >= 0) & (kind < len(keywords)) & (kind == np.floor(kind))).all() \
-                        and all(int((kind == i).sum()) == c for i, c in enumerate(counts)):
-                    return kind.astype(np.int8), table[:, 1:]
+        if "*" not in text:  # (else a star belongs to no keyword: the slow path says where)
+            found = _tagged_table(text, n, width + 1, counts)
+            if found is not None:
+                return found
     return _rows_slow(block, keywords, width, problem)
+
+
+def _tagged_table(text: str, n: int, width: int,
+                  counts: list[int]) -> tuple[np.ndarray, np.ndarray] | None:
+    """Rows ``kind c0 c1 ...`` -> (kind, values), if there are ``n`` of them and each kind
+    appears as often as ``counts`` says."""
+    table = _fixed_point(text, n, width, 2)
+    if table is not None:
+        # Integers below 2**53 by construction: only their range and counts to check.
+        kind = table[:, 0].astype(np.intp)
+        if kind.min() >= 0 and kind.max() < len(counts) and np.bincount(
+                kind, minlength=len(counts)).tolist() == counts:
+            return kind.astype(np.int8), table[:, 1:]
+        return None  # (the float parse would read the very same numbers)
+    try:
+        flat = np.fromstring(text, sep=" ")  # noqa: NPY201
+    except ValueError:
+        return None
+    if flat.size != n * width:
+        return None
+    table = flat.reshape(n, width)
+    kind = table[:, 0]
+    if ((kind >= 0) & (kind < len(counts)) & (kind == np.floor(kind))).all() and all(
+            int((kind == i).sum()) == c for i, c in enumerate(counts)):
+        return kind.astype(np.int8), table[:, 1:]
+    return None
 
 
 #: Row values below this magnitude (as integers, once the point is removed) convert to
@@ -124,14 +137,11 @@ def _fixed_point(text: str, n: int, width: int, lead: int) -> np.ndarray | None:
     if len(text) < _FIXED_POINT_MIN_CHARS and "." in text:
         return None  # (a short list: numpy's per-call costs outweigh the faster parse)
     pieces = []
-    start = 0
-    while start < len(text):
-        stop = text.find("\n", start + _PIECE_CHARS) + 1 or len(text)
-        table = _fixed_point_piece(text[start:stop], width, lead)
+    for piece in line_pieces(text):
+        table = _fixed_point_piece(piece, width, lead)
         if table is None:
             return None
         pieces.append(table)
-        start = stop
     if not pieces:
         return None
     out = pieces[0] if len(pieces) == 1 else np.concatenate(pieces)
@@ -208,8 +218,22 @@ def _integers(data: bytes, width: int) -> np.ndarray | None:
 
 #: Below this much text, :func:`_fixed_point` is not faster than parsing floats.
 _FIXED_POINT_MIN_CHARS = 6144
-#: Pieces of about this many characters bound its working memory.
-_PIECE_CHARS = 1 << 20
+#: Pieces of about this many characters bound the working memory of a bulk parse.
+PIECE_CHARS = 1 << 20
+
+T = TypeVar("T", str, bytes)
+
+
+def line_pieces(text: T, size: int | None = None) -> Iterator[T]:
+    """``text`` in consecutive pieces of about ``size`` characters (:data:`PIECE_CHARS`),
+    each ending at a line end (or the end of the text): a list's rows are never cut."""
+    size = PIECE_CHARS if size is None else size
+    newline = "\n" if isinstance(text, str) else b"\n"
+    start = 0
+    while start < len(text):
+        stop = text.find(newline, start + size) + 1 or len(text)  # type: ignore[arg-type]
+        yield text[start:stop]
+        start = stop
 
 
 def _rows_slow(
