@@ -22,6 +22,7 @@ from sceneconv.core.blocks import Block
 from sceneconv.core.errors import AseSyntaxError
 from sceneconv.core.mel import quote
 from sceneconv.core.reader import parse_segment
+from sceneconv.core.report import Located
 from support.ase_fuzz import HOSTILE, KEYWORDS, NUMBERS, gen_scene, mutate_bytes, mutate_text
 from support.ma_reader import iter_strings
 from support.robust import run_contract
@@ -30,6 +31,7 @@ DATA = Path(__file__).resolve().parent / "data" / "invalid"
 BASE = (DATA / "valid_base.ase").read_bytes()
 SEEDS = [p.read_bytes() for p in sorted(DATA.glob("*.ase"))]
 PM = sceneconv.make_plugin_manager()
+GRAMMAR = PM.handler_registry().grammar  # the built-ins' bulk lists and object keywords
 
 def fast(n: int) -> settings:
     return settings(max_examples=n, deadline=None, derandomize=True, database=None,
@@ -88,7 +90,8 @@ _ase_text = st.lists(
 def test_reader_only_raises_located_syntax_errors(text: str) -> None:
     problems: list[tuple[str, int, int]] = []
     try:
-        blocks = parse_segment(text, 1, "t.ase", lambda m, ln, c: problems.append((m, ln, c)))
+        blocks = parse_segment(text, 1, "t.ase",
+                               lambda m, at: problems.append((m, at.line, at.col)), GRAMMAR)
     except AseSyntaxError as exc:
         assert exc.line >= 1 and exc.col >= 1
         return
@@ -110,8 +113,8 @@ _row_body = st.lists(st.one_of(st.sampled_from(["*MESH_VERTEX", "*MESH_FACE", "*
 @fast(600)
 @given(_row_body, st.one_of(st.none(), st.integers(-3, 10**13)))
 def test_numeric_lists_never_raise_and_stay_small(body: str, declared: int | None) -> None:
-    def problem(message: str, line: int, col: int) -> None:
-        assert isinstance(message, str) and line >= 0 and col >= 0
+    def problem(message: str, at: Located | None) -> None:
+        assert isinstance(message, str) and at is not None and at.line >= 0 and at.col >= 0
 
     block = Block("MESH_VERTEX_LIST", "", 3, 1, "t.ase", children=[], raw=body, raw_line=3)
     table = numeric.rows(block, "MESH_VERTEX", 4, problem)

@@ -1,6 +1,6 @@
 """A second core changes nothing but the time: same bytes, same report, same errors.
 
-The read-ahead child (reader + prefetched parses) and the writer's shared formatting
+The read-ahead child (reader + declared bulk-list parses) and the writer's shared work
 are forced on for small files here (their size thresholds set to 0), and every result
 is compared with the one-process conversion of the same file.
 """
@@ -8,15 +8,15 @@ is compared with the one-process conversion of the same file.
 from __future__ import annotations
 
 import os
+import time
 from pathlib import Path
 
 import pytest
 from support.corpus import CORPUS
 
-from sceneconv.core import forking, readahead, writer
+from sceneconv.core import forking, readahead, tuning
 from sceneconv.core.convert import convert_file
 from sceneconv.core.errors import InputError
-from sceneconv.plugins import geometry
 
 DATA = Path(__file__).parent / "data"
 
@@ -33,11 +33,11 @@ MODES = {"ahead": (0, 0), "shared": (10**9, 0), "parent": (10**9, 10**12)}
 def eager(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> None:
     """Use the helper processes for any input and output, however small."""
     min_lead, split_chars = MODES[request.param]
-    monkeypatch.setattr(readahead, "MIN_LEAD", min_lead)
-    monkeypatch.setattr(readahead, "SPLIT_CHARS", split_chars)
-    monkeypatch.setattr(writer, "PARALLEL_MIN_VALUES", 0)
-    monkeypatch.setattr(writer, "_PIECE_VALUES", 50)
-    monkeypatch.setattr(geometry, "PARALLEL_MIN_FACES", 0)
+    monkeypatch.setattr(tuning, "READ_AHEAD_MIN_LEAD", min_lead)
+    monkeypatch.setattr(tuning, "READ_AHEAD_SPLIT_CHARS", split_chars)
+    monkeypatch.setattr(tuning, "SHARED_FORMAT_MIN_VALUES", 0)
+    monkeypatch.setattr(tuning, "SHARED_FORMAT_PIECE_VALUES", 50)
+    monkeypatch.setattr(tuning, "SHARED_FILL_MIN_WORK", 0)
 
 
 def _run(src: Path, dst: Path, **options: object) -> tuple[bytes | None, dict | str]:
@@ -121,7 +121,7 @@ def test_cli_one_process_flag_and_jobs_use_no_helper(tmp_path: Path,
                                                      monkeypatch: pytest.MonkeyPatch) -> None:
     from sceneconv.cli import main
 
-    monkeypatch.setattr(readahead, "MIN_BYTES", 0)  # every file counts as big
+    monkeypatch.setattr(tuning, "READ_AHEAD_MIN_BYTES", 0)  # every file counts as big
     started: list[object] = []
     real_child = forking.Child
 
@@ -158,6 +158,7 @@ def test_no_helper_is_forked_beside_other_threads() -> None:
 
 # -- map_shared: the emit's and the writer's shared loops --------------------------------
 def _where(x: int) -> tuple[int, int]:
+    time.sleep(0.001)  # long enough that the child, forked meanwhile, gets a share
     return x * x, os.getpid()
 
 
@@ -185,7 +186,7 @@ def test_map_shared_computes_what_a_dead_child_claimed() -> None:
 
 def _child_dies_holding_the_lock(monkeypatch: pytest.MonkeyPatch) -> None:
     """Make a helper die at its first claim, with the shared lock held."""
-    monkeypatch.setattr(forking, "_LOCK_PATIENCE", 0.05)
+    monkeypatch.setattr(tuning, "LOCK_PATIENCE_SECONDS", 0.05)
     me = os.getpid()
     real = forking.Claim.__enter__
 
@@ -208,7 +209,7 @@ def test_read_ahead_goes_on_alone_when_the_child_dies_holding_the_lock(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     src = _big_enough()
     alone = _run(src, tmp_path / "a" / "out.ma", parallel=False)
-    monkeypatch.setattr(readahead, "MIN_LEAD", 10**9)  # every block's parses shared out
-    monkeypatch.setattr(readahead, "SPLIT_CHARS", 0)
+    monkeypatch.setattr(tuning, "READ_AHEAD_MIN_LEAD", 10**9)  # every block's parses shared out
+    monkeypatch.setattr(tuning, "READ_AHEAD_SPLIT_CHARS", 0)
     _child_dies_holding_the_lock(monkeypatch)
     assert _run(src, tmp_path / "b" / "out.ma", parallel=True) == alone

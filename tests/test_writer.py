@@ -119,7 +119,7 @@ def test_set_each_writes_what_set_writes_row_by_row(rows: list[list[float]]) -> 
 
 def test_set_each_reports_non_finite_values_like_set() -> None:
     problems: list[str] = []
-    w = MaWriter("x", on_problem=problems.append)
+    w = MaWriter("x", problem=lambda message, at=None: problems.append(message))
     blocks = [w.create_node("transform", "a"), w.create_node("transform", "b")]
     NodeBlock.set_each(blocks, ".t", np.array([[1.0, np.nan, 2.0], [0.5, 0.5, 0.5]]),
                        type="double3")

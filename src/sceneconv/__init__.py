@@ -7,17 +7,15 @@ Library use::
     print(report.unhandled_roots())
 
 The library never prints or exits; errors are exceptions from
-:mod:`sceneconv.core.errors` that carry ``path:line:col``.
+:mod:`sceneconv.core.errors` that carry ``path:line:col``. Plugins import what they need
+from :mod:`sceneconv.plugin`.
 """
 
 from __future__ import annotations
 
-import pluggy
-
 __version__ = "0.1.0"
 
-#: Decorator for plugin hook implementations: ``@sceneconv.hookimpl``.
-hookimpl = pluggy.HookimplMarker("sceneconv")
+from sceneconv.core.hookspecs import hookimpl  # noqa: E402
 
 from sceneconv.core.convert import convert_file as convert  # noqa: E402
 from sceneconv.core.convert import read_scene  # noqa: E402

@@ -1,23 +1,23 @@
 """sceneconv-shadows: keep 3ds Max's per-object shadow flags as attributes on the Maya transform."""
 
-import sceneconv
+from sceneconv.plugin import hookimpl
 
 # ASE keyword (a 0/1 line inside *GEOMOBJECT) -> user attribute (long name, short name)
 FLAGS = {"PROP_CASTSHADOW": ("maxCastShadow", "mcsh"), "PROP_RECVSHADOW": ("maxReceiveShadow", "mrsh")}
 
 
-@sceneconv.hookimpl
+@hookimpl
 def sceneconv_register_handlers(register):
     for keyword in FLAGS:
         register(f"GEOMOBJECT/{keyword}", read_flag)
 
 
 def read_flag(block, ctx):
-    # the hierarchy plugin created this object's node before any other handler ran
-    ctx.scope["node"].extras[f"shadows.{block.keyword}"] = block.integer() == 1
+    # ctx.node: the object this block belongs to (made by the hierarchy plugin)
+    ctx.node.extras[f"shadows.{block.keyword}"] = block.integer() == 1
 
 
-@sceneconv.hookimpl
+@hookimpl
 def sceneconv_emit(scene, writer, ctx):
     for node in scene.nodes:
         for keyword, (long_name, short_name) in FLAGS.items():

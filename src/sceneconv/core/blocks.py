@@ -1,7 +1,9 @@
 """The parsed form of ASE text: a tree of :class:`Block` (keyword, arguments, children).
 
-Bulk numeric lists (vertices, faces, UVs...) are *not* expanded into child blocks:
-their body stays one string (``raw``) that :mod:`sceneconv.core.numeric` hands to numpy.
+Bulk lists (vertices, faces, UVs...: the keywords plugins declare with
+:meth:`~sceneconv.core.dispatch.HandlerRegistry.bulk_list`) are *not* expanded into child
+blocks: their body stays one string (``raw``) that :mod:`sceneconv.core.numeric` hands to
+numpy.
 """
 
 from __future__ import annotations
@@ -12,25 +14,10 @@ from collections.abc import Iterator
 
 from sceneconv.core.errors import AseSyntaxError
 
-# Lists whose rows are parsed in bulk. Their bodies never contain braces.
-BULK_KEYWORDS = frozenset(
-    {
-        "MESH_VERTEX_LIST",
-        "MESH_FACE_LIST",
-        "MESH_TVERTLIST",
-        "MESH_TFACELIST",
-        "MESH_CVERTLIST",
-        "MESH_CFACELIST",
-        "MESH_NORMALS",
-        "CONTROL_POS_TRACK",
-        "CONTROL_ROT_TRACK",
-        "CONTROL_SCALE_TRACK",
-    }
-)
-
-#: (parse function, its arguments) -> (result, the problems it reported)
+#: (parse key, its arguments) -> (result, the problems it reported): a parse computed
+#: ahead by the read-ahead process (:mod:`sceneconv.core.readahead`).
 MemoKey = tuple[str, tuple[object, ...]]
-MemoEntry = tuple[object, list[tuple[str, int, int]]]
+MemoEntry = tuple[object, list[tuple[str, object]]]
 
 _ARG = re.compile(r'"([^"\n]*)"?|(\S+)')
 
@@ -39,7 +26,14 @@ class Block:
     """One ``*KEYWORD args [{ ... }]`` statement.
 
     ``children`` is ``None`` for a statement without braces and a list otherwise;
-    ``raw`` holds the unparsed body of a bulk list. ``line``/``col`` locate the keyword.
+    ``raw`` holds the unparsed body of a bulk list (its first line is ``raw_line``).
+    ``line``/``col`` locate the keyword, ``path`` is the input file's path.
+
+    Reading a block: ``child(kw)`` (the first child with that keyword, or None),
+    ``iter(kw)`` / ``all(kw)`` (every one), and for the block's own arguments ``words()``,
+    ``text()``, ``numbers(n)``, ``number()``, ``integer()``; the ``get_*(kw)`` forms read a
+    child's arguments and return a default when the child is absent. Unreadable values
+    raise :class:`~sceneconv.core.errors.AseSyntaxError` located at the block.
     """
 
     __slots__ = ("keyword", "args", "children", "raw", "raw_line", "line", "col", "path", "memo")
@@ -63,8 +57,8 @@ class Block:
         self.children = children
         self.raw = raw
         self.raw_line = raw_line
-        #: Results of :func:`~sceneconv.core.numeric.prefetchable` parses computed ahead
-        #: of time by the read-ahead process, by call; None when there are none.
+        #: Results of parses computed ahead of time by the read-ahead process, by call;
+        #: None when there are none (see :mod:`sceneconv.core.readahead`).
         self.memo: dict[MemoKey, MemoEntry] | None = None
 
     def __reduce__(self) -> tuple[type[Block], tuple[object, ...], object]:
@@ -82,25 +76,26 @@ class Block:
 
     # -- errors ---------------------------------------------------------------------------
     def error(self, message: str) -> AseSyntaxError:
+        """An error located at this block, to raise: ``raise block.error("...")``."""
         return AseSyntaxError(message, self.path, self.line, self.col)
 
     # -- children -------------------------------------------------------------------------
     def iter(self, keyword: str) -> Iterator[Block]:
+        """The children with this keyword, in file order."""
         for child in self.children or ():
             if child.keyword == keyword:
                 yield child
 
     def child(self, keyword: str) -> Block | None:
+        """The first child with this keyword, or None."""
         for child in self.children or ():
             if child.keyword == keyword:
                 return child
         return None
 
     def all(self, keyword: str) -> list[Block]:
+        """The children with this keyword, as a list."""
         return list(self.iter(keyword))
-
-    def has(self, keyword: str) -> bool:
-        return self.child(keyword) is not None
 
     # -- this block's own arguments -------------------------------------------------------
     def words(self) -> list[str]:
@@ -116,6 +111,8 @@ class Block:
         return args
 
     def numbers(self, count: int | None = None) -> list[float]:
+        """The first ``count`` arguments (all without ``count``) as floats. A decimal comma
+        (``1,5``) is read as a point; too few numbers or a word raise AseSyntaxError."""
         args = self.args
         if '"' not in args and "," not in args:  # the usual case, without the regex
             parts = args.split()
@@ -136,15 +133,17 @@ class Block:
         return out
 
     def number(self) -> float:
+        """The first argument as a float."""
         return self.numbers(1)[0]
 
     def integer(self) -> int:
+        """The first argument as an integer (``3`` or ``3.0``; ``3.5`` raises)."""
         value = self.number()
         if not math.isfinite(value) or value != int(value):
             raise self.error(f"*{self.keyword}: expected an integer, found {self.args.strip()!r}")
         return int(value)
 
-    # -- a child's arguments (the common case: ``block.get_float("SCENE_FRAMESPEED")``) ---
+    # -- a child's arguments (the common case: ``block.get_int("SCENE_FRAMESPEED")``) ----
     def get_text(self, keyword: str, default: str | None = None) -> str | None:
         c = self.child(keyword)
         return c.text() if c is not None else default
@@ -158,5 +157,6 @@ class Block:
         return c.integer() if c is not None else default
 
     def get_numbers(self, keyword: str, count: int) -> list[float] | None:
+        """``child(keyword).numbers(count)``, or None when there is no such child."""
         c = self.child(keyword)
         return c.numbers(count) if c is not None else None

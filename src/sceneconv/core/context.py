@@ -1,22 +1,31 @@
-"""The conversion context: the scene-wide facts plugins share for one file.
+"""The conversion context: what plugins share for one file, and how they report.
 
 Plugins never import each other; what one plugin learns that another needs (a node's
 Maya name, a material's shading engine, the time unit) travels through here or through
 the :class:`~sceneconv.core.model.Scene`.
+
+While the event loop runs a handler, the context also says where it is:
+:attr:`ConvertContext.keyword_path`, :attr:`ConvertContext.block`, the plugin running
+(:attr:`ConvertContext.plugin`) and the enclosing object (:attr:`ConvertContext.node`).
 """
 
 from __future__ import annotations
 
-from collections import ChainMap
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from sceneconv.core.axes import Axes
 from sceneconv.core.blocks import Block
-from sceneconv.core.errors import StrictModeError
+from sceneconv.core.errors import HandlerError, StrictModeError
 from sceneconv.core.mel import NameRegistry
-from sceneconv.core.model import Scene
-from sceneconv.core.report import ConversionReport, Problem
+from sceneconv.core.model import Node, Scene
+from sceneconv.core.report import ConversionReport, Located, Problem
+
+if TYPE_CHECKING:
+    from sceneconv.core.readahead import ReadAhead
+
+T = TypeVar("T")
 
 
 @dataclass(slots=True)
@@ -31,10 +40,24 @@ class Options:
     plugin: dict[str, Any] = field(default_factory=dict)
 
     def get(self, name: str, default: Any = None) -> Any:
+        """A plugin option by its argparse ``dest`` name (``default`` when not given)."""
         return self.plugin.get(name, default)
 
 
 class ConvertContext:
+    """Everything a hook or handler of one file's conversion may use.
+
+    :ivar path: the input file's path, as given.
+    :ivar options: the :class:`Options` of this run.
+    :ivar report: the :class:`~sceneconv.core.report.ConversionReport` being filled
+        (``report.count(key, n)`` adds to the statistics).
+    :ivar scene: the :class:`~sceneconv.core.model.Scene` handlers fill.
+    :ivar axes: the :class:`~sceneconv.core.axes.Axes` conversion (Max Z-up to Maya).
+    :ivar names: the :class:`~sceneconv.core.mel.NameRegistry` every Maya node name is
+        claimed from (``names.claim(wanted)`` returns a unique, safe name).
+    :ivar state: per-file scratch space for plugins, by plugin name.
+    """
+
     def __init__(self, path: str, options: Options, report: ConversionReport) -> None:
         self.path = path
         self.options = options
@@ -42,27 +65,101 @@ class ConvertContext:
         self.scene = Scene()
         self.axes = Axes(options.up_axis)  # type: ignore[arg-type]
         self.names = NameRegistry()
-        #: Lexical scope of the block being dispatched: a handler of a block with children
-        #: may set e.g. ``ctx.scope["node"]``; handlers of its descendants see it.
-        self.scope: ChainMap[str, Any] = ChainMap()
-        #: Per-file scratch space for plugins, by plugin name.
         self.state: dict[str, Any] = {}
+        #: The keyword path of the block being handled (``"GEOMOBJECT/MESH"``; objects
+        #: inside a ``*GROUP`` have their top-level path); "" outside the event loop.
+        self.keyword_path = ""
+        #: The block being handled; None outside the event loop.
+        self.block: Block | None = None
+        #: The plugin whose handler runs now; "" outside the event loop.
+        self.plugin = ""
+        # Lexical scope: [node, group] of each open block with children, innermost last.
+        self._scopes: list[list[Any]] = [[None, None]]
+        self._ahead: ReadAhead | None = None
 
     # -- problems ----------------------------------------------------------------------
-    def problem(self, message: str, line: int = 0, col: int = 0) -> None:
-        """Report something repaired or skipped. With ``--strict`` it becomes an error."""
-        if self.options.strict:
+    def problem(self, message: str, at: Located | None = None, *, notice: bool = False) -> None:
+        """Report something repaired or skipped, located at ``at`` (a Block, a Node, a
+        :class:`~sceneconv.core.report.Position`; None: the whole file). With
+        ``--strict`` it raises :class:`~sceneconv.core.errors.StrictModeError` instead,
+        unless it is a ``notice``: a fact about this machine rather than the file (a
+        texture not found here), which must not fail a strict run."""
+        line, col = (at.line, at.col) if at is not None else (0, 0)
+        if self.options.strict and not notice:
             # A file-wide problem has no line of its own: it is located at the header (1:1)
             # so that every error carries path:line:col.
             raise StrictModeError(message, self.path, line or 1, col or 1)
         self.report.problems.append(Problem(message, self.path, line, col))
 
-    def problem_at(self, block: Block, message: str) -> None:
-        self.problem(message, block.line, block.col)
+    def unhandled(self, child: Block, within: str = "") -> None:
+        """Report ``child``, a block the current handler consumed, as not converted after
+        all (it is listed with the keywords no plugin handled). ``within``: the keywords
+        between the handler's block and ``child``'s parent, for a handler that walks
+        deeper (``"MATERIAL/MAP_DIFFUSE"``)."""
+        middle = f"/{within.strip('/')}" if within else ""
+        self.report.note_unhandled(f"{self.keyword_path}{middle}/{child.keyword}", child.line)
 
-    def sink(self, message: str, line: int, col: int) -> None:
-        """``(message, line, col)`` callback form of :meth:`problem` for the reader/numeric."""
-        self.problem(message, line, col)
+    # -- bulk lists --------------------------------------------------------------------
+    def parse(self, block: Block, parse: Callable[..., T], *args: Any) -> T:
+        """``parse(block, *args, ctx.problem)``, or its result computed ahead of time.
+
+        Declare the call with ``register.bulk_list(keyword, parse, *args)`` and the
+        read-ahead process may already have made it; then the stored result is returned
+        and its problems are reported here, in order, as if ``parse`` had run now.
+        """
+        if block.memo and self._ahead is not None:
+            entry = self._ahead.result(block, parse, args)
+            if entry is not None:
+                result, problems = entry
+                for message, at in problems:
+                    self.problem(message, at)  # type: ignore[arg-type]
+                return result  # type: ignore[return-value]
+        return parse(block, *args, self.problem)
+
+    # -- the enclosing object ----------------------------------------------------------
+    @property
+    def node(self) -> Node:
+        """The object node the current block belongs to (set by the hierarchy plugin's
+        handler of ``*GEOMOBJECT``, ``*LIGHTOBJECT``...). Raises
+        :class:`~sceneconv.core.errors.HandlerError` naming the plugin, the keyword path
+        and the block's ``path:line:col`` when no object encloses the block."""
+        node = self._scopes[-1][0]
+        if node is None:
+            raise self._handler_error(
+                "ctx.node used, but no object node encloses this block (object nodes are"
+                " made by the hierarchy plugin's handlers of *GEOMOBJECT, *HELPEROBJECT ...;"
+                " use ctx.optional_node where a block may stand outside an object)")
+        return node
+
+    @node.setter
+    def node(self, node: Node) -> None:
+        self._scopes[-1][0] = node
+
+    @property
+    def optional_node(self) -> Node | None:
+        """Like :attr:`node`, None when no object encloses the block."""
+        return self._scopes[-1][0]
+
+    @property
+    def group(self) -> Node | None:
+        """The ``*GROUP`` node the current block is in, if any."""
+        return self._scopes[-1][1]
+
+    @group.setter
+    def group(self, node: Node) -> None:
+        self._scopes[-1][1] = node
+
+    def _enter(self) -> None:
+        """A block's children are about to be handled: they see what its handlers set."""
+        self._scopes.append(list(self._scopes[-1]))
+
+    def _leave(self) -> None:
+        self._scopes.pop()
+
+    def _handler_error(self, message: str) -> HandlerError:
+        b = self.block
+        return HandlerError(message, self.plugin or "?", self.keyword_path or "?", self.path,
+                            b.line if b is not None else 0, b.col if b is not None else 0)
 
     # -- time ------------------------------------------------------------------------
     def frame(self, ticks: float) -> float:

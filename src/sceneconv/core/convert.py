@@ -1,12 +1,20 @@
-"""One file through the whole pipeline: read -> dispatch -> resolve -> emit -> write."""
+"""One file through the whole pipeline: read -> dispatch -> resolve -> emit -> write.
+
+The read path is one line: :func:`~sceneconv.core.source.open_ase` (bytes to text) ->
+:func:`~sceneconv.core.reader.read_blocks` (text to blocks) -> optionally
+:class:`~sceneconv.core.readahead.ReadAhead` (the same, in a helper process) ->
+:func:`~sceneconv.core.dispatch.dispatch` (blocks to handlers).
+"""
 
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
 from sceneconv.core import forking, readahead
+from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext, Options
 from sceneconv.core.dispatch import dispatch
 from sceneconv.core.errors import InputError, PluginError, SceneconvError
@@ -26,6 +34,32 @@ def _options(options: Options | dict[str, Any] | None) -> Options:
                    parallel=opts.pop("parallel", None), plugin=opts)
 
 
+def call_hook(pm: SceneconvPluginManager, name: str, path: str, **kwargs: Any) -> Any:
+    """Call hook ``name``; a plugin that raises anything but a SceneconvError becomes a
+    :class:`~sceneconv.core.errors.PluginError` that names it."""
+    hook = getattr(pm.hook, name)
+    try:
+        return hook(**kwargs)
+    except SceneconvError:
+        raise
+    except Exception as exc:
+        plugin = _raised_in(exc, hook.get_hookimpls())
+        raise PluginError(f"{path}: plugin {plugin!r} failed in {name}: "
+                          f"{type(exc).__name__}: {exc}", plugin) from exc
+
+
+def _raised_in(exc: BaseException, impls: Iterable[Any]) -> str:
+    """The plugin whose hook implementation the traceback passes through (outermost)."""
+    codes = {impl.function.__code__: impl.plugin_name for impl in impls}
+    tb = exc.__traceback__
+    while tb is not None:
+        name = codes.get(tb.tb_frame.f_code)
+        if name is not None:
+            return name
+        tb = tb.tb_next
+    return "?"
+
+
 def read_scene(
     path: str | Path,
     pm: SceneconvPluginManager | None = None,
@@ -34,30 +68,34 @@ def read_scene(
     """Read and resolve ``path`` without writing anything; returns the filled context."""
     pm = pm or make_plugin_manager()
     opts = _options(options)
-    report = ConversionReport(input=str(path), plugins=sorted(pm.infos))
-    ctx = ConvertContext(str(path), opts, report)
+    where = str(path)
+    report = ConversionReport(input=where, plugins=sorted(pm.infos))
+    ctx = ConvertContext(where, opts, report)
     registry = pm.handler_registry()
-    pm.hook.sceneconv_begin(ctx=ctx)
+    blocks: Iterable[Block]
     if opts.parallel is not False and forking.available() and (
             opts.parallel or readahead.worth_it(path)):
-        blocks = readahead.read_blocks_ahead(path, ctx.sink, registry.prefetches)
+        blocks = ctx._ahead = readahead.ReadAhead(path, ctx.problem, registry.grammar,
+                                                  registry.parses)
     else:
-        blocks = read_blocks(path, ctx.sink)
+        blocks = read_blocks(path, ctx.problem, registry.grammar)
     try:
         for block in blocks:
             dispatch(block, registry, ctx)
-        pm.hook.sceneconv_scene_built(scene=ctx.scene, ctx=ctx)
+        call_hook(pm, "sceneconv_scene_built", where, scene=ctx.scene, ctx=ctx)
     except InputError as exc:
-        raise exc if exc.path else exc.with_path(str(path)) from None
+        raise exc if exc.path else exc.with_path(where) from None
     finally:
-        blocks.close()  # stops a read-ahead child at once when a handler failed
+        blocks.close()  # type: ignore[attr-defined]  # stops a read-ahead child at once
+        ctx._ahead = None
     return ctx
 
 
 def render(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> str:
-    writer = MaWriter(name, on_problem=ctx.problem,  # NaN/inf: reported, written as 0
+    """Run every plugin's ``sceneconv_emit`` and return the .ma text."""
+    writer = MaWriter(name, problem=ctx.problem,  # NaN/inf: reported, written as 0
                       parallel=ctx.options.parallel is not False)
-    pm.hook.sceneconv_emit(scene=ctx.scene, writer=writer, ctx=ctx)
+    call_hook(pm, "sceneconv_emit", ctx.path, scene=ctx.scene, writer=writer, ctx=ctx)
     return writer.render()
 
 
@@ -70,8 +108,9 @@ def convert_file(
     """Convert ``src`` (.ase) to ``dst`` (.ma).
 
     Raises :class:`~sceneconv.core.errors.InputError` (with ``path:line:col``) for bad
-    input and :class:`~sceneconv.core.errors.PluginError` when a plugin crashes. On any
-    error ``dst`` is left as it was. Returns the report (problems, unhandled keywords).
+    input and :class:`~sceneconv.core.errors.PluginError` (naming the plugin) when a
+    plugin crashes. On any error ``dst`` is left as it was. Returns the report
+    (problems, unhandled keywords).
     """
     pm = pm or make_plugin_manager()
     started = time.perf_counter()
@@ -83,12 +122,11 @@ def convert_file(
     except RecursionError as exc:  # pragma: no cover - the reader and dispatch are iterative
         raise PluginError(f"{src}: a plugin recursed too deeply") from exc
     except Exception as exc:
-        raise PluginError(f"{src}: internal error in a plugin: {type(exc).__name__}: {exc}") from exc
+        raise PluginError(f"{src}: internal error: {type(exc).__name__}: {exc}") from exc
     write_atomic(dst, text)
     report = ctx.report
     report.output = str(dst)
     report.ok = True
-    pm.hook.sceneconv_finish(report=report, ctx=ctx)
     report.seconds = time.perf_counter() - started
     return report
 

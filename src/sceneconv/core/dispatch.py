@@ -1,11 +1,13 @@
 """The event loop: each parsed block goes to the handlers that claimed its keyword path.
 
 A *path* is the chain of keywords from the top, ``GEOMOBJECT/MESH/MESH_TVERTLIST``.
-``*GROUP`` is transparent: an object inside a group has the same path as at top level
-(``GEOMOBJECT``), the group itself is the scope its handlers see. A claim is an exact
+A *container* (``*GROUP``, declared by the hierarchy plugin) is transparent: an object
+inside a group has the same path as at top level (``GEOMOBJECT``). A claim is an exact
 path or ``*/SUFFIX`` (any block whose path ends with ``/SUFFIX``; ``*/TM_ANIMATION``).
 Every block that no handler claimed, and no parent handler consumed, is recorded in the
-report: nothing is dropped silently.
+report: nothing is dropped silently. A handler that raises anything but a
+:class:`~sceneconv.core.errors.SceneconvError` stops the conversion with a
+:class:`~sceneconv.core.errors.HandlerError` naming the plugin, the path and the block.
 """
 
 from __future__ import annotations
@@ -16,7 +18,9 @@ from typing import Any
 
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
-from sceneconv.core.prefetch import is_prefetchable
+from sceneconv.core.errors import SceneconvError
+from sceneconv.core.readahead import Parses
+from sceneconv.core.reader import Grammar
 
 HandlerFunc = Callable[[Block, ConvertContext], None]
 
@@ -32,7 +36,8 @@ class Handler:
 
 
 class HandlerRegistry:
-    """What ``sceneconv_register_handlers`` fills: path -> handlers, in a fixed order."""
+    """What ``sceneconv_register_handlers`` fills: which plugin handles which keyword
+    path, and the vocabulary the reader needs (bulk lists, objects, containers)."""
 
     def __init__(self) -> None:
         self._exact: dict[str, list[Handler]] = {}
@@ -40,8 +45,12 @@ class HandlerRegistry:
         self._cache: dict[str, tuple[Handler, ...]] = {}
         self._consumed: dict[str, frozenset[str]] = {}
         #: keyword -> [(parse, args)]: what the read-ahead process parses for handlers.
-        self.prefetches: dict[str, list[tuple[Callable[..., Any], tuple[Any, ...]]]] = {}
+        self.parses: Parses = {}
+        self._bulk: set[str] = set()
+        self._objects: set[str] = set()
+        self.containers: frozenset[str] = frozenset()
         self._seq = 0
+        #: The plugin whose ``sceneconv_register_handlers`` is running (set by the host).
         self.current_plugin = "?"
 
     def __call__(self, path: str, func: HandlerFunc, consumes: Iterable[str] = (),
@@ -63,24 +72,43 @@ class HandlerRegistry:
         self._cache.clear()
         self._consumed.clear()
 
-    def prefetch(self, keyword: str, parse: Callable[..., Any], *args: Any) -> None:
-        """Ask for ``parse(block, *args, problem)`` to be computed ahead for every
-        ``*keyword`` block, wherever it sits, when a read-ahead process is used.
+    def bulk_list(self, keyword: str, parse: Callable[..., Any] | None = None,
+                  *args: Any) -> None:
+        """Declare ``*keyword`` a bulk list: its body (rows, no braces) is not split into
+        blocks but kept as one string, ``block.raw``, for a numpy parse.
 
-        ``parse`` must be :func:`~sceneconv.core.prefetch.prefetchable` (a pure function
-        of the block, like :func:`~sceneconv.core.numeric.rows`); the handler then makes
-        the same call and gets the result without waiting. Purely a speed-up: output and
+        With ``parse``, the read-ahead process may compute ``parse(block, *args, problem)``
+        for every such block before the handler runs; the handler's
+        ``ctx.parse(block, parse, *args)`` then returns it. ``parse`` must be a pure
+        function of the block and the arguments (it reads nothing else and reports only
+        through ``problem``); ``args`` must be hashable. Purely a speed-up: output and
         report are the same with or without it.
         """
-        if not is_prefetchable(parse):
-            raise TypeError(f"{parse!r} is not marked @prefetchable")
-        hash(args)  # the arguments are part of the stored result's key
-        entry = (parse, tuple(args))
-        wanted = self.prefetches.setdefault(keyword.upper(), [])
-        if entry not in wanted:
-            wanted.append(entry)
+        kw = keyword.upper()
+        self._bulk.add(kw)
+        if parse is not None:
+            hash(args)  # the arguments are part of the stored result's key
+            wanted = self.parses.setdefault(kw, [])
+            if (parse, tuple(args)) not in wanted:
+                wanted.append((parse, tuple(args)))
+
+    def object(self, keyword: str, container: bool = False) -> None:
+        """Declare ``*keyword`` an object block: it stands at top level, or directly in a
+        container. The reader takes one found deeper as the sign that the block around it
+        lost its closing brace, and closes that block there (reported). A ``container``
+        (``*GROUP``) holds objects: its children are dispatched with top-level paths."""
+        kw = keyword.upper()
+        self._objects.add(kw)
+        if container:
+            self.containers = self.containers | {kw}
+
+    @property
+    def grammar(self) -> Grammar:
+        """What the reader needs to know of the declared keywords."""
+        return Grammar(frozenset(self._bulk), frozenset(self._objects), self.containers)
 
     def lookup(self, path: str) -> tuple[Handler, ...]:
+        """The handlers of ``path``, in call order (cached)."""
         found = self._cache.get(path)
         if found is None:
             hs = list(self._exact.get(path, ()))
@@ -115,29 +143,42 @@ class HandlerRegistry:
         return out
 
 
-def dispatch(block: Block, registry: HandlerRegistry, ctx: ConvertContext, parent: str = "") -> None:
+def dispatch(block: Block, registry: HandlerRegistry, ctx: ConvertContext) -> None:
     """Dispatch one top-level block and, depth first, its children (iteratively)."""
-    # (block, its parent path, scope depth to restore after its subtree)
-    stack: list[tuple[Block, str] | None] = [(block, parent)]
-    while stack:
-        item = stack.pop()
-        if item is None:  # end of a subtree: leave its scope
-            ctx.scope = ctx.scope.parents
-            continue
-        blk, parent_path = item
-        path = f"{parent_path}/{blk.keyword}" if parent_path else blk.keyword
-        handlers = registry.lookup(path)
-        has_children = bool(blk.children)
-        if has_children:
-            ctx.scope = ctx.scope.new_child()
-        for handler in handlers:
-            handler.func(blk, ctx)
-        if not handlers:
-            ctx.report.note_unhandled(path, blk.line)
-        if has_children:
-            consumed = registry.consumed(path)
-            child_path = "" if blk.keyword == "GROUP" else path
-            stack.append(None)
-            for child in reversed(blk.children or ()):
-                if child.keyword not in consumed:
-                    stack.append((child, child_path))
+    containers = registry.containers
+    # (block, its parent path); None marks the end of a subtree: leave its scope.
+    stack: list[tuple[Block, str] | None] = [(block, "")]
+    try:
+        while stack:
+            item = stack.pop()
+            if item is None:
+                ctx._leave()
+                continue
+            blk, parent_path = item
+            path = f"{parent_path}/{blk.keyword}" if parent_path else blk.keyword
+            handlers = registry.lookup(path)
+            children = blk.children
+            if children:
+                ctx._enter()
+            ctx.keyword_path = path
+            ctx.block = blk
+            for handler in handlers:
+                ctx.plugin = handler.plugin
+                try:
+                    handler.func(blk, ctx)
+                except SceneconvError:
+                    raise
+                except Exception as exc:
+                    raise ctx._handler_error(f"{type(exc).__name__}: {exc}") from exc
+            if not handlers:
+                ctx.report.note_unhandled(path, blk.line)
+            if children:
+                consumed = registry.consumed(path)
+                child_path = "" if blk.keyword in containers else path
+                stack.append(None)
+                for child in reversed(children):
+                    if child.keyword not in consumed:
+                        stack.append((child, child_path))
+    finally:
+        ctx.keyword_path, ctx.block, ctx.plugin = "", None, ""
+        del ctx._scopes[1:]

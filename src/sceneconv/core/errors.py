@@ -15,7 +15,27 @@ class UsageError(SceneconvError):
 
 
 class PluginError(SceneconvError):
-    """A plugin could not be loaded or misbehaved (wrong hook name, crash)."""
+    """A plugin could not be loaded or misbehaved (wrong hook name, crash).
+
+    ``plugin`` names it when known."""
+
+    def __init__(self, message: str, plugin: str | None = None) -> None:
+        self.plugin = plugin
+        super().__init__(message)
+
+
+class HandlerError(PluginError):
+    """A plugin's handler failed on a block: the message starts with the block's
+    ``path:line:col`` and names the plugin and the keyword path."""
+
+    def __init__(self, message: str, plugin: str, keyword_path: str, path: str,
+                 line: int, col: int) -> None:
+        self.keyword_path = keyword_path
+        self.path = path
+        self.line = line
+        self.col = col
+        super().__init__(f"{path}:{line}:{col or 1}: plugin {plugin!r}, handling"
+                         f" *{keyword_path}: {message}", plugin)
 
 
 class InputError(SceneconvError):

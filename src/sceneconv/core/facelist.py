@@ -18,8 +18,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from sceneconv.core.blocks import Block
-from sceneconv.core.numeric import Problem, body_lines, line_pieces
-from sceneconv.core.prefetch import prefetchable
+from sceneconv.core.numeric import body_lines, line_pieces
+from sceneconv.core.report import Position, ProblemSink
 
 
 @dataclass(slots=True)
@@ -134,8 +134,7 @@ def _exporter_piece(data: bytes) -> np.ndarray | None:
 _GROUP_BIT = np.array([0] + [1 << (g - 1) for g in range(1, 65)] + [0], dtype=np.uint64)
 
 
-@prefetchable
-def faces(block: Block, problem: Problem) -> FaceTable:
+def faces(block: Block, problem: ProblemSink) -> FaceTable:
     body = block.raw or ""
     expected = body.count("*MESH_FACE")
     if expected:
@@ -145,7 +144,7 @@ def faces(block: Block, problem: Problem) -> FaceTable:
     return _regex_faces(block, body, expected, problem)
 
 
-def _regex_faces(block: Block, body: str, expected: int, problem: Problem) -> FaceTable:
+def _regex_faces(block: Block, body: str, expected: int, problem: ProblemSink) -> FaceTable:
     # Every "*" must belong to a face row's own keywords, else (lower case, stray text)
     # the slow path looks at each line.
     stars_ok = body.count("*") == (expected + body.count("*MESH_SMOOTHING")
@@ -166,13 +165,14 @@ def _regex_faces(block: Block, body: str, expected: int, problem: Problem) -> Fa
     return FaceTable(ints[0].copy(), ints[1:4].T.copy(), smoothing, ints[4].copy())
 
 
-def _faces_slow(block: Block, problem: Problem) -> list[tuple[str, ...]]:
+def _faces_slow(block: Block, problem: ProblemSink) -> list[tuple[str, ...]]:
     out = []
     for line, _, text in body_lines(block):
         m = _FACE_ANY_CASE.match(text.strip())
         if m is None:
             col = len(text) - len(text.lstrip()) + 1
-            problem(f"unreadable *MESH_FACE row {text.strip()[:60]!r}; face skipped", line, col)
+            problem(f"unreadable *MESH_FACE row {text.strip()[:60]!r}; face skipped",
+                    Position(line, col))
             continue
         out.append(m.groups(default=""))
     return out

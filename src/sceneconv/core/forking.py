@@ -29,6 +29,8 @@ import threading
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
+from sceneconv.core import tuning
+
 _LEN = struct.Struct("<Q")
 
 #: Set in a forked child: a child never forks again (no process trees).
@@ -177,8 +179,6 @@ R = TypeVar("R")
 
 _ENDS = struct.Struct("<qq")  # [first unclaimed item, one past the last unclaimed item]
 
-#: How long a claim waits for the lock before checking that the other process lives.
-_LOCK_PATIENCE = 1.0
 
 
 def map_shared(fn: Callable[[T], R], items: Sequence[T], enabled: bool = True,
@@ -249,7 +249,7 @@ class Claim:
         self.held = False
 
     def __enter__(self) -> Claim:
-        while not self.lock.acquire(timeout=_LOCK_PATIENCE):
+        while not self.lock.acquire(timeout=tuning.LOCK_PATIENCE_SECONDS):
             if not self.other_alive():
                 return self
         self.held = True

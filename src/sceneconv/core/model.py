@@ -96,21 +96,15 @@ class Node:
     extras: dict[str, Any] = field(default_factory=dict)  # "plugin.key" -> data
 
     @property
-    def mirrored(self) -> bool:
-        return bool(np.linalg.det(self.world[:3, :3]) < 0)
+    def col(self) -> int:
+        """Column of the node's block (1): with :attr:`line`, a node locates a problem."""
+        return 1
 
     def local_max(self) -> np.ndarray:
         """Parent-relative Max matrix: world @ parent_world^-1 (row vectors)."""
         if self.parent is None:
             return self.world
         return self.world @ np.linalg.inv(self.parent.world)
-
-    def ancestors(self) -> list[Node]:
-        out, p = [], self.parent
-        while p is not None:
-            out.append(p)
-            p = p.parent
-        return out
 
 
 @dataclass(slots=True, eq=False)
@@ -121,11 +115,6 @@ class Scene:
     extras: dict[str, Any] = field(default_factory=dict)
 
     def add_node(self, node: Node) -> Node:
+        """Append ``node`` (file order) and return it."""
         self.nodes.append(node)
         return node
-
-    def nodes_of_kind(self, kind: str) -> list[Node]:
-        return [n for n in self.nodes if n.kind == kind]
-
-    def by_name(self, name: str) -> list[Node]:
-        return [n for n in self.nodes if n.name == name]

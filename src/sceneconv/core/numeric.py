@@ -10,16 +10,14 @@ every later row. Face lists, with their labels, are read by :mod:`sceneconv.core
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from typing import TypeVar
 
 import numpy as np
 
+from sceneconv.core import tuning
 from sceneconv.core.blocks import Block
-from sceneconv.core.prefetch import prefetchable
-
-#: (message, line, col)
-Problem = Callable[[str, int, int], None]
+from sceneconv.core.report import Position, ProblemSink
 
 
 def body_lines(block: Block) -> list[tuple[int, int, str]]:
@@ -31,8 +29,7 @@ def body_lines(block: Block) -> list[tuple[int, int, str]]:
     return out
 
 
-@prefetchable
-def rows(block: Block, keyword: str, width: int, problem: Problem) -> np.ndarray:
+def rows(block: Block, keyword: str, width: int, problem: ProblemSink) -> np.ndarray:
     """Rows ``*KEYWORD c0 c1 ... c{width-1}`` of a bulk list -> float64 array (N, width).
 
     Column 0 is normally the row's own index. Rows that cannot be read are reported
@@ -55,9 +52,8 @@ def rows(block: Block, keyword: str, width: int, problem: Problem) -> np.ndarray
     return _rows_slow(block, (keyword,), width, problem)[1]
 
 
-@prefetchable
 def tagged_rows(
-    block: Block, keywords: tuple[str, ...], width: int, problem: Problem
+    block: Block, keywords: tuple[str, ...], width: int, problem: ProblemSink
 ) -> tuple[np.ndarray, np.ndarray]:
     """Like :func:`rows` for lists that mix several row keywords (``MESH_NORMALS``).
 
@@ -134,7 +130,7 @@ def _fixed_point(text: str, n: int, width: int, lead: int) -> np.ndarray | None:
     A long list goes in pieces of whole lines (the checks need several bytes of work
     space per character; a piece that does not hold whole rows fails them).
     """
-    if len(text) < _FIXED_POINT_MIN_CHARS and "." in text:
+    if len(text) < tuning.FIXED_POINT_MIN_CHARS and "." in text:
         return None  # (a short list: numpy's per-call costs outweigh the faster parse)
     pieces = []
     for piece in line_pieces(text):
@@ -216,18 +212,13 @@ def _integers(data: bytes, width: int) -> np.ndarray | None:
     return ints.reshape(-1, width).astype(np.float64)
 
 
-#: Below this much text, :func:`_fixed_point` is not faster than parsing floats.
-_FIXED_POINT_MIN_CHARS = 6144
-#: Pieces of about this many characters bound the working memory of a bulk parse.
-PIECE_CHARS = 1 << 20
-
 T = TypeVar("T", str, bytes)
 
 
 def line_pieces(text: T, size: int | None = None) -> Iterator[T]:
-    """``text`` in consecutive pieces of about ``size`` characters (:data:`PIECE_CHARS`),
+    """``text`` in consecutive pieces of about ``size`` characters (:data:`~sceneconv.core.tuning.LIST_PIECE_CHARS`),
     each ending at a line end (or the end of the text): a list's rows are never cut."""
-    size = PIECE_CHARS if size is None else size
+    size = tuning.LIST_PIECE_CHARS if size is None else size
     newline = "\n" if isinstance(text, str) else b"\n"
     start = 0
     while start < len(text):
@@ -237,7 +228,7 @@ def line_pieces(text: T, size: int | None = None) -> Iterator[T]:
 
 
 def _rows_slow(
-    block: Block, keywords: tuple[str, ...], width: int, problem: Problem
+    block: Block, keywords: tuple[str, ...], width: int, problem: ProblemSink
 ) -> tuple[np.ndarray, np.ndarray]:
     kinds: list[int] = []
     values: list[list[float]] = []
@@ -247,7 +238,8 @@ def _rows_slow(
         col = text.find(parts[0]) + 1
         head = parts[0].lstrip("*").upper()
         if not parts[0].startswith("*") or head not in upper:
-            problem(f"unexpected {parts[0][:40]!r} in *{block.keyword}; row skipped", line, col)
+            problem(f"unexpected {parts[0][:40]!r} in *{block.keyword}; row skipped",
+                    Position(line, col))
             continue
         nums: list[float] = []
         bad = None
@@ -260,7 +252,7 @@ def _rows_slow(
         if bad is not None or len(nums) < width:
             what = f"{bad[:40]!r} is not a number" if bad is not None else (
                 f"needs {width} numbers, found {len(nums)}")
-            problem(f"*{head}: {what}; row skipped", line, col)
+            problem(f"*{head}: {what}; row skipped", Position(line, col))
             continue
         kinds.append(upper.index(head))
         values.append(nums)
@@ -269,7 +261,7 @@ def _rows_slow(
 
 
 def by_index(
-    table: np.ndarray, declared: int | None, what: str, block: Block, problem: Problem
+    table: np.ndarray, declared: int | None, what: str, block: Block, problem: ProblemSink
 ) -> tuple[np.ndarray, np.ndarray]:
     """Place rows by their leading index (authoritative), checked against the count.
 
@@ -291,27 +283,23 @@ def by_index(
     ok &= idx_f < max_index_for(len(table))
     if not ok.all():
         bad = int((~ok).sum())
-        problem(f"{bad} {what} row(s) with an invalid or out-of-range index skipped",
-                block.line, block.col)
+        problem(f"{bad} {what} row(s) with an invalid or out-of-range index skipped", block)
     idx = idx_f[ok].astype(np.int64)
     vals = table[ok, 1:]
     size = int(idx.max()) + 1 if len(idx) else 0
     if declared is not None and len(table) != declared:
         problem(f"*{block.keyword}: the count says {declared} {what} row(s) but there are"
-                f" {len(table)}; the rows present are used",
-                block.line, block.col)
+                f" {len(table)}; the rows present are used", block)
     out = np.zeros((size, vals.shape[1]), dtype=np.float64)
     present = np.zeros(size, dtype=bool)
     # Rows are nearly always 0..n-1 in order; only otherwise pay for a sort.
     in_order = bool(len(idx) == size and (idx == np.arange(size)).all())
     if not in_order and len(np.unique(idx)) != len(idx):
-        problem(f"duplicate {what} indices in *{block.keyword}; the last row wins",
-                block.line, block.col)
+        problem(f"duplicate {what} indices in *{block.keyword}; the last row wins", block)
     out[idx] = vals
     present[idx] = True
     if size and not present.all():
-        problem(f"{int((~present).sum())} {what} index(es) missing in *{block.keyword}",
-                block.line, block.col)
+        problem(f"{int((~present).sum())} {what} index(es) missing in *{block.keyword}", block)
     return out, present
 
 
@@ -337,17 +325,15 @@ def max_index_for(rows_present: int) -> int:
 ABSURD = 1e30
 
 
-def finite_or_zero(values: np.ndarray, what: str, block: Block, problem: Problem) -> np.ndarray:
+def finite_or_zero(values: np.ndarray, what: str, block: Block, problem: ProblemSink) -> np.ndarray:
     """Replace NaN/inf (q3map2 writes ``nan`` UVs; ``1e999`` overflows) and absurd
     magnitudes (> :data:`ABSURD`) by 0, reporting it."""
     bad = ~(np.abs(values) <= ABSURD)  # NaN fails the comparison (and raises no warning)
     if bad.any():
         rows_bad = int(bad.any(axis=-1).sum()) if values.ndim > 1 else int(bad.sum())
         problem(f"{rows_bad} {what} with NaN, infinite or absurdly large values set to 0"
-                f" in *{block.keyword}", block.line, block.col)
+                f" in *{block.keyword}", block)
         values = np.where(bad, 0.0, values)
     return values
 
 
-def is_int(x: float) -> bool:
-    return math.isfinite(x) and x == int(x)

@@ -1,11 +1,15 @@
-"""Read-ahead: the reader and the prefetchable parses run in a forked child.
+"""Read-ahead: the reader, and the parses plugins declared, run in a forked child.
 
 The event loop is single-threaded Python, so on a multi-core machine the parent spends
 its time dispatching while a child (:mod:`sceneconv.core.forking`) decodes the file,
-cuts and parses the blocks, and runs the parses plugins asked for
-(:meth:`HandlerRegistry.prefetch`), one top-level block ahead or more. The parent
-receives, in file order, exactly what :func:`~sceneconv.core.reader.read_blocks` would
-have given it: the reader's problems, each where it arose, and the blocks.
+cuts and parses the blocks, and runs the bulk-list parses the plugins declared
+(:meth:`~sceneconv.core.dispatch.HandlerRegistry.bulk_list`), one top-level block ahead
+or more. :class:`ReadAhead` yields, in file order, exactly what
+:func:`~sceneconv.core.reader.read_blocks` would: the reader's problems, each where it
+arose, and the blocks. A parse done ahead rides along with its block (``Block.memo``);
+the handler's ``ctx.parse(block, parse, *args)`` takes it from there
+(:meth:`ReadAhead.result`) instead of parsing, and its problems are replayed in the same
+order, with the same effect (``--strict`` raises on the first), as if it had parsed.
 
 Nothing depends on the child succeeding. If it stops early for any reason (a syntax
 error, a file it cannot decode, a crash, a kill), the parent reads the file itself from
@@ -25,9 +29,10 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from sceneconv.core import forking, prefetch
+from sceneconv.core import forking, tuning
 from sceneconv.core.blocks import Block, MemoEntry
-from sceneconv.core.reader import ProblemSink, read_blocks, read_stream
+from sceneconv.core.reader import Grammar, read_blocks, read_stream
+from sceneconv.core.report import Located, Position, ProblemSink
 from sceneconv.core.source import open_ase
 
 _COUNT = struct.Struct("<q")
@@ -36,24 +41,57 @@ _COUNT = struct.Struct("<q")
 _FREE, _PARENT, _CHILD = 0, 1, 2
 _CLAIM_SLOTS = 1 << 16
 
-#: Blocks the parent must have in hand before the child spends time parsing ahead.
-MIN_LEAD = 8
-
-#: A block with this much list text is worth sharing out when the parent waits for it.
-SPLIT_CHARS = 1 << 20
-
-#: Below this size the fork and the pickling cost more than they save.
-MIN_BYTES = 1 << 21
-
-Prefetches = dict[str, list[tuple[Callable[..., Any], tuple[Any, ...]]]]
+Parse = Callable[..., Any]
+#: keyword -> the (parse, args) calls to make ahead for every block with that keyword.
+Parses = dict[str, list[tuple[Parse, tuple[Any, ...]]]]
 
 
 def worth_it(path: str | Path) -> bool:
     """Whether ``path`` is big enough for reading it ahead in a child to pay."""
     try:
-        return os.path.getsize(path) >= MIN_BYTES
+        return os.path.getsize(path) >= tuning.READ_AHEAD_MIN_BYTES
     except OSError:
         return False  # the reader reports it
+
+
+def parse_key(parse: Parse) -> str:
+    """A parse's name in ``Block.memo`` (the same in parent and child)."""
+    return f"{parse.__module__}.{parse.__qualname__}"
+
+
+class _Pending:
+    """Stored in place of a result the child may still be computing (sent later)."""
+
+    __slots__ = ("ordinal",)
+
+    def __init__(self, ordinal: int) -> None:
+        self.ordinal = ordinal
+
+    def __reduce__(self) -> tuple[type[_Pending], tuple[int]]:
+        return (_Pending, (self.ordinal,))
+
+
+def _evaluate(block: Block, parse: Parse, args: tuple[Any, ...]) -> MemoEntry | None:
+    """``parse(block, *args, problem)`` now: (result, the problems it reported), or None
+    if it raised (the handler's own call then raises it again, in its place, exactly as
+    without read-ahead)."""
+    problems: list[tuple[str, object]] = []
+
+    def collect(message: str, at: Located | None) -> None:
+        # A Position, not the block itself: the block would be pickled along.
+        problems.append((message, None if at is None else Position(at.line, at.col)))
+
+    try:
+        result = parse(block, *args, collect)
+    except Exception:  # noqa: BLE001 - see the docstring
+        return None
+    return (result, problems)
+
+
+def _store(block: Block, parse: Parse, args: tuple[Any, ...], entry: object) -> None:
+    if block.memo is None:
+        block.memo = {}
+    block.memo[(parse_key(parse), args)] = entry  # type: ignore[assignment]
 
 
 class _Session:
@@ -106,68 +144,97 @@ class _Session:
         return self.results.pop(ordinal, None)
 
 
-def read_blocks_ahead(path: str | Path, on_problem: ProblemSink,
-                      prefetches: Prefetches) -> Iterator[Block]:
-    """Like :func:`~sceneconv.core.reader.read_blocks`, with the work done in a child."""
-    problems = 0
-    blocks = 0
-    # Shared with the child (anonymous mmaps survive fork): how many blocks the parent
-    # has taken, so the child can tell how far ahead it is; and who parses what.
-    taken = mmap.mmap(-1, _COUNT.size)
-    claims = mmap.mmap(-1, _CLAIM_SLOTS)
-    lock = multiprocessing.get_context("fork").Lock()
-    child = forking.Child(
-        lambda send: _read_and_send(str(path), prefetches, taken, claims, lock, send))
-    session = _Session(child, claims, lock)
-    previous = prefetch.set_session(session)
-    try:
-        while True:
-            batch = session.next_batch()
-            if batch is None:
-                break
-            for item in batch:
-                if type(item) is tuple:
-                    problems += 1
-                    on_problem(*item)
-                else:
-                    blocks += 1
-                    _COUNT.pack_into(taken, 0, blocks)
-                    session.results.clear()  # what the last block did not ask for
-                    yield item
-        finished = child.finished
-    finally:
-        prefetch.set_session(previous)
-        child.close()
-    if not finished:
-        yield from _resume(path, on_problem, problems, blocks)
+class ReadAhead:
+    """Like :func:`~sceneconv.core.reader.read_blocks`, with the work done in a child.
+
+    Iterate it for the blocks; :meth:`result` hands out the parses done ahead;
+    :meth:`close` stops the child (at once, when a handler failed)."""
+
+    def __init__(self, path: str | Path, problem: ProblemSink, grammar: Grammar,
+                 parses: Parses) -> None:
+        self._path = path
+        self._problem = problem
+        self._grammar = grammar
+        # Shared with the child (anonymous mmaps survive fork): how many blocks the parent
+        # has taken, so the child can tell how far ahead it is; and who parses what.
+        self._taken = mmap.mmap(-1, _COUNT.size)
+        claims = mmap.mmap(-1, _CLAIM_SLOTS)
+        lock = multiprocessing.get_context("fork").Lock()
+        taken = self._taken
+        self._child = forking.Child(
+            lambda send: _read_and_send(str(path), grammar, parses, taken, claims, lock, send))
+        self._session = _Session(self._child, claims, lock)
+        self._blocks = self._run()
+
+    def __iter__(self) -> Iterator[Block]:
+        return self._blocks
+
+    def result(self, block: Block, parse: Parse, args: tuple[Any, ...]) -> MemoEntry | None:
+        """The stored result of ``parse(block, *args, ...)`` (once: it is the caller's to
+        modify), waiting for the child if it is on it; None: the caller parses itself."""
+        memo = block.memo
+        if not memo:
+            return None
+        entry = memo.pop((parse_key(parse), args), None)
+        if type(entry) is _Pending:
+            return self._session.take(entry.ordinal)
+        return entry  # type: ignore[return-value]
+
+    def close(self) -> None:
+        self._blocks.close()
+        self._child.close()
+
+    def _run(self) -> Iterator[Block]:
+        problems = 0
+        blocks = 0
+        session, child = self._session, self._child
+        try:
+            while True:
+                batch = session.next_batch()
+                if batch is None:
+                    break
+                for item in batch:
+                    if type(item) is tuple:
+                        problems += 1
+                        self._problem(*item)
+                    else:
+                        blocks += 1
+                        _COUNT.pack_into(self._taken, 0, blocks)
+                        session.results.clear()  # what the last block did not ask for
+                        yield item
+            finished = child.finished
+        finally:
+            child.close()
+        if not finished:
+            yield from _resume(self._path, self._problem, self._grammar, problems, blocks)
 
 
-def _resume(path: str | Path, on_problem: ProblemSink, problems: int,
+def _resume(path: str | Path, problem: ProblemSink, grammar: Grammar, problems: int,
             blocks: int) -> Iterator[Block]:
     """The same stream read in this process, without its first problems and blocks."""
     seen = 0
 
-    def after_skipped(message: str, line: int, col: int) -> None:
+    def after_skipped(message: str, at: Located | None) -> None:
         nonlocal seen
         seen += 1
         if seen > problems:
-            on_problem(message, line, col)
+            problem(message, at)
 
-    for i, block in enumerate(read_blocks(path, after_skipped)):
+    for i, block in enumerate(read_blocks(path, after_skipped, grammar)):
         if i >= blocks:
             yield block
 
 
-def _read_and_send(path: str, prefetches: Prefetches, taken: mmap.mmap, claims: mmap.mmap,
-                   lock: Any, send: Callable[[Any], None]) -> None:
+def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap,
+                   claims: mmap.mmap, lock: Any, send: Callable[[Any], None]) -> None:
     """The child's work: each top-level block, preceded by the problems met reading it.
 
-    When the parent has blocks in hand (:data:`MIN_LEAD`), the child runs the block's
-    prefetch parses before sending it. When the parent is waiting, a small block goes
+    When the parent has blocks in hand (``tuning.READ_AHEAD_MIN_LEAD``), the child runs
+    the block's parses before sending it. When the parent is waiting, a small block goes
     as it is (the parent parses it while the child reads on); a big one
-    (:data:`SPLIT_CHARS`) goes first with its parses marked pending, then the child
-    takes them from the last one backwards while the parent's handlers take them from
-    the first one, each claiming a parse before starting it, until they meet: one huge
+    (``tuning.READ_AHEAD_SPLIT_CHARS``) goes first with its parses marked pending, then
+    the child takes them from the last one backwards while the parent's handlers take
+    them from the first one, each claiming a parse before starting it, until they meet: one huge
     mesh is parsed on two cores too.
     """
     batch: list[Any] = []
@@ -178,22 +245,25 @@ def _read_and_send(path: str, prefetches: Prefetches, taken: mmap.mmap, claims: 
     def parent_alive() -> bool:
         return os.getppid() == parent
 
-    def collect(message: str, line: int, col: int) -> None:
-        batch.append((message, line, col))
+    def collect(message: str, at: Located | None) -> None:
+        # A Position, not the block itself: the block would be pickled twice.
+        batch.append((message, None if at is None else Position(at.line, at.col)))
 
     with open_ase(path) as stream:
-        for block in read_stream(stream, path, collect):
-            calls = _calls(block, prefetches) if prefetches else []
-            ahead = sent - _COUNT.unpack_from(taken, 0)[0] >= MIN_LEAD
+        for block in read_stream(stream, path, collect, grammar):
+            calls = _calls(block, parses) if parses else []
+            ahead = sent - _COUNT.unpack_from(taken, 0)[0] >= tuning.READ_AHEAD_MIN_LEAD
             late: list[tuple[int, Block, Callable[..., Any], tuple[Any, ...]]] = []
             if ahead:
                 for blk, parse, args in calls:
-                    prefetch.compute(blk, parse, args)
+                    entry = _evaluate(blk, parse, args)
+                    if entry is not None:
+                        _store(blk, parse, args, entry)
             elif len(calls) <= _CLAIM_SLOTS // 2 and sum(
-                    len(blk.raw or "") for blk, _, _ in calls) >= SPLIT_CHARS:
+                    len(blk.raw or "") for blk, _, _ in calls) >= tuning.READ_AHEAD_SPLIT_CHARS:
                 for blk, parse, args in calls:
                     claims[ordinal % len(claims)] = _FREE
-                    prefetch.mark_pending(blk, parse, args, ordinal)
+                    _store(blk, parse, args, _Pending(ordinal))
                     late.append((ordinal, blk, parse, args))
                     ordinal += 1
             batch.append(block)
@@ -208,19 +278,18 @@ def _read_and_send(path: str, prefetches: Prefetches, taken: mmap.mmap, claims: 
                     if claims[slot] != _FREE:
                         continue  # the parent has it
                     claims[slot] = _CHILD
-                send((k, prefetch.evaluate(blk, parse, args)))
+                send((k, _evaluate(blk, parse, args)))
     if batch:  # problems after the last block (e.g. an unmatched '}' at the end)
         send(batch)
 
 
-def _calls(root: Block, prefetches: Prefetches) -> list[tuple[Block, Callable[..., Any],
-                                                              tuple[Any, ...]]]:
-    """The prefetch parses of a block tree, in file order."""
+def _calls(root: Block, parses: Parses) -> list[tuple[Block, Parse, tuple[Any, ...]]]:
+    """The declared parses of a block tree, in file order."""
     out = []
     stack = [root]
     while stack:
         block = stack.pop()
-        for parse, args in prefetches.get(block.keyword, ()):
+        for parse, args in parses.get(block.keyword, ()):
             out.append((block, parse, args))
         if block.children:
             stack.extend(reversed(block.children))

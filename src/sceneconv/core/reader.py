@@ -8,32 +8,46 @@ Two stages, both linear in the input:
    statement and an explicit stack (no recursion: 100 000 nested braces cannot overflow
    anything; they hit :data:`MAX_DEPTH` and a clear error instead).
 
-Recoverable damage (a missing closing brace, a stray token) goes to ``on_problem``;
+What the reader knows of the ASE vocabulary comes from the plugins, as a
+:class:`Grammar`: which keywords are bulk lists (their body is kept as one string) and
+which are objects (top level only, or inside a container such as ``*GROUP``).
+
+Recoverable damage (a missing closing brace, a stray token) goes to ``problem``;
 only what cannot be repaired raises :class:`~sceneconv.core.errors.AseSyntaxError`.
 """
 
 from __future__ import annotations
 
 import re
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
+from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from sceneconv.core.blocks import BULK_KEYWORDS, Block
+from sceneconv.core import tuning
+from sceneconv.core.blocks import Block
 from sceneconv.core.errors import AseSyntaxError, NotAseError
+from sceneconv.core.report import Located, Position, ProblemSink
 from sceneconv.core.source import HEADER, open_ase
 
-#: Called with (message, line, col) for each problem the reader repaired.
-ProblemSink = Callable[[str, int, int], None]
-
 MAX_DEPTH = 200
-CHUNK_CHARS = 1 << 22
 
-# Object blocks that only ever occur at top level (or inside *GROUP). Seeing one inside
-# another block means that block lost its closing brace (MATERIAL_LIST, Blender exporters).
-OBJECT_KEYWORDS = frozenset(
-    {"GEOMOBJECT", "HELPEROBJECT", "SHAPEOBJECT", "CAMERAOBJECT", "LIGHTOBJECT", "GROUP"}
-)
+
+@dataclass(frozen=True, slots=True)
+class Grammar:
+    """The keywords the reader treats specially, as the plugins declared them
+    (:class:`~sceneconv.core.dispatch.HandlerRegistry`).
+
+    ``bulk``: lists whose body holds only rows (no braces): kept unparsed in
+    ``Block.raw`` for the numeric parses. ``objects``: blocks that live at top level or
+    directly inside a ``containers`` block; meeting one deeper means the enclosing block
+    lost its closing brace (MATERIAL_LIST, Blender exporters), which is repaired there.
+    """
+
+    bulk: frozenset[str] = frozenset()
+    objects: frozenset[str] = frozenset()
+    containers: frozenset[str] = frozenset()
+
 
 # One statement, leading whitespace included, so each costs one regex call: a keyword
 # with its same-line arguments (and the "{" that opens its block, if any), a brace, or
@@ -56,20 +70,23 @@ _STATEMENT = re.compile(
 )
 
 
-def _ignore(message: str, line: int, col: int) -> None:
+def _ignore(message: str, at: Located | None) -> None:
     pass
 
 
-def read_blocks(path: str | Path, on_problem: ProblemSink = _ignore) -> Iterator[Block]:
+def read_blocks(path: str | Path, problem: ProblemSink = _ignore,
+                grammar: Grammar = Grammar()) -> Iterator[Block]:
     """Yield the top-level blocks of the ASE file at ``path``, in file order."""
     with open_ase(path) as stream:
-        yield from read_stream(stream, str(path), on_problem)
+        yield from read_stream(stream, str(path), problem, grammar)
 
 
-def read_stream(stream: TextIO, path: str, on_problem: ProblemSink = _ignore) -> Iterator[Block]:
+def read_stream(stream: TextIO, path: str, problem: ProblemSink = _ignore,
+                grammar: Grammar = Grammar()) -> Iterator[Block]:
+    """Yield the top-level blocks of an open text stream (:func:`~sceneconv.core.source.open_ase`)."""
     first = True
     for text, line in _segments(stream):
-        for block in parse_segment(text, line, path, on_problem):
+        for block in parse_segment(text, line, path, problem, grammar):
             if first:
                 first = False
                 if block.keyword != HEADER[1:]:
@@ -121,7 +138,7 @@ def _segments(stream: TextIO) -> Iterator[tuple[str, int]]:
     line = 1
     carry = ""
     while True:
-        chunk = stream.read(CHUNK_CHARS)
+        chunk = stream.read(tuning.READ_CHUNK_CHARS)
         eof = not chunk
         data = carry + chunk
         # Scan only up to the last newline: a quoted string cannot then straddle two reads.
@@ -149,8 +166,10 @@ def _segments(stream: TextIO) -> Iterator[tuple[str, int]]:
         yield text, line
 
 
-def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink) -> list[Block]:
+def parse_segment(text: str, first_line: int, path: str, problem: ProblemSink,
+                  grammar: Grammar = Grammar()) -> list[Block]:
     """Parse one piece of ASE text into its top-level blocks."""
+    bulk, objects, containers = grammar.bulk, grammar.objects, grammar.containers
     top: list[Block] = []
     stack: list[Block] = []  # open blocks, innermost last
     siblings = top
@@ -173,8 +192,8 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
         nonlocal siblings
         while len(stack) > depth:
             blk = stack.pop()
-            on_problem(f"*{blk.keyword} opened at line {blk.line} is missing its closing brace"
-                       f" ({why}); closed it", blk.line, blk.col)
+            problem(f"*{blk.keyword} opened at line {blk.line} is missing its closing brace"
+                    f" ({why}); closed it", blk)
         siblings = stack[-1].children if stack else top  # type: ignore[assignment]
 
     match = _STATEMENT.match
@@ -196,10 +215,10 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
                 line_start = text.rfind("\n", counted, star) + 1
             counted = star
             ln, col = line, star - line_start + 1
-            if kw in OBJECT_KEYWORDS and stack:
-                # Objects live at top level or directly inside *GROUP.
+            if kw in objects and stack:
+                # Objects live at top level or directly inside a container (*GROUP).
                 depth = len(stack)
-                while depth and stack[depth - 1].keyword != "GROUP":
+                while depth and stack[depth - 1].keyword not in containers:
                     depth -= 1
                 if depth < len(stack):
                     close_all_to(depth, f"*{kw} at line {ln} starts a new object")
@@ -207,7 +226,7 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
             siblings.append(block)
             pos = m.end()
             if m.start("brace") >= 0:
-                if kw in BULK_KEYWORDS:
+                if kw in bulk:
                     # The first '}' after pos, remembered: when lists keep losing their
                     # braces (100 000 "*MESH_VERTEX_LIST {"), every one would otherwise
                     # search the same far '}' again: quadratic time.
@@ -226,11 +245,11 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
                         star = text.rfind("*", pos, nested)
                         close = resume = star if star >= 0 else nested
                         ln2 = locate(close)[0]
-                        on_problem(f"*{kw} opened at line {ln} is missing its closing brace"
-                                   f" (a block opens at line {ln2}); closed it", ln, col)
+                        problem(f"*{kw} opened at line {ln} is missing its closing brace"
+                                f" (a block opens at line {ln2}); closed it", block)
                     elif close >= end:
-                        on_problem(f"*{kw} opened at line {ln} is missing its closing brace"
-                                   " (end of file); closed it", ln, col)
+                        problem(f"*{kw} opened at line {ln} is missing its closing brace"
+                                " (end of file); closed it", block)
                         close = end
                     block.raw = text[pos:close]
                     block.children = []
@@ -247,7 +266,7 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
         pos = m.start(kind)
         if kind == "open":
             ln, col = locate(pos)
-            on_problem("'{' without a keyword before it; kept its contents", ln, col)
+            problem("'{' without a keyword before it; kept its contents", Position(ln, col))
             if len(stack) >= MAX_DEPTH:
                 raise AseSyntaxError(f"blocks nested deeper than {MAX_DEPTH} levels", path, ln, col)
             block = Block("", "", ln, col, path, children=[])
@@ -260,13 +279,13 @@ def parse_segment(text: str, first_line: int, path: str, on_problem: ProblemSink
                 stack.pop()
                 siblings = stack[-1].children if stack else top  # type: ignore[assignment]
             else:
-                on_problem("unmatched '}' ignored", *locate(pos))
+                problem("unmatched '}' ignored", Position(*locate(pos)))
             pos = m.end()
         else:
             ln, col = locate(pos)
             token = m.group(kind)
             shown = token if len(token) <= 40 else token[:37] + "..."
-            on_problem(f"unexpected text {shown!r} ignored", ln, col)
+            problem(f"unexpected text {shown!r} ignored", Position(ln, col))
             pos = m.end()
     if stack:
         close_all_to(0, "end of file")

@@ -2,10 +2,34 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple, Protocol
 
-REPORT_VERSION = 1
+
+class Located(Protocol):
+    """Anything with a place in the input: a :class:`~sceneconv.core.blocks.Block`, a
+    :class:`~sceneconv.core.model.Node`, a :class:`Position`."""
+
+    @property
+    def line(self) -> int: ...
+
+    @property
+    def col(self) -> int: ...
+
+
+class Position(NamedTuple):
+    """A ``line:col`` in the input (1-based; line 0 = the file as a whole)."""
+
+    line: int
+    col: int
+
+
+#: The one way to report a problem: ``problem(message, at)``. ``at`` locates it (a Block,
+#: a Node, a Position) or is None for a problem of the whole file.
+#: :meth:`~sceneconv.core.context.ConvertContext.problem` is one; the pure parses of
+#: :mod:`sceneconv.core.numeric` and the reader take one.
+ProblemSink = Callable[[str, "Located | None"], None]
 
 
 @dataclass(slots=True)

@@ -17,14 +17,17 @@ import re
 import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
+from typing import TypeVar
 
 import numpy as np
 
-from sceneconv.core import forking, mel
+from sceneconv.core import forking, mel, tuning
+from sceneconv.core.report import ProblemSink
 
 MAYA_VERSION = "2018"
 _DATA_BODY = re.compile(r"[0-9A-Za-z_ \t\n.+\-]*\Z")
 Value = float | int | bool | str
+T = TypeVar("T")
 
 
 def _values(values: Iterable[Value]) -> str:
@@ -45,11 +48,16 @@ def _typed(type_name: str) -> str:
 
 
 class NodeBlock:
-    """The ``createNode`` (or ``select -ne``) statement of one node and its attribute lines."""
+    """The ``createNode`` (or ``select -ne``) statement of one node and its attribute lines.
+
+    Made by :meth:`MaWriter.create_node` / :meth:`MaWriter.select_default`; its methods
+    add ``setAttr`` / ``addAttr`` lines, checked and quoted, and return the block (so
+    calls chain). ``name`` is the node's Maya name.
+    """
 
     #: Where a non-finite value is reported before it is written as 0 (set by MaWriter);
     #: None: it raises, as a .ma cannot hold NaN or infinity.
-    on_problem: Callable[[str], None] | None = None
+    _problem: ProblemSink | None = None
 
     def __init__(self, head: str, name: str, node_type: str, parent: str | None) -> None:
         self.head = head
@@ -73,9 +81,9 @@ class NodeBlock:
         try:
             text = _values(values)
         except mel.NonFiniteError:
-            if self.on_problem is None:
+            if self._problem is None:
                 raise
-            self.on_problem(f"{self.name}{attr}: NaN or infinite value written as 0")
+            self._problem(f"{self.name}{attr}: NaN or infinite value written as 0", None)
             text = _values(tuple(0.0 if isinstance(v, (float, np.floating)) and not math.isfinite(v)
                                  else v for v in values))
         self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed} {text};')
@@ -96,6 +104,7 @@ class NodeBlock:
             block.lines.append(f"{head}{text};")
 
     def set_string(self, attr: str, text: str) -> NodeBlock:
+        """``setAttr "attr" -type "string" "text";`` with ``text`` quoted for MEL."""
         self.lines.append(f'\tsetAttr "{mel.check_attr(attr)}" -type "string" {mel.quote(text)};')
         return self
 
@@ -110,10 +119,10 @@ class NodeBlock:
         if n == 0:
             return self
         if arr.dtype.kind == "f" and not np.isfinite(arr).all():
-            if self.on_problem is None:  # raise here, not when the text is formatted
+            if self._problem is None:  # raise here, not when the text is formatted
                 raise mel.NonFiniteError()
             bad = int((~np.isfinite(arr)).sum())
-            self.on_problem(f"{self.name}{attr}: {bad} NaN or infinite value(s) written as 0")
+            self._problem(f"{self.name}{attr}: {bad} NaN or infinite value(s) written as 0", None)
             arr = np.where(np.isfinite(arr), arr, 0.0)
         typed = f' -type "{type}"' if type else ""
         base = mel.check_attr(attr)
@@ -133,6 +142,7 @@ class NodeBlock:
         return self
 
     def set_component_list(self, attr: str, components: Sequence[str]) -> NodeBlock:
+        """A ``componentList`` value: ``f[0:9]``-style component strings."""
         for c in components:
             if not re.fullmatch(r"[a-z]+\[\d+(:\d+)?\]|[a-z]+\[\*\]", c):
                 raise ValueError(f"illegal component {c!r}")
@@ -142,6 +152,7 @@ class NodeBlock:
         return self
 
     def add_string_attr(self, long_name: str, short_name: str) -> NodeBlock:
+        """A user string attribute (``addAttr -ci true -sn .. -ln .. -dt "string"``)."""
         mel.check_attr(long_name)
         mel.check_attr(short_name)
         self.lines.append(f'\taddAttr -ci true -sn "{short_name}" -ln "{long_name}" -dt "string";')
@@ -150,6 +161,7 @@ class NodeBlock:
     def add_attr(self, long_name: str, short_name: str, attr_type: str,
                  minimum: float | None = None, maximum: float | None = None,
                  default: float | None = None, keyable: bool = False) -> NodeBlock:
+        """A user numeric attribute of type ``attr_type`` (``double``, ``bool``...)."""
         mel.check_attr(long_name)
         mel.check_attr(short_name)
         if not re.fullmatch(r"[A-Za-z0-9]+", attr_type):
@@ -162,12 +174,12 @@ class NodeBlock:
             f'\taddAttr -ci true{k} -sn "{short_name}" -ln "{long_name}"{extra} -at "{attr_type}";')
         return self
 
-    def report(self, message: str) -> None:
-        """A problem met building this node's lines elsewhere (e.g. in a helper process,
-        where a detached block collected it): reported now, as if met here."""
-        if self.on_problem is None:
+    def _report(self, message: str) -> None:
+        """A problem met filling this block's lines in a helper process (where a detached
+        copy collected it): reported now, as if met here."""
+        if self._problem is None:
             raise mel.NonFiniteError(message)
-        self.on_problem(message)
+        self._problem(message, None)
 
     def tables(self) -> list[_Table]:
         return [line for line in self.lines if type(line) is _Table]
@@ -194,11 +206,6 @@ class _Table:
         return f"{self.head}{self.text};"
 
 
-#: Formatting fewer numbers than this is not worth a fork.
-PARALLEL_MIN_VALUES = 400_000
-_PIECE_VALUES = 150_000
-
-
 def _format_tables(tables: list[_Table], parallel: bool) -> None:
     """Format every table; with ``parallel``, a forked child formats about half the rows.
 
@@ -206,12 +213,12 @@ def _format_tables(tables: list[_Table], parallel: bool) -> None:
     parent and child take from opposite ends (:func:`forking.map_shared`: the text is the
     same either way).
     """
-    if not parallel or sum(t.values.size for t in tables) < PARALLEL_MIN_VALUES:
+    if not parallel or sum(t.values.size for t in tables) < tuning.SHARED_FORMAT_MIN_VALUES:
         return  # (map_shared also formats alone where no helper can be forked)
     pieces: list[tuple[_Table, int, int]] = []
     for t in tables:
         n = len(t.values)
-        step = max(1, _PIECE_VALUES // max(1, t.values.size // max(n, 1)))
+        step = max(1, tuning.SHARED_FORMAT_PIECE_VALUES // max(1, t.values.size // max(n, 1)))
         pieces += [(t, a, min(a + step, n)) for a in range(0, n, step)]
     texts: dict[int, list[str]] = {}
 
@@ -231,12 +238,11 @@ class MaWriter:
     """Collects MA fragments from plugins and renders them in Maya's section order."""
 
     def __init__(self, name: str, application: str = "sceneconv",
-                 on_problem: Callable[[str], None] | None = None,
-                 parallel: bool = False) -> None:
-        """``on_problem``: report (and write 0 for) a NaN or infinite attribute value, the
+                 problem: ProblemSink | None = None, parallel: bool = False) -> None:
+        """``problem``: report (and write 0 for) a NaN or infinite attribute value, the
         last line of defence against a plugin passing one through; without it they raise.
-        ``parallel``: big outputs share their number formatting with a forked process."""
-        self.on_problem = on_problem
+        ``parallel``: big outputs may share their formatting with a forked process."""
+        self._problem = problem
         self.parallel = parallel
         self.name = re.sub(r"[^A-Za-z0-9_.\-]", "_", name)
         self._requires: dict[str, str] = {"maya": MAYA_VERSION}
@@ -252,23 +258,22 @@ class MaWriter:
 
     # -- file-level statements -------------------------------------------------------
     def requires(self, plugin: str, version: str) -> None:
+        """``requires "plugin" "version";`` (once per plugin)."""
         if not re.fullmatch(r"[A-Za-z0-9_.\-]+", plugin + version):
             raise ValueError(f"illegal requires {plugin!r} {version!r}")
         self._requires.setdefault(plugin, version)
 
     def units(self, linear: str | None = None, angle: str | None = None,
               time: str | None = None) -> None:
+        """``currentUnit``: linear, angle and time units (Maya's names)."""
         for key, value in (("l", linear), ("a", angle), ("t", time)):
             if value is not None:
                 if not re.fullmatch(r"[A-Za-z0-9]+", value):
                     raise ValueError(f"illegal unit {value!r}")
                 self._units[key] = value
 
-    @property
-    def time_unit(self) -> str:
-        return self._units["t"]
-
     def file_info(self, key: str, value: str) -> None:
+        """``fileInfo "key" "value";`` (both quoted)."""
         self._file_info[key] = value
 
     # -- nodes -----------------------------------------------------------------------
@@ -285,7 +290,7 @@ class MaWriter:
         if parent is not None:
             head += f' -p "{mel.check_name(parent)}"'
         block = NodeBlock(head + ";", name, node_type, parent)
-        block.on_problem = self.on_problem
+        block._problem = self._problem
         is_dag = dag if dag is not None else parent is not None
         (self._dag if is_dag else self._dg)[name] = block
         return block
@@ -305,7 +310,7 @@ class MaWriter:
         if default_node not in self._defaults:
             self._defaults[default_node] = NodeBlock(f"select -ne {default_node};", default_node,
                                                      "", None)
-            self._defaults[default_node].on_problem = self.on_problem
+            self._defaults[default_node]._problem = self._problem
         return self._defaults[default_node]
 
     def script_node(self, name: str, before: str, script_type: int) -> None:
@@ -315,7 +320,45 @@ class MaWriter:
         block.set(".st", script_type)
         self._scripts.append(block)
 
+    def fill_each(self, blocks: Sequence[NodeBlock], fill: Callable[[NodeBlock, T], None],
+                  items: Sequence[T], work: int = 0) -> None:
+        """``fill(blocks[i], items[i])`` for every i: add each block's attribute lines.
+
+        For the bulk of a big scene (thousands of mesh shapes): ``fill`` must be pure, its
+        lines depending only on its arguments, touching only the block it is given (no
+        other block, no writer or context call; NaN values it writes are reported as
+        usual). Then, when ``work`` (the caller's estimate of the total cost; the geometry
+        plugin passes the face count) reaches ``tuning.SHARED_FILL_MIN_WORK`` and the
+        writer may use a second core, part of the blocks are filled in a helper process
+        on detached copies whose lines and problems are brought back here. The text and
+        the problems are the same either way.
+        """
+        if len(blocks) != len(items):
+            raise ValueError("fill_each needs one item per block")
+        if not (self.parallel and work >= tuning.SHARED_FILL_MIN_WORK and len(blocks) > 1
+                and forking.available()):
+            for block, item in zip(blocks, items):
+                fill(block, item)
+            return
+
+        def detached(pair: tuple[NodeBlock, T]) -> tuple[list[str | _Table], list[str]]:
+            block, item = pair
+            problems: list[str] = []
+            copy = NodeBlock(block.head, block.name, block.type, block.parent)
+            copy._problem = lambda message, at=None: problems.append(message)
+            fill(copy, item)
+            return copy.lines, problems
+
+        done = forking.map_shared(
+            detached, list(zip(blocks, items)),
+            finish=lambda r: ([str(line) for line in r[0]], r[1]))  # formatted on both sides
+        for block, (lines, problems) in zip(blocks, done):
+            block.lines.extend(lines)
+            for message in problems:
+                block._report(message)
+
     def connect(self, src: str, dst: str, next_available: bool = False) -> None:
+        """``connectAttr "src" "dst" [-na];`` (once per pair; plugs checked)."""
         key = (src, dst)
         if key in self._connected:
             return
@@ -325,6 +368,7 @@ class MaWriter:
             f'connectAttr "{mel.check_plug(src)}" "{mel.check_plug(dst)}"{na};')
 
     def relationship(self, kind: str, node: str, *plugs: str) -> None:
+        """``relationship "link" "node" "plug"...;`` (light linking)."""
         if kind not in ("link", "shadowLink", "ignore", "shadowIgnore"):
             raise ValueError(f"unknown relationship {kind!r}")
         args = " ".join(f'"{mel.check_plug(p)}"' for p in plugs)
@@ -349,6 +393,7 @@ class MaWriter:
         return out
 
     def render(self) -> str:
+        """The whole .ma text, in Maya's section order."""
         ma = self.name if self.name.lower().endswith(".ma") else self.name + ".ma"
         parts = [f"//Maya ASCII {MAYA_VERSION} scene", f"//Name: {ma}", "//Codeset: UTF-8"]
         parts += [f"requires {mel.quote(k)} {mel.quote(v)};" if k != "maya"

@@ -21,11 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.model import Node
-from sceneconv.core.transform import euler_xyz
-from sceneconv.core.writer import MaWriter
+from sceneconv.plugin import Block, ConvertContext, Node, euler_xyz, MaWriter
 
 #: Maya tangent code for linear keys (ma-format.md §3.5).
 LINEAR = 2
@@ -76,14 +72,20 @@ def world_up(ctx: ConvertContext) -> np.ndarray:
     return ctx.axes.points(np.array([[0.0, 0.0, 1.0]]))[0]
 
 
+def animated(ctx: ConvertContext) -> bool:
+    """Whether the block being handled is inside a ``*LIGHT_ANIMATION`` /
+    ``*CAMERA_ANIMATION`` block (its keyword path says so)."""
+    return "_ANIMATION/" in ctx.keyword_path
+
+
 def store_settings(node: Node, prefix: str, settings: object, block: Block,
                    ctx: ConvertContext) -> None:
-    """Keep one parsed ``*_SETTINGS`` snapshot: inside ``*_ANIMATION`` (the scope flag
-    ``<prefix>.animated``) it is one more key, otherwise the static settings (first wins)."""
-    if f"{prefix}.animated" in ctx.scope:
+    """Keep one parsed ``*_SETTINGS`` snapshot: inside ``*_ANIMATION`` it is one more key,
+    otherwise the static settings (first wins)."""
+    if animated(ctx):
         node.extras.setdefault(f"{prefix}.keys", []).append(settings)
     elif f"{prefix}.settings" in node.extras:
-        ctx.problem_at(block, f"second {block.keyword} of {node.name!r} ignored")
+        ctx.problem(f"second {block.keyword} of {node.name!r} ignored", block)
     else:
         node.extras[f"{prefix}.settings"] = settings
 

@@ -15,9 +15,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.errors import AseSyntaxError
+from sceneconv.plugin import Block, ConvertContext, AseSyntaxError
 
 MAP_SLOTS = ("MAP_AMBIENT", "MAP_DIFFUSE", "MAP_SPECULAR", "MAP_SHINE", "MAP_SHINESTRENGTH",
              "MAP_SELFILLUM", "MAP_OPACITY", "MAP_FILTERCOLOR", "MAP_BUMP", "MAP_REFLECT",
@@ -93,7 +91,7 @@ def _color(block: Block, ctx: ConvertContext) -> tuple[float, float, float] | No
     try:
         r, g, b = block.numbers(3)
     except AseSyntaxError as exc:
-        ctx.problem_at(block, f"{exc.message}; colour ignored")
+        ctx.problem(f"{exc.message}; colour ignored", block)
         return None
     return (r, g, b)
 
@@ -102,23 +100,26 @@ def _float(block: Block, ctx: ConvertContext) -> float | None:
     try:
         return block.number()
     except AseSyntaxError as exc:
-        ctx.problem_at(block, f"{exc.message}; value ignored")
+        ctx.problem(f"{exc.message}; value ignored", block)
         return None
 
 
-def parse_material(block: Block, path: str, kw_path: str, ctx: ConvertContext) -> Material:
-    """``*MATERIAL i {...}`` or ``*SUBMATERIAL j {...}`` -> :class:`Material`."""
+def parse_material(block: Block, path: str, within: str, ctx: ConvertContext) -> Material:
+    """``*MATERIAL i {...}`` or ``*SUBMATERIAL j {...}`` -> :class:`Material`.
+
+    ``within``: the keywords from the handler's block to ``block`` (``"MATERIAL"``), so
+    that children nobody converts are reported under their full keyword path."""
     mat = Material(path=path, line=block.line)
     for child in block.children or ():
         kw = child.keyword
         if kw in MAP_SLOTS and child.children is not None:
             if kw in CONVERTED_SLOTS:
-                mat.maps[kw] = parse_map(child, kw, f"{kw_path}/{kw}", ctx)
+                mat.maps[kw] = parse_map(child, kw, f"{within}/{kw}", ctx)
             else:
-                ctx.report.note_unhandled(f"{kw_path}/{kw}", child.line)
+                ctx.unhandled(child, within)
             continue
         if kw not in MATERIAL_KEYS:
-            ctx.report.note_unhandled(f"{kw_path}/{kw}", child.line)
+            ctx.unhandled(child, within)
             continue
         if kw == "MATERIAL_NAME":
             mat.name = child.text()
@@ -153,31 +154,31 @@ def parse_material(block: Block, path: str, kw_path: str, ctx: ConvertContext) -
             try:
                 mat.num_subs = child.integer()
             except AseSyntaxError as exc:
-                ctx.problem_at(child, f"{exc.message}; the SUBMATERIAL count is used")
+                ctx.problem(f"{exc.message}; the SUBMATERIAL count is used", child)
         elif kw == "SUBMATERIAL":
             try:
                 j = child.integer()
             except AseSyntaxError as exc:
-                ctx.problem_at(child, f"{exc.message}; sub-material skipped")
+                ctx.problem(f"{exc.message}; sub-material skipped", child)
                 continue
             if j in mat.subs:
-                ctx.problem_at(child, f"SUBMATERIAL {j} of {mat.name!r} appears twice; the "
-                               "first is kept")
+                ctx.problem(f"SUBMATERIAL {j} of {mat.name!r} appears twice; the "
+                               "first is kept", child)
                 continue
-            mat.subs[j] = parse_material(child, f"{path}/{j}", f"{kw_path}/SUBMATERIAL", ctx)
+            mat.subs[j] = parse_material(child, f"{path}/{j}", f"{within}/SUBMATERIAL", ctx)
     if mat.num_subs is not None and mat.subs and max(mat.subs) >= mat.num_subs:
-        ctx.problem_at(block, f"material {mat.name!r} declares NUMSUBMTLS {mat.num_subs} but "
-                       f"has SUBMATERIAL {max(mat.subs)}; the count is raised")
+        ctx.problem(f"material {mat.name!r} declares NUMSUBMTLS {mat.num_subs} but "
+                       f"has SUBMATERIAL {max(mat.subs)}; the count is raised", block)
         mat.num_subs = max(mat.subs) + 1
     return mat
 
 
-def parse_map(block: Block, slot: str, kw_path: str, ctx: ConvertContext) -> TexMap:
+def parse_map(block: Block, slot: str, within: str, ctx: ConvertContext) -> TexMap:
     tm = TexMap(slot=slot, line=block.line)
     for child in block.children or ():
         kw = child.keyword
         if kw not in MAP_KEYS:
-            ctx.report.note_unhandled(f"{kw_path}/{kw}", child.line)
+            ctx.unhandled(child, within)
             continue
         if kw == "MAP_NAME":
             tm.name = child.text()
@@ -189,15 +190,15 @@ def parse_map(block: Block, slot: str, kw_path: str, ctx: ConvertContext) -> Tex
             tm.invert = True
         elif kw == "MAP_GENERIC":
             if child.children is not None:
-                tm.generic.append(parse_map(child, slot, f"{kw_path}/MAP_GENERIC", ctx))
+                tm.generic.append(parse_map(child, slot, f"{within}/MAP_GENERIC", ctx))
         elif kw == "MAP_SUBNO":
             pass  # the slot number is implied by the keyword
         elif kw == "MAP_TYPE":
             # "Explicit" and (in exporter files) "Screen" mean the mesh's own UVs; the
             # procedural projections have no file-texture equivalent: say so, don't drop it.
             if child.text().strip().lower() not in ("explicit", "screen"):
-                ctx.problem_at(child, f"map {tm.name or slot!r}: {child.text().strip()} "
-                               "projection not converted; the texture uses the mesh's UVs")
+                ctx.problem(f"map {tm.name or slot!r}: {child.text().strip()} "
+                               "projection not converted; the texture uses the mesh's UVs", child)
         else:
             v = _float(child, ctx)
             if v is not None:

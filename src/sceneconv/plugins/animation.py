@@ -34,15 +34,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sceneconv import hookimpl
-from sceneconv.core import numeric
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.errors import AseSyntaxError
-from sceneconv.core.model import Node, Scene
-from sceneconv.core.transform import decompose, decompose_stack, euler_xyz
-from sceneconv.core.writer import MaWriter
+from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_rows, Scene,
+                             Node, decompose, decompose_stack, euler_xyz, MaWriter,
+                             AseSyntaxError)
 from sceneconv.plugins import animation_math as am
 
 # controller block -> (channel, interpolation, row keyword, numbers per row, bulk?)
@@ -92,6 +86,9 @@ def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
 
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
+    for keyword, (_, _, _, _, bulk) in CONTROLLERS.items():
+        if bulk:
+            register.bulk_list(keyword)
     register("*/TM_ANIMATION", _tm_animation, consumes=("NODE_NAME", *CONTROLLERS))
     register("*/NODE_VISIBILITY_TRACK", _visibility, consumes=FLOAT_BLOCKS + FLOAT_ROWS)
 
@@ -99,13 +96,13 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
 # -- reading ------------------------------------------------------------------------------
 def _rows(block: Block, row_kw: str, width: int, bulk: bool, ctx: ConvertContext) -> np.ndarray:
     if bulk and block.raw is not None:
-        return numeric.rows(block, row_kw, width, ctx.sink)
+        return ctx.parse(block, parse_rows, row_kw, width)
     out = []
     for row in block.iter(row_kw):
         try:
             out.append(row.numbers(width))
         except AseSyntaxError as exc:
-            ctx.problem_at(row, f"{exc.message}; key skipped")
+            ctx.problem(f"{exc.message}; key skipped", row)
     return np.array(out, dtype=np.float64).reshape(-1, width)
 
 
@@ -117,7 +114,7 @@ def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
         return None
     order = np.argsort(rows[:, 0], kind="stable")
     if (np.diff(order) < 0).any():
-        ctx.problem_at(block, f"*{block.keyword} keys are not in time order; sorted")
+        ctx.problem(f"*{block.keyword} keys are not in time order; sorted", block)
     rows = rows[order]
     # A repeated tick: the later row wins (times must increase strictly).
     keep = np.append(rows[1:, 0] != rows[:-1, 0], True)
@@ -145,15 +142,15 @@ def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
 
 
 def _tm_animation(block: Block, ctx: ConvertContext) -> None:
-    node: Node | None = ctx.scope.get("node")
+    node = ctx.optional_node
     if node is None:
-        ctx.problem_at(block, "*TM_ANIMATION outside an object; ignored")
+        ctx.problem("*TM_ANIMATION outside an object; ignored", block)
         return
     inner = block.get_text("NODE_NAME", node.name) or node.name
     if inner.endswith(".Target") and inner != node.name:
         if node.target is None:
-            ctx.problem_at(block, f"*TM_ANIMATION for {inner!r} but the object has no target"
-                           " NODE_TM; ignored")
+            ctx.problem(f"*TM_ANIMATION for {inner!r} but the object has no target"
+                           " NODE_TM; ignored", block)
             return
         node = node.target
     tracks: dict[str, am.Track] = node.extras.setdefault("animation.tracks", {})
@@ -164,13 +161,13 @@ def _tm_animation(block: Block, ctx: ConvertContext) -> None:
         if track is None:
             continue
         if track.channel in tracks:
-            ctx.problem_at(child, f"second {track.channel} controller for {node.name!r};"
-                           " the later one is used")
+            ctx.problem(f"second {track.channel} controller for {node.name!r};"
+                           " the later one is used", child)
         tracks[track.channel] = track
 
 
 def _visibility(block: Block, ctx: ConvertContext) -> None:
-    node: Node | None = ctx.scope.get("node")
+    node = ctx.optional_node
     if node is None:
         return
     keys: list[tuple[float, float]] = []
@@ -183,7 +180,7 @@ def _visibility(block: Block, ctx: ConvertContext) -> None:
             try:
                 t, v = child.numbers(2)
             except AseSyntaxError as exc:
-                ctx.problem_at(child, f"{exc.message}; key skipped")
+                ctx.problem(f"{exc.message}; key skipped", child)
                 continue
             keys.append((t, v))
     if keys:
@@ -326,7 +323,7 @@ def _node_curves(node: Node, ctx: ConvertContext, bake: bool) -> list[Curve]:
     r = am.unwrap_euler(euler_xyz(rot), seed=np.array(static.rotate))
     if np.abs(shear - np.array(static.shear)).max() > 1e-5:
         ctx.problem(f"animation of {node.name!r} shears its transform (non-uniform scale under"
-                    " a rotated child); the shear is kept at its NODE_TM value", node.line, 1)
+                    " a rotated child); the shear is kept at its NODE_TM value", node)
     columns = {"t": (t, static.translate), "r": (r, static.rotate), "s": (s, static.scale)}
     frames = times / tpf
     curves = []

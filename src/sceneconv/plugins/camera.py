@@ -26,14 +26,9 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sceneconv import hookimpl
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.model import Node, Scene
-from sceneconv.core.writer import MaWriter
-from sceneconv.plugins._lightcam import (aim_drives_rotation, changes, emit_aim, emit_curve,
-                                         store_settings)
+from sceneconv.plugin import hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node, MaWriter
+from sceneconv.plugins._lightcam import (aim_drives_rotation, animated, changes, emit_aim,
+                                         emit_curve, store_settings)
 
 #: Film aperture written on every camera: 36 x 24 mm (Maya's default 35mm full aperture,
 #: and Max's default aperture width of 36 mm), in inches.
@@ -61,11 +56,6 @@ def focal_length(fov: float) -> float:
     return APERTURE_MM[0] / 2.0 / math.tan(fov / 2.0)
 
 
-def horizontal_fov(fl: float, hfa_inches: float) -> float:
-    """Maya focal length (mm) and horizontal aperture (inches) -> horizontal FOV (radians)."""
-    return 2.0 * math.atan(hfa_inches * 25.4 / 2.0 / fl)
-
-
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register("CAMERAOBJECT", _camera, consumes=("CAMERA_TYPE",))
@@ -76,18 +66,18 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
 
 
 def _camera(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     node.native_axes = True
     node.shape_type = "camera"
     kind = (block.get_text("CAMERA_TYPE", "") or "").strip()
     if kind not in ("Target", "Free"):
         guess = "Target" if node.target is not None else "Free"
-        ctx.problem_at(block, f"camera {node.name!r} has CAMERA_TYPE {kind!r} (expected Target or"
-                       f" Free); converted as a {guess} camera")
+        ctx.problem(f"camera {node.name!r} has CAMERA_TYPE {kind!r} (expected Target or"
+                       f" Free); converted as a {guess} camera", block)
         kind = guess
     elif kind == "Target" and node.target is None:
-        ctx.problem_at(block, f"Target camera {node.name!r} has no '{node.name}.Target' NODE_TM;"
-                       " converted as a Free camera")
+        ctx.problem(f"Target camera {node.name!r} has no '{node.name}.Target' NODE_TM;"
+                       " converted as a Free camera", block)
         kind = "Free"
     elif kind == "Free" and node.target is not None:
         kind = "Target"  # the target transform is there: aim at it as Max did
@@ -99,32 +89,32 @@ def _camera(block: Block, ctx: ConvertContext) -> None:
 
 
 def _animation(block: Block, ctx: ConvertContext) -> None:
-    ctx.scope["camera.animated"] = True
+    """The snapshots inside are handled one by one (their path says they are keys)."""
 
 
 def _settings(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     s = CameraSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
     fov = block.get_number("CAMERA_FOV")
     if fov is not None:
         if not (math.isfinite(fov) and _FOV_LIMITS[0] <= fov <= _FOV_LIMITS[1]):
             clamped = min(max(fov if math.isfinite(fov) else math.pi / 4, _FOV_LIMITS[0]),
                           _FOV_LIMITS[1])
-            ctx.problem_at(block, f"CAMERA_FOV {fov} of {node.name!r} is not an angle in (0, 180)"
-                           f" degrees; using {math.degrees(clamped):.4g} degrees")
+            ctx.problem(f"CAMERA_FOV {fov} of {node.name!r} is not an angle in (0, 180)"
+                           f" degrees; using {math.degrees(clamped):.4g} degrees", block)
             fov = clamped
         s = replace(s, fov=fov)
-    elif "camera.animated" not in ctx.scope:
-        ctx.problem_at(block, f"camera {node.name!r} has no CAMERA_FOV; using 45 degrees")
+    elif not animated(ctx):
+        ctx.problem(f"camera {node.name!r} has no CAMERA_FOV; using 45 degrees", block)
     for key, kw in (("tdist", "CAMERA_TDIST"), ("hither", "CAMERA_HITHER"), ("yon", "CAMERA_YON")):
         v = block.get_number(kw)
         if v is not None and math.isfinite(v) and v >= 0:
             s = replace(s, **{key: v})
         elif v is not None:
-            ctx.problem_at(block, f"*{kw} {v} of {node.name!r} ignored (not a distance)")
+            ctx.problem(f"*{kw} {v} of {node.name!r} ignored (not a distance)", block)
     if s.hither is not None and s.yon is not None and s.yon <= s.hither:
-        ctx.problem_at(block, f"camera {node.name!r}: CAMERA_YON is not beyond CAMERA_HITHER;"
-                       " clip planes ignored")
+        ctx.problem(f"camera {node.name!r}: CAMERA_YON is not beyond CAMERA_HITHER;"
+                       " clip planes ignored", block)
         s = replace(s, hither=None, yon=None)
     store_settings(node, "camera", s, block, ctx)
 
@@ -139,7 +129,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
                 node.extras["camera.settings"] = keys[0] if keys else CameraSettings()
                 if not keys:
                     ctx.problem(f"camera {node.name!r} has no CAMERA_SETTINGS; using a 45 degree"
-                                " field of view", node.line, 1)
+                                " field of view", node)
 
 
 @hookimpl

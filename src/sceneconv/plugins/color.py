@@ -15,12 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sceneconv import hookimpl
-from sceneconv.core import numeric
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.model import ColorSet, Node
+from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_rows,
+                             by_index, finite_or_zero, ColorSet)
 
 SET_NAME = "colorSet1"
 
@@ -28,47 +24,46 @@ SET_NAME = "colorSet1"
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # After the geometry plugin's handler (order 0) has created node.mesh.
-    register.prefetch("MESH_CVERTLIST", numeric.rows, "MESH_VERTCOL", 4)
-    register.prefetch("MESH_CFACELIST", numeric.rows, "MESH_CFACE", 4)
+    register.bulk_list("MESH_CVERTLIST", parse_rows, "MESH_VERTCOL", 4)
+    register.bulk_list("MESH_CFACELIST", parse_rows, "MESH_CFACE", 4)
     register("GEOMOBJECT/MESH", _mesh_colors, consumes=(
         "MESH_NUMCVERTEX", "MESH_CVERTLIST", "MESH_NUMCVFACES", "MESH_CFACELIST"), order=11)
 
 
 def _mesh_colors(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     mesh = node.mesh
     cvl = block.child("MESH_CVERTLIST")
     cfl = block.child("MESH_CFACELIST")
     if mesh is None or not mesh.num_faces or (cvl is None and cfl is None):
         return  # "*MESH_NUMCVERTEX 0" alone: no colours, nothing lost
     if cvl is None or cfl is None:
-        ctx.problem_at(cvl or cfl or block, f"vertex colours of {node.name!r} have a colour "
-                       "vertex list or a colour face list but not both; skipped")
+        ctx.problem(f"vertex colours of {node.name!r} have a colour "
+                       "vertex list or a colour face list but not both; skipped", cvl or cfl or block)
         return
-    sink = ctx.sink
-    rows = numeric.rows(cvl, "MESH_VERTCOL", 4, sink)
-    colors, present = numeric.by_index(rows, block.get_int("MESH_NUMCVERTEX"), "colour vertex",
-                                       cvl, sink)
-    colors = numeric.finite_or_zero(colors, "colour vertices", cvl, sink)
+    rows = ctx.parse(cvl, parse_rows, "MESH_VERTCOL", 4)
+    colors, present = by_index(rows, block.get_int("MESH_NUMCVERTEX"), "colour vertex",
+                                       cvl, ctx.problem)
+    colors = finite_or_zero(colors, "colour vertices", cvl, ctx.problem)
     if colors.size and (colors.min() < 0 or colors.max() > 1):
-        ctx.problem_at(cvl, f"vertex colours of {node.name!r} outside 0..1 clamped")
+        ctx.problem(f"vertex colours of {node.name!r} outside 0..1 clamped", cvl)
         colors = np.clip(colors, 0.0, 1.0)
-    frows = numeric.rows(cfl, "MESH_CFACE", 4, sink)
-    placed, fpresent = numeric.by_index(frows, block.get_int("MESH_NUMCVFACES"), "colour face",
-                                        cfl, sink)
+    frows = ctx.parse(cfl, parse_rows, "MESH_CFACE", 4)
+    placed, fpresent = by_index(frows, block.get_int("MESH_NUMCVFACES"), "colour face",
+                                        cfl, ctx.problem)
     nf = mesh.num_faces
     if len(placed) > nf:
         if fpresent[nf:].any():
-            ctx.problem_at(cfl, f"{int(fpresent[nf:].sum())} colour face(s) of {node.name!r}"
-                           " have no matching *MESH_FACE; ignored")
+            ctx.problem(f"{int(fpresent[nf:].sum())} colour face(s) of {node.name!r}"
+                           " have no matching *MESH_FACE; ignored", cfl)
         placed, fpresent = placed[:nf], fpresent[:nf]
     idx = placed.astype(np.int64)
     ok = (idx >= 0) & (idx < len(colors))
     ok[ok] &= present[idx[ok]]
     bad = fpresent & ~ok.all(axis=1)
     if bad.any():
-        ctx.problem_at(cfl, f"{int(bad.sum())} colour face(s) of {node.name!r} use a missing or"
-                       " out-of-range colour vertex; those corners have no colour")
+        ctx.problem(f"{int(bad.sum())} colour face(s) of {node.name!r} use a missing or"
+                       " out-of-range colour vertex; those corners have no colour", cfl)
     faces = np.full((nf, 3), -1, dtype=np.int64)
     good = fpresent[:, None] & ok
     faces[: len(idx)][good] = idx[good]

@@ -14,48 +14,39 @@ Other plugins fill ``node.mesh.uv_sets`` / ``color_sets`` / ``normals`` /
 
 from __future__ import annotations
 
-from typing import Any
-
 import numpy as np
 
-from sceneconv import hookimpl
-from sceneconv.core import facelist, forking, mel, numeric
-from sceneconv.core.axes import Axes
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.errors import InputError
-from sceneconv.core.model import Mesh, Node, Scene
-from sceneconv.core.writer import MaWriter, NodeBlock
+from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_rows,
+                             parse_faces, by_index, finite_or_zero, Scene, Node, Mesh, Axes,
+                             MaWriter, NodeBlock, mel, InputError)
 
 
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
-    register.prefetch("MESH_VERTEX_LIST", numeric.rows, "MESH_VERTEX", 4)
-    register.prefetch("MESH_FACE_LIST", facelist.faces)
+    register.bulk_list("MESH_VERTEX_LIST", parse_rows, "MESH_VERTEX", 4)
+    register.bulk_list("MESH_FACE_LIST", parse_faces)
     register("GEOMOBJECT/MESH", _mesh, consumes=("TIMEVALUE", "MESH_NUMVERTEX", "MESH_NUMFACES",
                                                  "MESH_VERTEX_LIST", "MESH_FACE_LIST"))
 
 
 def _mesh(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     if node.mesh is not None:
-        ctx.problem_at(block, f"second *MESH in {node.name!r} ignored")
+        ctx.problem(f"second *MESH in {node.name!r} ignored", block)
         return
-    sink = ctx.sink
     nv = _count(block, "MESH_NUMVERTEX", ctx)
     nf = _count(block, "MESH_NUMFACES", ctx)
     vlist = block.child("MESH_VERTEX_LIST")
     flist = block.child("MESH_FACE_LIST")
     if vlist is None or flist is None:
         if (nv or 0) > 0 or (nf or 0) > 0:
-            ctx.problem_at(block, f"*MESH of {node.name!r} has no vertex or face list; skipped")
+            ctx.problem(f"*MESH of {node.name!r} has no vertex or face list; skipped", block)
         return
-    rows = numeric.rows(vlist, "MESH_VERTEX", 4, sink)
-    points, present = numeric.by_index(rows, nv, "vertex", vlist, sink)
-    points = numeric.finite_or_zero(points, "vertices", vlist, sink)
+    rows = ctx.parse(vlist, parse_rows, "MESH_VERTEX", 4)
+    points, present = by_index(rows, nv, "vertex", vlist, ctx.problem)
+    points = finite_or_zero(points, "vertices", vlist, ctx.problem)
 
-    table = facelist.faces(flist, sink)
+    table = ctx.parse(flist, parse_faces)
     n = len(table.index)
     if n and (nf is None or nf == n) and table.index[-1] == n - 1 and (
             table.index == np.arange(n)).all():
@@ -70,7 +61,7 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
         smoothing = table.smoothing
     else:
         ft = np.column_stack([table.index, table.abc, table.mtlid]).astype(np.float64)
-        placed, face_present = numeric.by_index(ft, nf, "face", flist, sink)
+        placed, face_present = by_index(ft, nf, "face", flist, ctx.problem)
         # Indices were parsed saturating at int64's limits; clip before the cast back so
         # no float -> int overflow happens (anything that large is out of range anyway).
         placed = np.clip(placed, -(2.0**53), 2.0**53)
@@ -94,15 +85,15 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
     in_range = ((faces >= 0) & (faces < nverts)).all(axis=1)
     valid = face_present & in_range
     if (face_present & ~in_range).any():
-        ctx.problem_at(flist, f"{int((face_present & ~in_range).sum())} face(s) of {node.name!r}"
-                       " use a vertex index out of range; dropped")
+        ctx.problem(f"{int((face_present & ~in_range).sum())} face(s) of {node.name!r}"
+                       " use a vertex index out of range; dropped", flist)
     safe = np.where(valid[:, None], faces, 0)
     valid &= present[safe].all(axis=1) if nverts else False
     degenerate = valid & ((safe[:, 0] == safe[:, 1]) | (safe[:, 1] == safe[:, 2])
                           | (safe[:, 0] == safe[:, 2]))
     if degenerate.any():
-        ctx.problem_at(flist, f"{int(degenerate.sum())} degenerate face(s) of {node.name!r}"
-                       " (a repeated vertex) dropped")
+        ctx.problem(f"{int(degenerate.sum())} degenerate face(s) of {node.name!r}"
+                       " (a repeated vertex) dropped", flist)
         valid &= ~degenerate
     _store(node, points, safe, valid, smoothing, mtlid, ctx)
 
@@ -126,10 +117,10 @@ def _count(block: Block, keyword: str, ctx: ConvertContext) -> int | None:
     try:
         n = child.integer()
     except InputError as exc:
-        ctx.problem_at(child, f"{exc.message}; the rows present are used")
+        ctx.problem(f"{exc.message}; the rows present are used", child)
         return None
     if n < 0:
-        ctx.problem_at(child, f"*{keyword} {n} is negative; the rows present are used")
+        ctx.problem(f"*{keyword} {n} is negative; the rows present are used", child)
         return None
     return n
 
@@ -243,33 +234,22 @@ def _ranges(indices: np.ndarray) -> list[str]:
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     nodes = [node for node in scene.nodes if node.mesh is not None]
-    # The shape attributes of a mesh depend on nothing but its own node: they are
-    # computed (and, in a helper process, formatted) for all meshes first, shared
-    # between two cores on a big scene; then everything else, in node order.
-    parallel = ctx.options.parallel is not False and sum(
-        n.mesh.num_faces for n in nodes) >= PARALLEL_MIN_FACES  # type: ignore[union-attr]
-    bodies = forking.map_shared(
-        lambda node: _shape_lines(node, node.mesh, ctx.axes), nodes,  # type: ignore[arg-type]
-        enabled=parallel, finish=lambda body: ([str(line) for line in body[0]], body[1]))
-    for node, (lines, problems) in zip(nodes, bodies):
-        shape = writer.create_node("mesh", node.shape_name, node.maya_name)
-        shape.lines.extend(lines)
-        for message in problems:
-            shape.report(message)
+    shapes = [writer.create_node("mesh", node.shape_name, node.maya_name) for node in nodes]
+    # A shape's attributes depend on nothing but its own node: filled for all meshes
+    # first (the writer may share that between two cores on a big scene), then the
+    # shading, in node order.
+    writer.fill_each(shapes, lambda shape, node: _fill_shape(shape, node, ctx.axes), nodes,
+                     work=sum(n.mesh.num_faces for n in nodes))  # type: ignore[union-attr]
+    for node, shape in zip(nodes, shapes):
         _emit_shading(node, node.mesh, np.flatnonzero(node.mesh.face_valid),  # type: ignore[union-attr]
                       shape, writer, ctx)
 
 
-#: Below this many faces in all, the meshes are not worth a helper process.
-PARALLEL_MIN_FACES = 20_000
-
-
-def _shape_lines(node: Node, mesh: Mesh, axes: Axes) -> tuple[list[str | Any], list[str]]:
-    """The mesh shape's attribute lines (points, edges, normals, UVs, colours, faces) and
-    the problems met writing them. A pure function of the node: safe in a helper process."""
-    problems: list[str] = []
-    shape = NodeBlock("", node.shape_name, "mesh", node.maya_name)
-    shape.on_problem = problems.append
+def _fill_shape(shape: NodeBlock, node: Node, axes: Axes) -> None:
+    """The mesh shape's attribute lines (points, edges, normals, UVs, colours, faces).
+    A pure function of the node, as :meth:`MaWriter.fill_each` wants."""
+    mesh = node.mesh
+    assert mesh is not None
     to_local = np.linalg.inv(node.world) @ axes.frame_inv(node.native_axes)
     points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
     swap = bool(np.linalg.det(to_local[:3, :3]) < 0)  # node.mirrored, from the inverse
@@ -320,7 +300,6 @@ def _shape_lines(node: Node, mesh: Mesh, axes: Axes) -> tuple[list[str | Any], l
         shape.set_data(f".fc[0:{len(tris) - 1}]", "polyFaces",
                        _poly_faces(signed, uv_faces, color_faces), size=len(tris),
                        capacity=3 * len(tris))
-    return shape.lines, problems
 
 
 def _emit_shading(node: Node, mesh: Mesh, keep: np.ndarray, shape: NodeBlock,

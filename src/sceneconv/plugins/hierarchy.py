@@ -1,7 +1,8 @@
 """Nodes and their hierarchy: NODE_NAME, NODE_PARENT, NODE_TM, *GROUP, *HELPEROBJECT.
 
 Every object block becomes a :class:`~sceneconv.core.model.Node` here (first, order
--100), so the plugins of each object kind only add their shape to ``ctx.scope["node"]``.
+-100), so the plugins of each object kind only add their shape to ``ctx.node``. This
+plugin also declares the object keywords and ``*GROUP`` (a container) to the reader.
 After the file is read, parents are linked by name (a parent may come after its child;
 a cycle is an error), every node gets its unique Maya name, and each becomes a Maya
 transform built from TM_ROW0..3 (never from the decomposed TM_* values, which lose
@@ -12,14 +13,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sceneconv import hookimpl
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.errors import InputError
-from sceneconv.core.model import Node, Scene
-from sceneconv.core.transform import decompose_arrays
-from sceneconv.core.writer import MaWriter, NodeBlock
+from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node,
+                             decompose_arrays, MaWriter, NodeBlock, InputError)
 
 OBJECTS = ("GEOMOBJECT", "HELPEROBJECT", "CAMERAOBJECT", "LIGHTOBJECT", "SHAPEOBJECT")
 NODE_KEYWORDS = ("NODE_NAME", "NODE_PARENT", "NODE_TM")
@@ -29,7 +24,9 @@ _TOL = 1e-9
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     for kw in OBJECTS:
+        register.object(kw)
         register(kw, _object, consumes=NODE_KEYWORDS, order=-100)
+    register.object("GROUP", container=True)
     register("GROUP", _group, order=-100)
     register("HELPEROBJECT", _helper, consumes=("HELPER_CLASS", "BOUNDINGBOX_MIN",
                                                 "BOUNDINGBOX_MAX"))
@@ -42,16 +39,16 @@ def _matrix(tm: Block, ctx: ConvertContext) -> np.ndarray | None:
     found = {c.keyword: c for c in reversed(tm.children or ()) if c.keyword in _TM_ROWS}
     rows = [found[k].numbers(3) if k in found else None for k in _TM_ROWS]  # first of each
     if any(r is None for r in rows):
-        ctx.problem_at(tm, "NODE_TM without all of TM_ROW0..3; the node keeps an identity transform")
+        ctx.problem("NODE_TM without all of TM_ROW0..3; the node keeps an identity transform", tm)
         return None
     (a, b, c), (d, e, f), (g, h, i), _ = rows  # type: ignore[misc]
     # Plain float arithmetic: a numpy call per check costs more than the check, per node.
     if not all(abs(v) <= 1e30 for r in rows for v in r):  # type: ignore[union-attr]
-        ctx.problem_at(tm, "NODE_TM has NaN, infinite or absurdly large values; the node keeps"
-                       " an identity transform")
+        ctx.problem("NODE_TM has NaN, infinite or absurdly large values; the node keeps"
+                       " an identity transform", tm)
         return None
     if abs(a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)) < 1e-12:
-        ctx.problem_at(tm, "NODE_TM is singular (zero scale); the node keeps an identity transform")
+        ctx.problem("NODE_TM is singular (zero scale); the node keeps an identity transform", tm)
         return None
     return np.array([[*rows[0], 0.0], [*rows[1], 0.0], [*rows[2], 0.0], [*rows[3], 1.0]])  # type: ignore[misc]
 
@@ -59,14 +56,15 @@ def _matrix(tm: Block, ctx: ConvertContext) -> np.ndarray | None:
 def _object(block: Block, ctx: ConvertContext) -> None:
     name = block.get_text("NODE_NAME")
     if name is None:
-        ctx.problem_at(block, f"*{block.keyword} without *NODE_NAME; named after its line")
+        ctx.problem(f"*{block.keyword} without *NODE_NAME; named after its line", block)
         name = f"{block.keyword.lower()}_line{block.line}"
     node = Node(name=name, kind=block.keyword, line=block.line, path=ctx.path)
     parent = block.get_text("NODE_PARENT")
     node.parent_name = parent if parent else None
-    if node.parent_name is None and "group" in ctx.scope:
-        node.parent_name = ctx.scope["group"].name
-        node.extras["hierarchy.group"] = ctx.scope["group"]
+    group = ctx.group
+    if node.parent_name is None and group is not None:
+        node.parent_name = group.name
+        node.extras["hierarchy.group"] = group
     tms = block.all("NODE_TM")
     main = None
     for tm in tms:
@@ -83,7 +81,7 @@ def _object(block: Block, ctx: ConvertContext) -> None:
             node.world = m
             node.has_tm = True
     ctx.scene.add_node(node)
-    ctx.scope["node"] = node
+    ctx.node = node
     ctx.report.count("nodes")
     if node.target_world is not None:
         # A target camera's or light's aim point: a node of its own (at the scene root,
@@ -97,16 +95,17 @@ def _object(block: Block, ctx: ConvertContext) -> None:
 def _group(block: Block, ctx: ConvertContext) -> None:
     name = block.text() or f"group_line{block.line}"
     node = Node(name=name, kind="GROUP", line=block.line, path=ctx.path)
-    if "group" in ctx.scope:
-        node.parent_name = ctx.scope["group"].name
-        node.extras["hierarchy.group"] = ctx.scope["group"]
+    outer = ctx.group
+    if outer is not None:
+        node.parent_name = outer.name
+        node.extras["hierarchy.group"] = outer
     ctx.scene.add_node(node)
-    ctx.scope["group"] = node
+    ctx.group = node
     ctx.report.count("groups")
 
 
 def _helper(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     node.shape_type = "locator"
     lo = block.get_numbers("BOUNDINGBOX_MIN", 3)
     hi = block.get_numbers("BOUNDINGBOX_MAX", 3)
@@ -131,12 +130,11 @@ def _link_parents(scene: Scene, ctx: ConvertContext) -> None:
                     raise InputError(f"node {node.name!r} is its own NODE_PARENT", ctx.path,
                                      node.line, 1)
                 ctx.problem(f"NODE_PARENT {node.parent_name!r} of {node.name!r} names no node;"
-                            " attached to the scene root", node.line, 1)
+                            " attached to the scene root", node)
                 continue
             if len(candidates) > 1:
                 ctx.problem(f"NODE_PARENT {node.parent_name!r} of {node.name!r} is ambiguous "
-                            f"({len(candidates)} nodes have that name); using the first",
-                            node.line, 1)
+                            f"({len(candidates)} nodes have that name); using the first", node)
             node.parent = candidates[0]
     for node in scene.nodes:  # cycles: an error, found in linear time overall
         seen = {id(node)}

@@ -36,12 +36,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sceneconv import hookimpl
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.model import Node, Scene
-from sceneconv.core.writer import MaWriter
+from sceneconv.plugin import hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node, MaWriter
 from sceneconv.plugins._lightcam import (aim_drives_rotation, changes, emit_aim, emit_curve,
                                          store_settings)
 
@@ -84,22 +79,22 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
 
 
 def _light(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     node.native_axes = True
     kind = (block.get_text("LIGHT_TYPE", "") or "").strip()
     node.extras["light.ase_type"] = kind
     node.extras["light.keys"] = []
     shadows = (block.get_text("LIGHT_SHADOWS", "Off") or "Off").strip()
     if shadows not in SHADOWS:
-        ctx.problem_at(block, f"light {node.name!r}: unknown LIGHT_SHADOWS {shadows!r}; shadows off")
+        ctx.problem(f"light {node.name!r}: unknown LIGHT_SHADOWS {shadows!r}; shadows off", block)
         shadows = "Off"
     node.extras["light.shadows"] = shadows
     use = block.get_text("LIGHT_USELIGHT", "1")
     node.extras["light.on"] = (use or "1").strip() != "0"
     shape = (block.get_text("LIGHT_SPOTSHAPE", "Circle") or "Circle").strip()
     if shape == "Rect" and kind in ("Target", "Free"):
-        ctx.problem_at(block, f"light {node.name!r}: Maya spot lights are round; the rectangular"
-                       " spot becomes a circular one")
+        ctx.problem(f"light {node.name!r}: Maya spot lights are round; the rectangular"
+                       " spot becomes a circular one", block)
     node.shape_type = "light"  # the Maya type is settled once the settings are read
     if node.target is not None:
         node.target.shape_type = "locator"
@@ -107,7 +102,7 @@ def _light(block: Block, ctx: ConvertContext) -> None:
 
 
 def _animation(block: Block, ctx: ConvertContext) -> None:
-    ctx.scope["light.animated"] = True
+    """The snapshots inside are handled one by one (their path says they are keys)."""
 
 
 def _number(block: Block, kw: str, node: Node, ctx: ConvertContext,
@@ -116,20 +111,20 @@ def _number(block: Block, kw: str, node: Node, ctx: ConvertContext,
     if v is None:
         return None
     if not math.isfinite(v) or (minimum is not None and v < minimum):
-        ctx.problem_at(block, f"*{kw} {v} of light {node.name!r} ignored")
+        ctx.problem(f"*{kw} {v} of light {node.name!r} ignored", block)
         return None
     return v
 
 
 def _settings(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     s = LightSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
     color = block.get_numbers("LIGHT_COLOR", 3)
     if color is not None:
         if all(math.isfinite(c) for c in color):
             s = replace(s, color=(color[0], color[1], color[2]))
         else:
-            ctx.problem_at(block, f"LIGHT_COLOR of {node.name!r} is not finite; using white")
+            ctx.problem(f"LIGHT_COLOR of {node.name!r} is not finite; using white", block)
     intensity = _number(block, "LIGHT_INTENS", node, ctx)
     if intensity is not None:
         s = replace(s, intensity=intensity)
@@ -142,9 +137,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
         for kw in ("LIGHT_HOTSPOT", "LIGHT_FALLOFF"):
             c = block.child(kw)
             if c is not None:
-                path = "LIGHTOBJECT/" + ("LIGHT_ANIMATION/" if "light.animated" in ctx.scope
-                                         else "") + f"LIGHT_SETTINGS/{kw}"
-                ctx.report.note_unhandled(path, c.line)
+                ctx.unhandled(c)
     store_settings(node, "light", s, block, ctx)
 
 
@@ -152,13 +145,13 @@ def _maya_type(node: Node, s: LightSettings, ctx: ConvertContext) -> str:
     kind = node.extras.get("light.ase_type", "")
     if kind == "Free" and not s.hotspot and not s.falloff:
         ctx.problem(f"light {node.name!r} is a 'Free' light with a zero cone (a Skylight or another"
-                    " non-spot light exported as Free); converted to an ambientLight", node.line, 1)
+                    " non-spot light exported as Free); converted to an ambientLight", node)
         return "ambientLight"
     maya = MAYA_TYPES.get(kind)
     if maya is None:
         maya = "spotLight" if s.falloff else "pointLight"
         ctx.problem(f"light {node.name!r} has LIGHT_TYPE {kind!r} (expected Omni, Target, Free or"
-                    f" Directional); converted to the closest Maya light, a {maya}", node.line, 1)
+                    f" Directional); converted to the closest Maya light, a {maya}", node)
     return maya
 
 
@@ -171,8 +164,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
             keys = node.extras.get("light.keys") or []
             node.extras["light.settings"] = keys[0] if keys else LightSettings()
             if not keys:
-                ctx.problem(f"light {node.name!r} has no LIGHT_SETTINGS; white, intensity 1",
-                            node.line, 1)
+                ctx.problem(f"light {node.name!r} has no LIGHT_SETTINGS; white, intensity 1", node)
         maya = _maya_type(node, node.extras["light.settings"], ctx)
         node.extras["light.maya_type"] = maya
         node.shape_name = ctx.names.claim(node.maya_name + "Shape")
@@ -204,12 +196,12 @@ def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     if maya == "spotLight":
         if s.hotspot is None or s.falloff is None:
             ctx.problem(f"spot light {node.name!r} has no LIGHT_HOTSPOT/LIGHT_FALLOFF; using"
-                        " Max's defaults 43/45 degrees", node.line, 1)
+                        " Max's defaults 43/45 degrees", node)
         hot = s.hotspot if s.hotspot is not None else 43.0
         fall = s.falloff if s.falloff is not None else 45.0
         if hot > fall:
             ctx.problem(f"spot light {node.name!r}: hotspot {hot} is wider than falloff {fall};"
-                        " the hotspot is narrowed to the falloff", node.line, 1)
+                        " the hotspot is narrowed to the falloff", node)
         cone, penumbra = spot_cone(hot, fall)
         shape.set(".ca", cone)
         shape.set(".pa", penumbra)
@@ -229,7 +221,7 @@ def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
         shape.set(".fae", s.atten_end)
         ctx.problem(f"light {node.name!r}: Max's far attenuation ({s.atten_start:g} to"
                     f" {s.atten_end:g}) has no Maya equivalent; the light has no decay, the range"
-                    " is kept in farAttenuationStart/End", node.line, 1)
+                    " is kept in farAttenuationStart/End", node)
     _emit_keys(node, maya, writer, ctx)
     writer.connect(f"{node.shape_name}.ltd", ":lightList1.l", next_available=True)
     writer.connect(f"{node.maya_name}.iog", ":defaultLightSet.dsm", next_available=True)

@@ -42,14 +42,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sceneconv import hookimpl
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.errors import AseSyntaxError
-from sceneconv.core.model import FaceGroup, Node, Scene
-from sceneconv.core.report import Problem
-from sceneconv.core.writer import MaWriter, NodeBlock
+from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, Position, Scene,
+                             Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError)
 from sceneconv.plugins._material_ase import Material, TexMap, parse_material
 
 STATE = "material"
@@ -95,37 +89,37 @@ def _material_list(block: Block, ctx: ConvertContext) -> None:
         try:
             count = c.integer()
         except AseSyntaxError as exc:
-            ctx.problem_at(c, f"{exc.message}; the MATERIAL blocks are counted instead")
+            ctx.problem(f"{exc.message}; the MATERIAL blocks are counted instead", c)
     mats = block.all("MATERIAL")
     for mb in mats:
         try:
             i = mb.integer()
         except AseSyntaxError as exc:
-            ctx.problem_at(mb, f"{exc.message}; material skipped")
+            ctx.problem(f"{exc.message}; material skipped", mb)
             continue
         if i in ctx.scene.materials:
-            ctx.problem_at(mb, f"MATERIAL {i} appears twice; the first is kept")
+            ctx.problem(f"MATERIAL {i} appears twice; the first is kept", mb)
             continue
-        ctx.scene.materials[i] = parse_material(mb, str(i), "MATERIAL_LIST/MATERIAL", ctx)
+        ctx.scene.materials[i] = parse_material(mb, str(i), "MATERIAL", ctx)
     if count is not None and count != len(mats):
-        ctx.problem_at(block, f"*MATERIAL_COUNT {count} but {len(mats)} *MATERIAL block(s)")
+        ctx.problem(f"*MATERIAL_COUNT {count} but {len(mats)} *MATERIAL block(s)", block)
     ctx.report.count("materials_read", len(ctx.scene.materials))
 
 
 def _material_ref(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     try:
         node.extras["material.ref"] = block.integer()
     except AseSyntaxError as exc:
-        ctx.problem_at(block, f"{exc.message}; the object keeps its wireframe colour")
+        ctx.problem(f"{exc.message}; the object keeps its wireframe colour", block)
 
 
 def _wireframe_color(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     try:
         r, g, b = block.numbers(3)
     except AseSyntaxError as exc:
-        ctx.problem_at(block, f"{exc.message}; ignored")
+        ctx.problem(f"{exc.message}; ignored", block)
         return
     node.extras["material.wire"] = tuple(min(max(v, 0.0), 1.0) for v in (r, g, b))
 
@@ -186,7 +180,7 @@ def _assign(node: Node, scene: Scene, ac3d: bool, ctx: ConvertContext) -> list[G
     mat = scene.materials.get(ref)
     if mat is None:
         ctx.problem(f"MATERIAL_REF {ref} of {node.name!r} names no material; its wireframe "
-                    "colour is used", node.line, 1)
+                    "colour is used", node)
         return _wire_group(node)
     valid = mesh.face_valid
     ids = mesh.material_ids
@@ -200,7 +194,7 @@ def _assign(node: Node, scene: Scene, ac3d: bool, ctx: ConvertContext) -> list[G
             if leaf is None:
                 ctx.problem(f"faces of {node.name!r} use sub-material {s} of {mat.name!r}, "
                             "which the file does not define; they get the multi material's "
-                            "own colours", node.line, 1)
+                            "own colours", node)
                 leaf = mat
             faces = None if len(used) == 1 else np.flatnonzero(valid & (sub == s))
             out.append((leaf.path, leaf, None, faces))
@@ -313,17 +307,17 @@ def _emit_maps(sh: Shader, mat: Material, kind: str, writer: MaWriter,
         bm = tm.find_bitmap()
         if bm is None or not bm.bitmap:
             ctx.problem(f"{slot} of material {mat.name!r} is a {tm.cls or 'map'!r} without a "
-                        "bitmap; not converted", tm.line, 1)
+                        "bitmap; not converted", Position(tm.line, 1))
             continue
         if slot == "MAP_SPECULAR" and kind == "lambert":
             ctx.problem(f"MAP_SPECULAR of the Constant material {mat.name!r} has no Maya "
-                        "target (lambert has no specular); not converted", tm.line, 1)
+                        "target (lambert has no specular); not converted", Position(tm.line, 1))
             continue
         if bm.invert:
-            ctx.problem(f"BITMAP_INVERT of {slot} in {mat.name!r} is not converted", tm.line, 1)
+            ctx.problem(f"BITMAP_INVERT of {slot} in {mat.name!r} is not converted", Position(tm.line, 1))
         if slot in _TARGET and tm.amount < 0.999:
             ctx.problem(f"{slot} of {mat.name!r} has MAP_AMOUNT {tm.amount:g}; Maya uses the map"
-                        " at full strength", tm.line, 1)
+                        " at full strength", Position(tm.line, 1))
         if slot == "MAP_OPACITY" and diffuse_file is not None and diffuse_file[0] == bm.bitmap:
             # The same image as the diffuse map: its alpha is the opacity.
             writer.connect(f"{diffuse_file[1]}.ot", f"{sh.name}.it")
@@ -399,8 +393,8 @@ def texture_path(raw: str, ctx: ConvertContext, line: int = 0) -> str:
             hint = ""
             if os.path.exists(os.path.join(here, name)):
                 hint = f" ({name} is next to the .ase file: try --texture-root)"
-            # Reported directly, not through ctx.problem: a texture that is not on this
-            # machine is normal for a converted scene and must not fail --strict.
-            ctx.report.problems.append(Problem(f"texture file not found: {path}{hint}",
-                                               ctx.path, line))
+            # A notice: a texture that is not on this machine is normal for a converted
+            # scene and must not fail --strict.
+            ctx.problem(f"texture file not found: {path}{hint}", Position(line, 0),
+                        notice=True)
     return path

@@ -25,12 +25,8 @@ import argparse
 
 import numpy as np
 
-from sceneconv import hookimpl
-from sceneconv.core import numeric
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.model import Node
+from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_tagged_rows,
+                             by_index)
 
 KINDS = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
 _LAYOUT = np.array([0, 1, 1, 1], dtype=np.int8)
@@ -51,12 +47,12 @@ def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # After the geometry plugin's handler (order 0): the face list is needed to find corners.
-    register.prefetch("MESH_NORMALS", numeric.tagged_rows, KINDS, 4)
+    register.bulk_list("MESH_NORMALS", parse_tagged_rows, KINDS, 4)
     register("GEOMOBJECT/MESH", _mesh_normals, consumes=("MESH_NORMALS",), order=12)
 
 
 def _mesh_normals(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     mesh = node.mesh
     nb = block.child("MESH_NORMALS")
     if nb is None or mesh is None or not mesh.num_faces:
@@ -64,7 +60,7 @@ def _mesh_normals(block: Block, ctx: ConvertContext) -> None:
     if ctx.options.get("no_file_normals", False):
         ctx.report.count("file_normals_dropped")
         return
-    kind, values = numeric.tagged_rows(nb, KINDS, 4, ctx.sink)
+    kind, values = ctx.parse(nb, parse_tagged_rows, KINDS, 4)
     normals = corner_normals(kind, values, mesh.faces, mesh.face_valid, node.name, nb, ctx)
     if normals is not None:
         mesh.normals = normals
@@ -92,25 +88,25 @@ def corner_normals(kind: np.ndarray, values: np.ndarray, faces: np.ndarray,
         return _per_vertex(values[nfn:], faces, name, where, ctx)
     starts = np.flatnonzero(kind == 0)
     if len(starts) and starts[0] > 0 or not len(starts):
-        ctx.problem_at(where, f"{int(starts[0]) if len(starts) else n} *MESH_VERTEXNORMAL row(s)"
-                       f" of {name!r} before any *MESH_FACENORMAL ignored")
+        ctx.problem(f"{int(starts[0]) if len(starts) else n} *MESH_VERTEXNORMAL row(s)"
+                       f" of {name!r} before any *MESH_FACENORMAL ignored", where)
         if not len(starts):
             return None
     counts = np.diff(np.r_[starts, n]) - 1
     regular = counts == 3
     if not regular.all():
-        ctx.problem_at(where, f"{int((~regular).sum())} *MESH_FACENORMAL of {name!r} not "
+        ctx.problem(f"{int((~regular).sum())} *MESH_FACENORMAL of {name!r} not "
                        "followed by exactly three *MESH_VERTEXNORMAL; their faces keep "
-                       "computed normals")
+                       "computed normals", where)
     starts = starts[regular]
     fidx_f = values[starts, 0]
     ok = np.isfinite(fidx_f) & (fidx_f == np.floor(fidx_f)) & (fidx_f >= 0) & (fidx_f < nf)
     if not ok.all():
-        ctx.problem_at(where, f"{int((~ok).sum())} *MESH_FACENORMAL of {name!r} name no face;"
-                       " ignored")
+        ctx.problem(f"{int((~ok).sum())} *MESH_FACENORMAL of {name!r} name no face;"
+                       " ignored", where)
     starts, fidx = starts[ok], fidx_f[ok].astype(np.int64)
     if len(np.unique(fidx)) != len(fidx):
-        ctx.problem_at(where, f"duplicate *MESH_FACENORMAL indices in {name!r}; the last wins")
+        ctx.problem(f"duplicate *MESH_FACENORMAL indices in {name!r}; the last wins", where)
     rows = starts[:, None] + np.arange(1, 4)  # (G, 3) rows of the vertex normals
     vidx = values[rows, 0]  # (G, 3) vertex index of each vertex normal
     vec = values[rows, 1:]  # (G, 3, 3)
@@ -121,32 +117,32 @@ def corner_normals(kind: np.ndarray, values: np.ndarray, faces: np.ndarray,
     pick = np.where(found[:, None], match.argmax(axis=2), np.arange(3)[None, :])
     mismatch = ~found & face_valid[fidx]
     if mismatch.any():
-        ctx.problem_at(where, f"{int(mismatch.sum())} face(s) of {name!r}: the"
+        ctx.problem(f"{int(mismatch.sum())} face(s) of {name!r}: the"
                        " *MESH_VERTEXNORMAL vertex indices do not match the face's vertices;"
-                       " normals taken in file order")
+                       " normals taken in file order", where)
     out = np.full((nf, 3, 3), np.nan)
     out[fidx] = np.take_along_axis(vec, pick[:, :, None], axis=1)
     bad = ~np.isfinite(out[fidx]).all(axis=(1, 2))
     out[fidx[bad]] = np.nan
     if bad.any():
-        ctx.problem_at(where, f"{int(bad.sum())} face(s) of {name!r} have NaN or infinite "
-                       "normals; Maya computes those")
+        ctx.problem(f"{int(bad.sum())} face(s) of {name!r} have NaN or infinite "
+                       "normals; Maya computes those", where)
     missing = face_valid & np.isnan(out).any(axis=(1, 2))
     if missing.any() and not bad.any():
-        ctx.problem_at(where, f"{int(missing.sum())} face(s) of {name!r} have no file normals;"
-                       " Maya computes those")
+        ctx.problem(f"{int(missing.sum())} face(s) of {name!r} have no file normals;"
+                       " Maya computes those", where)
     return out
 
 
 def _per_vertex(rows: np.ndarray, faces: np.ndarray, name: str, where: Block,
                 ctx: ConvertContext) -> np.ndarray:
     """q3map2's layout: every FACENORMAL first, then one VERTEXNORMAL per vertex index."""
-    vn, present = numeric.by_index(rows, None, "vertex normal", where, ctx.sink)
+    vn, present = by_index(rows, None, "vertex normal", where, ctx.problem)
     out = np.full((len(faces), 3, 3), np.nan)
     ok = (faces < len(vn)).all(axis=1)
     ok[ok] &= present[faces[ok]].all(axis=1)
     out[ok] = vn[faces[ok]]
     if not ok.all():
-        ctx.problem_at(where, f"{int((~ok).sum())} face(s) of {name!r} use a vertex without a"
-                       " *MESH_VERTEXNORMAL; Maya computes those")
+        ctx.problem(f"{int((~ok).sum())} face(s) of {name!r} use a vertex without a"
+                       " *MESH_VERTEXNORMAL; Maya computes those", where)
     return out

@@ -2,12 +2,7 @@
 
 from __future__ import annotations
 
-from sceneconv import hookimpl
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.model import Scene
-from sceneconv.core.writer import MaWriter
+from sceneconv.plugin import hookimpl, HandlerRegistry, Block, ConvertContext, Scene, MaWriter
 
 # Frame rates Maya 2018 has a named time unit for (currentUnit -t).
 TIME_UNITS = {15: "game", 24: "film", 25: "pal", 30: "ntsc", 48: "show", 50: "palf",
@@ -31,10 +26,10 @@ def _header(block: Block, ctx: ConvertContext) -> None:
         try:
             version = float(words[0])
         except ValueError:
-            ctx.problem_at(block, f"unreadable export version {words[0]!r}")
+            ctx.problem(f"unreadable export version {words[0]!r}", block)
             return
         if version > 200:
-            ctx.problem_at(block, f"export version {words[0]} is newer than 200; read as 200")
+            ctx.problem(f"export version {words[0]} is newer than 200; read as 200", block)
 
 
 def _comment(block: Block, ctx: ConvertContext) -> None:
@@ -52,13 +47,13 @@ def _scene(block: Block, ctx: ConvertContext) -> None:
     if speed is not None and speed > 0:
         info.frame_speed = speed
     else:
-        ctx.problem_at(block, f"invalid SCENE_FRAMESPEED {speed}; using 30")
+        ctx.problem(f"invalid SCENE_FRAMESPEED {speed}; using 30", block)
     if ticks is not None and ticks > 0:
         info.ticks_per_frame = ticks
     else:
-        ctx.problem_at(block, f"invalid SCENE_TICKSPERFRAME {ticks}; using 160")
+        ctx.problem(f"invalid SCENE_TICKSPERFRAME {ticks}; using 160", block)
     if info.last_frame < info.first_frame:
-        ctx.problem_at(block, "SCENE_LASTFRAME is before SCENE_FIRSTFRAME; range swapped")
+        ctx.problem("SCENE_LASTFRAME is before SCENE_FIRSTFRAME; range swapped", block)
         info.first_frame, info.last_frame = info.last_frame, info.first_frame
 
 

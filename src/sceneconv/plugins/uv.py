@@ -23,13 +23,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from sceneconv import hookimpl
-from sceneconv.core import numeric
-from sceneconv.core.blocks import Block
-from sceneconv.core.context import ConvertContext
-from sceneconv.core.dispatch import HandlerRegistry
-from sceneconv.core.errors import AseSyntaxError
-from sceneconv.core.model import Mesh, Node, UVSet
+from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_rows,
+                             by_index, finite_or_zero, Node, Mesh, UVSet, AseSyntaxError)
 
 CHANNEL_KEYWORDS = ("MESH_NUMTVERTEX", "MESH_TVERTLIST", "MESH_NUMTVFACES", "MESH_TFACELIST")
 
@@ -38,14 +33,14 @@ CHANNEL_KEYWORDS = ("MESH_NUMTVERTEX", "MESH_TVERTLIST", "MESH_NUMTVFACES", "MES
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # Runs after the geometry plugin's GEOMOBJECT/MESH handler (order 0), which creates
     # node.mesh; reading the children here makes their order in the file irrelevant.
-    register.prefetch("MESH_TVERTLIST", numeric.rows, "MESH_TVERT", 4)
-    register.prefetch("MESH_TFACELIST", numeric.rows, "MESH_TFACE", 4)
+    register.bulk_list("MESH_TVERTLIST", parse_rows, "MESH_TVERT", 4)
+    register.bulk_list("MESH_TFACELIST", parse_rows, "MESH_TFACE", 4)
     register("GEOMOBJECT/MESH", _mesh_uvs,
              consumes=(*CHANNEL_KEYWORDS, "MESH_MAPPINGCHANNEL", "MESH_FACEMAPLIST"), order=10)
 
 
 def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
-    node: Node = ctx.scope["node"]
+    node = ctx.node
     mesh = node.mesh
     if mesh is None or not mesh.num_faces:
         return
@@ -61,16 +56,16 @@ def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
                 sets.append((1, fm))
             else:
                 fm.name = "facemap"
-                ctx.problem_at(facemap, f"{node.name!r} has both *MESH_TVERTLIST and "
-                               "*MESH_FACEMAPLIST; the face map became UV set 'facemap'")
+                ctx.problem(f"{node.name!r} has both *MESH_TVERTLIST and "
+                               "*MESH_FACEMAPLIST; the face map became UV set 'facemap'", facemap)
                 sets.append((99, fm))
     names = {s.name for _, s in sets}
     for mc in block.iter("MESH_MAPPINGCHANNEL"):
         try:
             ch = mc.integer()
         except AseSyntaxError:
-            ctx.problem_at(mc, f"*MESH_MAPPINGCHANNEL {mc.args.strip()!r} is not a channel "
-                           "number; skipped")
+            ctx.problem(f"*MESH_MAPPINGCHANNEL {mc.args.strip()!r} is not a channel "
+                           "number; skipped", mc)
             continue
         name = f"map{ch}"
         k = 2
@@ -78,8 +73,8 @@ def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
             name = f"map{ch}_{k}"
             k += 1
         if name != f"map{ch}":
-            ctx.problem_at(mc, f"map channel {ch} of {node.name!r} appears twice; the second"
-                           f" copy became UV set {name!r}")
+            ctx.problem(f"map channel {ch} of {node.name!r} appears twice; the second"
+                           f" copy became UV set {name!r}", mc)
         uv = _channel(mc, mesh, name, node, ctx)
         if uv is not None:
             names.add(name)
@@ -97,23 +92,22 @@ def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
 
 def _channel(block: Block, mesh: Mesh, name: str, node: Node, ctx: ConvertContext) -> UVSet | None:
     """One channel's TVERT/TFACE lists (children of ``block``) -> a UV set, or None."""
-    sink = ctx.sink
     tvl = block.child("MESH_TVERTLIST")
     tfl = block.child("MESH_TFACELIST")
     if tvl is None and tfl is None:
         return None
     if tvl is None or tfl is None:
-        ctx.problem_at(tvl or tfl or block, f"UV set {name!r} of {node.name!r} has a "
-                       "texture vertex list or a texture face list but not both; skipped")
+        ctx.problem(f"UV set {name!r} of {node.name!r} has a "
+                       "texture vertex list or a texture face list but not both; skipped", tvl or tfl or block)
         return None
-    rows = numeric.rows(tvl, "MESH_TVERT", 4, sink)
-    tv, tv_present = numeric.by_index(rows, block.get_int("MESH_NUMTVERTEX"), "texture vertex",
-                                      tvl, sink)
-    tv = numeric.finite_or_zero(tv, "texture vertices", tvl, sink)
+    rows = ctx.parse(tvl, parse_rows, "MESH_TVERT", 4)
+    tv, tv_present = by_index(rows, block.get_int("MESH_NUMTVERTEX"), "texture vertex",
+                                      tvl, ctx.problem)
+    tv = finite_or_zero(tv, "texture vertices", tvl, ctx.problem)
     if tv.shape[1] > 2 and np.any(tv[:, 2] != 0):
-        ctx.problem_at(tvl, f"UV set {name!r} of {node.name!r}: the W coordinate of "
-                       f"{int(np.count_nonzero(tv[:, 2]))} texture vertices dropped (Maya UVs are 2-D)")
-    frows = numeric.rows(tfl, "MESH_TFACE", 4, sink)
+        ctx.problem(f"UV set {name!r} of {node.name!r}: the W coordinate of "
+                       f"{int(np.count_nonzero(tv[:, 2]))} texture vertices dropped (Maya UVs are 2-D)", tvl)
+    frows = ctx.parse(tfl, parse_rows, "MESH_TFACE", 4)
     return _place_faces(frows, tv[:, :2], tv_present, block.get_int("MESH_NUMTVFACES"),
                         mesh, name, node, tfl, ctx)
 
@@ -122,7 +116,7 @@ def _place_faces(frows: np.ndarray, uvs: np.ndarray, uv_present: np.ndarray,
                  declared: int | None, mesh: Mesh, name: str, node: Node, where: Block,
                  ctx: ConvertContext) -> UVSet:
     """TFACE rows (index, a, b, c) -> (F, 3) indices aligned with the mesh face list."""
-    placed, present = numeric.by_index(frows, declared, "texture face", where, ctx.sink)
+    placed, present = by_index(frows, declared, "texture face", where, ctx.problem)
     nf = mesh.num_faces
     if len(placed) == nf and len(uvs) and present.all() and uv_present.all():
         # The usual case, in whole-array steps: one texture face per face, every index
@@ -134,23 +128,23 @@ def _place_faces(frows: np.ndarray, uvs: np.ndarray, uv_present: np.ndarray,
     if len(placed) > nf:
         extra = int(present[nf:].sum())
         if extra:
-            ctx.problem_at(where, f"{extra} texture face(s) of {node.name!r} have no matching"
-                           " *MESH_FACE; ignored")
+            ctx.problem(f"{extra} texture face(s) of {node.name!r} have no matching"
+                           " *MESH_FACE; ignored", where)
         placed, present = placed[:nf], present[:nf]
     idx = np.where(np.isfinite(placed) & (placed == np.floor(placed)), placed, -1).astype(np.int64)
     ok = (idx >= 0) & (idx < len(uvs))
     ok[ok] &= uv_present[idx[ok]]
     bad_faces = present & ~ok.all(axis=1)
     if bad_faces.any():
-        ctx.problem_at(where, f"{int(bad_faces.sum())} texture face(s) of {node.name!r} in UV"
+        ctx.problem(f"{int(bad_faces.sum())} texture face(s) of {node.name!r} in UV"
                        f" set {name!r} use a missing or out-of-range texture vertex; those"
-                       " faces have no UVs in that set")
+                       " faces have no UVs in that set", where)
     good = present & ok.all(axis=1)
     faces[: len(idx)][good] = idx[good]
     missing = mesh.face_valid & (faces < 0).any(axis=1)
     if missing.any() and not bad_faces.any():
-        ctx.problem_at(where, f"{int(missing.sum())} face(s) of {node.name!r} have no texture"
-                       f" face in UV set {name!r}")
+        ctx.problem(f"{int(missing.sum())} face(s) of {node.name!r} have no texture"
+                       f" face in UV set {name!r}", where)
     return UVSet(name, uvs, faces)
 
 
@@ -164,22 +158,21 @@ def _facemap(block: Block, mesh: Mesh, node: Node, ctx: ConvertContext) -> UVSet
             i = fm.integer()
             uvw = [v.numbers(2) for v in verts]
         except AseSyntaxError as exc:
-            ctx.problem_at(fm, f"unreadable *MESH_FACEMAP ({exc}); face skipped")
+            ctx.problem(f"unreadable *MESH_FACEMAP ({exc}); face skipped", fm)
             continue
         if len(uvw) != 3:
-            ctx.problem_at(fm, f"*MESH_FACEMAP {i} has {len(uvw)} *MESH_FACEMAPVERT, not 3;"
-                           " face skipped")
+            ctx.problem(f"*MESH_FACEMAP {i} has {len(uvw)} *MESH_FACEMAPVERT, not 3;"
+                           " face skipped", fm)
             continue
         index.append(i)
         coords.extend(u[:2] for u in uvw)
     for child in block.children or ():
         if child.keyword != "MESH_FACEMAP":
-            ctx.report.note_unhandled(f"GEOMOBJECT/MESH/MESH_FACEMAPLIST/{child.keyword}",
-                                      child.line)
+            ctx.unhandled(child, "MESH_FACEMAPLIST")
     if not index:
         return None
-    uvs = numeric.finite_or_zero(np.array(coords, dtype=np.float64).reshape(-1, 2),
-                                 "face-map UVs", block, ctx.sink)
+    uvs = finite_or_zero(np.array(coords, dtype=np.float64).reshape(-1, 2),
+                                 "face-map UVs", block, ctx.problem)
     n = len(index)
     rows = np.c_[np.array(index, dtype=np.float64), np.arange(3 * n).reshape(n, 3)]
     return _place_faces(rows, uvs, np.ones(len(uvs), dtype=bool), None, mesh, "map1", node,

@@ -1,0 +1,49 @@
+"""The plugin API: everything a sceneconv plugin needs, in one import.
+
+Built-in plugins import only from here (a test checks it), and so should third-party
+ones; what is not named here is internal and may change. ``docs/writing-plugins.md``
+teaches it, ``docs/hooks.md`` lists the hooks and every name below.
+
+Hooks (:mod:`sceneconv.core.hookspecs`): ``sceneconv_add_options``,
+``sceneconv_register_handlers``, ``sceneconv_scene_built``, ``sceneconv_emit``.
+"""
+
+from __future__ import annotations
+
+from sceneconv.core import mel
+from sceneconv.core.axes import Axes
+from sceneconv.core.blocks import Block
+from sceneconv.core.context import ConvertContext, Options
+from sceneconv.core.dispatch import HandlerRegistry
+from sceneconv.core.errors import (AseSyntaxError, HandlerError, InputError, PluginError,
+                                   SceneconvError)
+from sceneconv.core.facelist import FaceTable
+from sceneconv.core.facelist import faces as parse_faces
+from sceneconv.core.hookspecs import hookimpl
+from sceneconv.core.model import ColorSet, FaceGroup, Mesh, Node, Scene, SceneInfo, UVSet
+from sceneconv.core.numeric import by_index, finite_or_zero
+from sceneconv.core.numeric import rows as parse_rows
+from sceneconv.core.numeric import tagged_rows as parse_tagged_rows
+from sceneconv.core.report import Located, Position, ProblemSink
+from sceneconv.core.transform import (TRS, compose, decompose, decompose_arrays,
+                                      decompose_stack, euler_xyz, rotation_xyz)
+from sceneconv.core.writer import MaWriter, NodeBlock
+
+__all__ = [
+    # hooks and registration
+    "hookimpl", "HandlerRegistry",
+    # what handlers receive
+    "Block", "ConvertContext", "Options", "Located", "Position", "ProblemSink",
+    # bulk-list parses: ctx.parse(block, parse_rows, "MESH_VERTEX", 4) and the like
+    "parse_rows", "parse_tagged_rows", "parse_faces", "FaceTable", "by_index",
+    "finite_or_zero",
+    # the scene model
+    "Scene", "SceneInfo", "Node", "Mesh", "UVSet", "ColorSet", "FaceGroup",
+    # geometry helpers
+    "Axes", "TRS", "compose", "decompose", "decompose_arrays", "decompose_stack",
+    "euler_xyz", "rotation_xyz",
+    # writing
+    "MaWriter", "NodeBlock", "mel",
+    # errors
+    "SceneconvError", "InputError", "AseSyntaxError", "PluginError", "HandlerError",
+]
