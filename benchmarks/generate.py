@@ -13,7 +13,7 @@ Files (sizes at ``--scale 1``):
 
 Formatting follows real 3ds Max exporter output (tabs, ``%.4f`` floats, the
 ``*MESH_FACE    0:    A:    0 B: ...\t *MESH_SMOOTHING 2 \t*MESH_MTLID 1`` layout);
-see /work/shared/reference/ase-format.md sections 1, 2, 5, 6, 7.
+see docs/format-notes.md, ASE §1, §2, §5, §6, §7.
 
 ``--scale`` multiplies vertex/face counts (big_mesh) and object counts (many_objects),
 so file sizes scale roughly linearly with it.  Output is byte-for-byte deterministic for
@@ -87,7 +87,8 @@ def _rows(out, template: str, cols) -> None:
 # Math helpers (Max convention: row vectors, p_world = p_local . M)
 # ---------------------------------------------------------------------------------------
 def rot_matrix(axis, angle: float) -> np.ndarray:
-    """Standard right-handed R(axis, angle); its rows are TM_ROW0..2 (ase-format.md §6)."""
+    """Standard right-handed R(axis, angle); its rows are TM_ROW0..2
+    (docs/format-notes.md ASE §6)."""
     x, y, z = np.asarray(axis, dtype=float) / np.linalg.norm(axis)
     c, s, C = math.cos(angle), math.sin(angle), 1.0 - math.cos(angle)
     return np.array(

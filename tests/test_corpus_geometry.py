@@ -9,7 +9,7 @@ in world space by composing its DAG transforms, the default up-axis change (Maya
   (assjson keeps about 6 significant digits), same cyclic corner order, i.e. the same winding
   as Maya shades it (no mirrored or inside-out geometry);
 * the **format facts**: the file's own world-space ``*MESH_VERTEX`` values indexed by its
-  ``*MESH_FACE`` corners, whose file order is outward for every node (ase-format.md §7).
+  ``*MESH_FACE`` corners, whose file order is outward for every node (docs/format-notes.md ASE §7).
 
 Where Assimp is known to be wrong the test says so and relies on the format facts (see
 ``ASSIMP_WRONG``). Only geometry is compared: lights, cameras, materials, UVs and animation
@@ -160,7 +160,7 @@ def test_transforms_are_node_tms(src: Path, converted):
 
 def test_mirrored_nodes_face_outward(converted):
     """fullbody.ase has 5 mirrored NODE_TMs; their triangles' Maya-shaded normals point the way
-    the file's corner order says (ase-format.md §7), checked normal by normal."""
+    the file's corner order says (docs/format-notes.md ASE §7), checked normal by normal."""
     src = CORPUS / "gfootball/players/models/fullbody.ase"
     if not src.exists():
         pytest.skip(f"{src} not in the corpus")

@@ -1,11 +1,11 @@
 """Vertex colours and file normals, per face corner, read back from the .ma.
 
-Normals: ASE ``MESH_VERTEXNORMAL``s are in the node's object space (ase-format.md §7, verified
-there on 1700+ faces of rotated nodes); the .ma normals are in the shape's object space. Both
-are taken to Maya world space with their own node transform (inverse transpose) and compared.
-Assimp is not the reference here: it treats file normals as world space and by default
-recomputes them from smoothing groups (ase-format.md §7), so instead the test also checks the
-format fact that file normals point to the outside of the triangles, whose winding the
+Normals: ASE ``MESH_VERTEXNORMAL``s are in the node's object space (docs/format-notes.md
+ASE §7, verified there on 1700+ faces of rotated nodes); the .ma normals are in the shape's
+object space. Both are taken to Maya world space with their own node transform (inverse
+transpose) and compared. Assimp is not the reference here: it treats file normals as world
+space and by default recomputes them from smoothing groups (docs/format-notes.md ASE §7), so
+instead the test also checks the format fact that file normals point to the outside of the triangles, whose winding the
 geometry plugin keeps outward.
 """
 

@@ -25,7 +25,7 @@ def forward(path: str) -> str:
 
 
 def leaf_for_face(mats: dict, am: ase_mini.AseMesh, face: int, ac3d: bool) -> ase_mini.Blk:
-    """The ASE material of a face by the format's rule (ase-format.md §4)."""
+    """The ASE material of a face by the format's rule (docs/format-notes.md ASE §4)."""
     mat = mats[am.material_ref]
     subs = {int(s.nums()[0]): s for s in mat.all("SUBMATERIAL")}
     if subs:

@@ -68,7 +68,7 @@ def test_corpus_uvs_per_corner(rel, tmp_path):
 
 def test_extra_channels_are_separate_sets(tmp_path):
     """newMan has channels 2 and 3: three sets, none overwriting channel 1 (Assimp and the id
-    readers let the last channel overwrite the first, ase-format.md §7)."""
+    readers let the last channel overwrite the first, docs/format-notes.md ASE §7)."""
     src = corpus("kgca/fbx/newMan.ASE")
     ma, _ = convert(src, tmp_path)
     for am in ase_mini.meshes(src):

@@ -4,7 +4,7 @@ Test support only: numpy + stdlib + ma_reader, never imports ``sceneconv``.
 
 A curve is the ``ktv`` (time, value) pairs plus per-key in/out tangent types (``kit``/``kot``,
 falling back to the curve's ``tan``). Between keys Maya evaluates a cubic Hermite whose end
-slopes come from the tangent types (ma-format.md §3.5 codes): 2 linear (the segment's
+slopes come from the tangent types (docs/format-notes.md MA §3.5 codes): 2 linear (the segment's
 slope), 5 step (hold the left key's value), 3 flat (0), 9 spline (slope through the two
 neighbours), 10 clamped and 18 auto (spline, but 0 at a local extremum or next to an equal
 neighbour, so the curve does not overshoot), 1 fixed (``kiy/kix`` etc., ``kix`` in seconds,

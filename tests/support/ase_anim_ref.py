@@ -2,7 +2,7 @@
 
 numpy + scipy + stdlib; never imports ``sceneconv``. Reads the ASE text with its own small
 brace parser and evaluates, at any tick, each node's Max world matrix (row vectors) from
-its NODE_TM and its TM_ANIMATION keys, following ase-format.md §6/§10 literally:
+its NODE_TM and its TM_ANIMATION keys, following docs/format-notes.md ASE §6/§10 literally:
 
 * ``local = NODE_TM · parent NODE_TM⁻¹``; positions and scales absolute, parent space;
 * rotation keys are increments: ``A_k = A_{k-1} · M_k``, ``M`` the row-vector matrix equal

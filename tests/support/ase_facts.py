@@ -1,9 +1,9 @@
 """Format facts straight from an .ase file: world-space triangles, NODE_TMs, smoothing groups.
 
 Test support only: numpy + stdlib, never imports ``sceneconv`` (an independent, deliberately
-simple reading of the grammar in ``shared/reference/ase-format.md``).
+simple reading of the grammar in ``docs/format-notes.md``).
 
-Facts relied on (ase-format.md §6-7):
+Facts relied on (docs/format-notes.md ASE §6-7):
 
 * ``*MESH_VERTEX i x y z`` are **world-space** points; the leading index is authoritative.
 * ``*MESH_FACE i: A: a B: b C: c ...`` lists corners in an order that is outward in world space

@@ -1,5 +1,5 @@
 """Input generators for the robustness tests and the fuzzer: random ASE scenes written from
-the grammar (ase-format.md), and mutations of real files.
+the grammar (docs/format-notes.md, ASE), and mutations of real files.
 
 Everything is driven by one :class:`random.Random`, so a failing input is reproducible
 from its seed. The generator deliberately produces the bad-input classes of issue 6:

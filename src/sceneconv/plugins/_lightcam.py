@@ -11,7 +11,7 @@
   The aimed node's own ``.r`` (written by the hierarchy plugin from the
   NODE_TM) stays the baked value for readers that do not evaluate constraints.
 * :func:`emit_curve`: one time-driven animation curve with linear tangents, for the sampled
-  CAMERA_ANIMATION / LIGHT_ANIMATION snapshots (ase-format.md §8: snapshots at the start
+  CAMERA_ANIMATION / LIGHT_ANIMATION snapshots (docs/format-notes.md ASE §8: snapshots at the start
   of each validity interval, a sampled track, not keys).
 """
 
@@ -23,7 +23,7 @@ import numpy as np
 
 from sceneconv.plugin import Block, ConvertContext, Node, euler_xyz, MaWriter
 
-#: Maya tangent code for linear keys (ma-format.md §3.5).
+#: Maya tangent code for linear keys (docs/format-notes.md MA §3.5).
 LINEAR = 2
 
 
@@ -107,7 +107,8 @@ def emit_aim(node: Node, constraint: str, writer: MaWriter, ctx: ConvertContext)
     me, tgt = node.maya_name, node.target.maya_name
     c = writer.create_node("aimConstraint", constraint, me)
     weight = f"{tgt}W0"
-    # The target weight is a user attribute Maya adds to every constraint (maya-attributes.md §1).
+    # The target weight is a user attribute Maya adds to every constraint
+    # (docs/format-notes.md Attributes §1).
     c.add_attr(weight, "w0", "double", minimum=0, default=1, keyable=True)
     c.set(".a", 0, 0, -1, type="double3")
     c.set(".u", 0, 1, 0, type="double3")

@@ -1,6 +1,6 @@
 """``*MATERIAL_LIST`` -> :class:`Material` trees (helper of the ``material`` plugin).
 
-Grammar (ase-format.md §4): ``*MATERIAL i { *MATERIAL_NAME ... *MAP_xxx {...}*
+Grammar (docs/format-notes.md ASE §4): ``*MATERIAL i { *MATERIAL_NAME ... *MAP_xxx {...}*
 [*NUMSUBMTLS k *SUBMATERIAL j {...}*] }``, colours 0..1, ``SHINE``/``SHINESTRENGTH``/
 ``TRANSPARENCY``/``SELFILLUM`` 0..1 in EXP files. A map block holds ``*MAP_CLASS``,
 ``*MAP_AMOUNT``, for bitmaps ``*BITMAP "path"`` (a Windows path, never escaped) and the

@@ -1,6 +1,6 @@
 """``*TM_ANIMATION`` and ``*NODE_VISIBILITY_TRACK`` -> Maya animCurveTL/TA/TU.
 
-Facts relied on (ase-format.md §10, ma-format.md §3.5):
+Facts relied on (docs/format-notes.md ASE §10, MA §3.5):
 
 - Key times are absolute ticks; frame = tick / SCENE_TICKSPERFRAME (``ctx.frame``), and
   the scene plugin picks the Maya time unit from SCENE_FRAMESPEED, so frames are Maya times.

@@ -1,6 +1,6 @@
 """Max controller math for the animation plugin: key rows -> values at any tick.
 
-Facts relied on (ase-format.md §6, §10):
+Facts relied on (docs/format-notes.md ASE §6, §10):
 
 - Matrices are row vectors (``p' = p @ M``). An ASE axis-angle ``(axis, angle)`` is the
   row-vector matrix equal to the standard right-handed ``R(axis, angle)`` (Max's

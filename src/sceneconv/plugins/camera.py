@@ -1,6 +1,6 @@
 """``*CAMERAOBJECT`` -> Maya camera shape (focal length, aperture, clip planes, aim target).
 
-Facts this relies on (ase-format.md §8, ma-format.md §3.3):
+Facts this relies on (docs/format-notes.md ASE §8, MA §3.3):
 * The camera looks down local -Z with +Y up in both programs, so the node keeps Max's
   local axes (``native_axes``); the transform absorbs the Z-up -> Y-up change.
 * ``CAMERA_FOV`` is the horizontal field of view in radians. Maya's horizontal angle of

@@ -1,6 +1,6 @@
 """Vertex colours: ``MESH_CVERTLIST``/``MESH_CFACELIST`` -> one colour set per mesh.
 
-Facts this relies on (ase-format.md §7):
+Facts this relies on (docs/format-notes.md ASE §7):
 * ``*MESH_VERTCOL i r g b`` are 0..1 floats without alpha (Max map channel 0); EXP writes
   them only with the "Vertex Colors" option.
 * ``*MESH_CFACE i a b c`` indexes colour vertices per corner in the corner order of

@@ -1,6 +1,6 @@
 """``*GEOMOBJECT/*MESH`` -> Maya mesh shape (points, edges, polyFaces, UV/colour sets, normals).
 
-Facts this relies on (ase-format.md §6-7):
+Facts this relies on (docs/format-notes.md ASE §6-7):
 * MESH_VERTEX is in world space; Maya wants the node's local space: ``v @ NODE_TM^-1``.
 * File-order triangles face outward in world space. Under a mirrored NODE_TM
   (negative determinant) local winding flips, so corners B and C are swapped, together

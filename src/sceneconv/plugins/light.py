@@ -1,6 +1,6 @@
 """``*LIGHTOBJECT`` -> Maya point / spot / directional (/ ambient) light, linked to the scene.
 
-Facts this relies on (ase-format.md §9, ma-format.md §1.3 and §3.4):
+Facts this relies on (docs/format-notes.md ASE §9, MA §1.3 and §3.4):
 * ``LIGHT_TYPE`` (EXP): ``Omni`` -> pointLight; ``Target`` (target spot) and ``Free`` (free
   spot) -> spotLight; ``Directional`` (free or target direct) -> directionalLight. A ``Free``
   light whose hotspot and falloff are both 0 is no spot at all (Max's Skylight exports that

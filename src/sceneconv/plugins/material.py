@@ -1,6 +1,6 @@
 """Materials and textures: ``*MATERIAL_LIST``, ``MATERIAL_REF``, ``WIREFRAME_COLOR``.
 
-Facts this relies on (ase-format.md §4, ma-format.md §3.6):
+Facts this relies on (docs/format-notes.md ASE §4, MA §3.6):
 * ``*MATERIAL_REF i`` selects top-level material i. For a Multi/Sub-Object material each
   face's ``*MESH_MTLID m`` selects ``SUBMATERIAL m mod NUMSUBMTLS`` (Max wraps ids).
 * AC3D writes one flat list of plain materials and uses MTLID as the *global* material

@@ -1,6 +1,6 @@
 """File normals: ``MESH_NORMALS`` -> ``node.mesh.normals`` (per face corner, object space).
 
-Facts this relies on (ase-format.md §7):
+Facts this relies on (docs/format-notes.md ASE §7):
 * Each ``*MESH_FACENORMAL f nx ny nz`` is followed by exactly three ``*MESH_VERTEXNORMAL
   v nx ny nz``, the normals of face ``f``'s corners; ``v`` is the *vertex* index, so one
   vertex has several normals where smoothing groups split it. EXP writes the corners in

@@ -1,7 +1,7 @@
 """Texture coordinates: ``MESH_TVERTLIST``/``MESH_TFACELIST``, ``MESH_MAPPINGCHANNEL``,
 ``MESH_FACEMAPLIST`` -> ``node.mesh.uv_sets`` (the geometry plugin writes them).
 
-Facts this relies on (ase-format.md §7):
+Facts this relies on (docs/format-notes.md ASE §7):
 * ``*MESH_TVERT i u v w``: Max UVs are bottom-up like Maya's (no flip); ``w`` has no Maya
   counterpart and is dropped (Max fills it from 3D mapping gizmos; 2D textures ignore it).
 * ``*MESH_TFACE i a b c`` has the corner order of ``*MESH_FACE i`` (the geometry plugin
