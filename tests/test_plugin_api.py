@@ -1,0 +1,147 @@
+"""The plugin API a third-party plugin gets (``sceneconv.plugin``), tried as its author would.
+
+Each probe plugin here is registered in-process next to the built-ins, through the same
+manager the CLI builds; what it proves is what a plugin author relies on: a typed
+``ctx.node`` whose absence names the plugin and the block, crashes reported with the
+plugin's name and the input's ``path:line:col``, new bulk-list keywords declared through
+the registry (computed ahead by the read-ahead process), and ``ctx.unhandled``.
+"""
+
+from __future__ import annotations
+
+import os
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+
+from sceneconv.core import forking, tuning
+from sceneconv.core.convert import convert_file
+from sceneconv.core.manager import make_plugin_manager
+from sceneconv.plugin import HandlerError, PluginError, hookimpl, parse_rows
+
+DATA = Path(__file__).parent / "data" / "api"
+CUSTOM = DATA / "custom_list.ase"
+
+
+def _line_of(path: Path, text: str) -> int:
+    return next(i for i, line in enumerate(path.read_text().splitlines(), 1) if text in line)
+
+
+def _convert(plugin: object, tmp_path: Path, **options: object):
+    pm = make_plugin_manager(plugins=[("probe", plugin)])
+    return convert_file(CUSTOM, tmp_path / "out.ma", pm, options=dict(options))
+
+
+def test_ctx_node_outside_an_object_names_the_plugin_the_keyword_path_and_the_line(
+        tmp_path: Path) -> None:
+    @hookimpl
+    def sceneconv_register_handlers(register):  # type: ignore[no-untyped-def]
+        register("SCENE", lambda block, ctx: ctx.node)  # *SCENE is no object
+
+    with pytest.raises(HandlerError) as err:
+        _convert(SimpleNamespace(sceneconv_register_handlers=sceneconv_register_handlers),
+                 tmp_path)
+    line = _line_of(CUSTOM, "*SCENE {")
+    message = str(err.value)
+    assert message.startswith(f"{CUSTOM}:{line}:1: plugin 'probe', handling *SCENE:")
+    assert "ctx.node" in message
+    assert not (tmp_path / "out.ma").exists()
+
+
+def test_a_crashing_handler_is_reported_with_its_plugin_and_the_block_it_was_reading(
+        tmp_path: Path) -> None:
+    @hookimpl
+    def sceneconv_register_handlers(register):  # type: ignore[no-untyped-def]
+        # The documented mistake: get_numbers without its arguments.
+        register("GEOMOBJECT/MESH/MESH_TAGS", lambda block, ctx: block.get_numbers())
+
+    with pytest.raises(HandlerError) as err:
+        _convert(SimpleNamespace(sceneconv_register_handlers=sceneconv_register_handlers),
+                 tmp_path)
+    line = _line_of(CUSTOM, "*MESH_TAGS {")
+    assert str(err.value).startswith(
+        f"{CUSTOM}:{line}:3: plugin 'probe', handling *GEOMOBJECT/MESH/MESH_TAGS: TypeError:")
+    assert (err.value.plugin, err.value.keyword_path, err.value.line) == (
+        "probe", "GEOMOBJECT/MESH/MESH_TAGS", line)
+
+
+def test_a_crashing_hook_names_its_plugin(tmp_path: Path) -> None:
+    @hookimpl
+    def sceneconv_emit(scene, writer, ctx):  # type: ignore[no-untyped-def]
+        return {}["missing"]
+
+    with pytest.raises(PluginError) as err:
+        _convert(SimpleNamespace(sceneconv_emit=sceneconv_emit), tmp_path)
+    assert "plugin 'probe' failed in sceneconv_emit: KeyError" in str(err.value)
+    assert err.value.plugin == "probe"
+    assert not (tmp_path / "out.ma").exists()
+
+
+class WeightsPlugin:
+    """Declares a list keyword the core has never heard of and reads it with ctx.parse."""
+
+    def __init__(self) -> None:
+        self.seen: list[tuple[np.ndarray, int, bool]] = []
+
+    @staticmethod
+    def weights(block, keyword, width, problem):  # type: ignore[no-untyped-def]
+        """A pure parse: the rows, and the process that parsed them."""
+        return parse_rows(block, keyword, width, problem), os.getpid()
+
+    @hookimpl
+    def sceneconv_register_handlers(self, register):  # type: ignore[no-untyped-def]
+        register.bulk_list("MESH_WEIGHTLIST", self.weights, "MESH_WEIGHT", 4)
+        register("GEOMOBJECT/MESH/MESH_WEIGHTLIST", self.read)
+        register("GEOMOBJECT/MESH/MESH_TAGS", self.tags, consumes=("MESH_TAG", "MESH_TAG_NOTE"))
+
+    def read(self, block, ctx):  # type: ignore[no-untyped-def]
+        table, pid = ctx.parse(block, self.weights, "MESH_WEIGHT", 4)
+        self.seen.append((table, pid, block.raw is not None and not block.children))
+        ctx.node.extras["weights.table"] = table
+
+    def tags(self, block, ctx):  # type: ignore[no-untyped-def]
+        for child in block.iter("MESH_TAG_NOTE"):
+            ctx.unhandled(child)
+
+
+WEIGHTS = [[0, 0.25, 0.5, 0.25], [1, 1.0, 0.0, 0.0], [2, 0.0, 0.0, 1.0]]
+
+
+def test_a_plugin_declares_a_new_bulk_list_and_reads_it_with_ctx_parse(tmp_path: Path) -> None:
+    plugin = WeightsPlugin()
+    report = _convert(plugin, tmp_path, parallel=False)
+    (table, pid, kept_raw), = plugin.seen
+    assert kept_raw  # the reader kept the body as one string, no child blocks
+    assert table.tolist() == WEIGHTS and pid == os.getpid()
+    unhandled = {u.path: u.count for u in report.unhandled.values()}
+    assert "GEOMOBJECT/MESH/MESH_WEIGHTLIST" not in unhandled
+    assert not any(p.startswith("GEOMOBJECT/MESH/MESH_WEIGHTLIST/") for p in unhandled)
+    # ctx.unhandled: the consumed note is reported under its full path, the tag is not
+    assert unhandled.get("GEOMOBJECT/MESH/MESH_TAGS/MESH_TAG_NOTE") == 1
+    assert "GEOMOBJECT/MESH/MESH_TAGS/MESH_TAG" not in unhandled
+
+
+@pytest.mark.skipif(not forking.available(), reason="needs fork on Linux with 2+ cores")
+def test_the_read_ahead_process_computes_a_declared_parse_and_changes_nothing(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(tuning, "READ_AHEAD_MIN_BYTES", 0)  # read ahead even a tiny file
+    monkeypatch.setattr(tuning, "READ_AHEAD_MIN_LEAD", 0)  # parse before sending each block
+    alone, ahead = WeightsPlugin(), WeightsPlugin()
+    report_alone = _convert(alone, tmp_path / "a", parallel=False)
+    report_ahead = _convert(ahead, tmp_path / "b", parallel=True)
+    (t1, pid1, _), = alone.seen
+    (t2, pid2, _), = ahead.seen
+    assert pid1 == os.getpid() and pid2 != os.getpid()  # parsed in the helper process
+    assert t2.tolist() == t1.tolist() == WEIGHTS
+    assert (tmp_path / "a" / "out.ma").read_bytes() == (tmp_path / "b" / "out.ma").read_bytes()
+    assert [str(p) for p in report_ahead.problems] == [str(p) for p in report_alone.problems]
+
+
+def test_a_disabled_plugins_list_is_read_as_blocks_and_reported_unhandled(tmp_path: Path) -> None:
+    """Without the plugin that declared it, a list is ordinary blocks: nothing is hidden."""
+    report = convert_file(CUSTOM, tmp_path / "out.ma", make_plugin_manager())
+    unhandled = {u.path: u.count for u in report.unhandled_roots()}
+    assert unhandled["GEOMOBJECT/MESH/MESH_WEIGHTLIST"] == 1
+    assert report.unhandled["GEOMOBJECT/MESH/MESH_WEIGHTLIST/MESH_WEIGHT"].count == 3
