@@ -87,6 +87,9 @@ class Node:
     parent: Node | None = None
     children: list[Node] = field(default_factory=list)
     maya_name: str = ""
+    #: The Maya DAG node type the hierarchy plugin creates for the node ("transform"; a
+    #: plugin may make it e.g. "joint" in ``sceneconv_scene_built``).
+    dag_type: str = "transform"
     shape_type: str | None = None  # Maya shape created under the transform, if any
     shape_name: str = ""
     mesh: Mesh | None = None

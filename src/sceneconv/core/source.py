@@ -77,11 +77,3 @@ def open_ase(path: str | Path) -> TextIO:
         raw.close()
         raise
 
-
-def text_stream(data: bytes, path: str = "<bytes>") -> TextIO:
-    """Same as :func:`open_ase` for bytes already in memory (tests, fuzzing)."""
-    check_header(data[:4096], path)
-    return io.TextIOWrapper(
-        io.BytesIO(data), encoding=detect_encoding(data[:4096]), errors="sceneconv-latin1",
-        newline=None,
-    )

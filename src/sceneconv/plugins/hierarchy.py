@@ -187,7 +187,7 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     blocks = []
     for node in nodes:
         parent = node.parent
-        block = writer.create_node("transform", node.maya_name,
+        block = writer.create_node(node.dag_type, node.maya_name,
                                    parent.maya_name if parent else None, dag=True)
         block.add_string_attr("aseName", "aseName")
         block.set_string(".aseName", node.name)
