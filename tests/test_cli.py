@@ -117,6 +117,9 @@ def test_strict_turns_repairs_into_failures(tmp_path):
      "-o", "x.ma"],                           # -o with several inputs
     ["convert", str(GOOD), "--up-axis", "x"],  # bad choice
     ["convert", str(GOOD), "--disable", "nosuch"],
+    ["convert", str(GOOD), "-p", "no_such_sceneconv_plugin_module"],  # -p: no such module
+    ["convert", str(GOOD), "--plugins-dir", "no/such/folder"],        # --plugins-dir: no folder
+    ["convert", str(GOOD), "--disable"],                              # flag without its value
 ])
 def test_usage_errors_exit_2(argv, capsys):
     assert main(argv) == 2

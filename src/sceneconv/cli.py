@@ -12,6 +12,7 @@ import glob
 import json
 import os
 import sys
+import traceback
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -45,11 +46,46 @@ def _names(values: list[str] | None) -> list[str]:
     return out
 
 
+def _debug() -> bool:
+    return bool(os.environ.get("SCENECONV_DEBUG"))
+
+
+def _traceback(exc: BaseException) -> str:
+    return "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
+
+
+def _print_error(err: Console, text: str, exc: BaseException | None = None) -> None:
+    """One error line on stderr; with ``SCENECONV_DEBUG`` set, ``exc``'s traceback after it."""
+    err.print(escape(text), highlight=False, soft_wrap=True)
+    if exc is not None and _debug():
+        sys.stderr.write(_traceback(exc))
+        sys.stderr.flush()
+
+
 def _plugin_flags(p: argparse.ArgumentParser) -> None:
     p.add_argument("--enable", action="append", metavar="NAME",
                    help="turn on an opt-in plugin (repeatable, or comma-separated)")
     p.add_argument("--disable", action="append", metavar="NAME",
                    help="block a plugin before it loads (repeatable, or comma-separated)")
+    p.add_argument("-p", "--plugin", action="append", metavar="MODULE", dest="modules",
+                   help="import MODULE (a dotted name on the Python path) and load it as a "
+                        "plugin named MODULE (repeatable, or comma-separated)")
+    p.add_argument("--plugins-dir", action="append", metavar="DIR", dest="plugins_dirs",
+                   help="load every *.py file directly in DIR not starting with _ as a plugin "
+                        "named after the file (repeatable)")
+
+
+class _PreParser(argparse.ArgumentParser):
+    """Pass 1 of the command line: it never prints or exits; pass 2 reports every error."""
+
+    def error(self, message: str):  # type: ignore[override]
+        raise argparse.ArgumentError(None, message)
+
+
+def _plugin_kwargs(ns: argparse.Namespace) -> dict[str, list[str]]:
+    """The ``make_plugin_manager`` arguments the plugin-selecting flags give."""
+    return {"disable": _names(ns.disable), "enable": _names(ns.enable),
+            "modules": _names(ns.modules), "plugins_dirs": list(ns.plugins_dirs or ())}
 
 
 def _build_parser(pm: SceneconvPluginManager | None) -> argparse.ArgumentParser:
@@ -79,7 +115,11 @@ def _build_parser(pm: SceneconvPluginManager | None) -> argparse.ArgumentParser:
     if pm is not None:
         for impl in pm.hook.sceneconv_add_options.get_hookimpls():
             group = conv.add_argument_group(f"plugin {impl.plugin_name}")
-            impl.function(group=group)
+            try:
+                impl.function(group=group)
+            except Exception as exc:  # a clashing option name, a crash: the plugin's fault
+                raise PluginError(f"plugin {impl.plugin_name!r} failed to add its options: "
+                                  f"{type(exc).__name__}: {exc}") from exc
 
     info = sub.add_parser("info", help="what an .ase file holds and which plugin reads what")
     info.add_argument("input", metavar="INPUT")
@@ -134,10 +174,10 @@ def _outputs(args: argparse.Namespace, files: list[tuple[Path, Path]]) -> list[t
 _WORKER_PM: SceneconvPluginManager | None = None
 
 
-def _init_worker(disable: list[str], enable: list[str]) -> None:
+def _init_worker(plugin_kwargs: dict[str, list[str]]) -> None:
     # A plugin manager cannot be pickled: each worker process builds its own from the names.
     global _WORKER_PM
-    _WORKER_PM = make_plugin_manager(disable=disable, enable=enable)
+    _WORKER_PM = make_plugin_manager(**plugin_kwargs)
 
 
 def _convert_one(src: Path, dst: Path, options: Options,
@@ -149,7 +189,10 @@ def _convert_one(src: Path, dst: Path, options: Options,
     except InputError as exc:
         return failure_report(src, exc), "input", str(exc)
     except PluginError as exc:
-        return failure_report(src, exc), "plugin", str(exc)
+        # A traceback cannot cross from a worker process: with SCENECONV_DEBUG it travels
+        # as text in the message.
+        message = str(exc) + ("\n" + _traceback(exc).rstrip() if _debug() else "")
+        return failure_report(src, exc), "plugin", message
     except OSError as exc:
         return failure_report(src, exc), "os", f"{src}: cannot write {dst}: {exc.strerror or exc}"
 
@@ -157,7 +200,8 @@ def _convert_one(src: Path, dst: Path, options: Options,
 def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console) -> int:
     pairs = _outputs(args, expand_inputs(args.inputs))
     known = {"inputs", "output", "out_dir", "up_axis", "strict", "skip_existing", "json",
-             "quiet", "enable", "disable", "verb", "jobs", "one_process"}
+             "quiet", "enable", "disable", "modules", "plugins_dirs", "verb", "jobs",
+             "one_process"}
     plugin_opts = {k: v for k, v in vars(args).items() if k not in known}
     pairs = [(s, d) for s, d in pairs if not (args.skip_existing and d.exists())]
     jobs = max(1, min(args.jobs or 1, len(pairs)))
@@ -171,7 +215,7 @@ def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console)
     from concurrent.futures import ProcessPoolExecutor
 
     with ProcessPoolExecutor(max_workers=jobs, initializer=_init_worker,
-                             initargs=(_names(args.disable), _names(args.enable))) as pool:
+                             initargs=(_plugin_kwargs(args),)) as pool:
         # map() keeps input order, so reports and messages come out as with -j 1.
         results = pool.map(_convert_one, [s for s, _ in pairs], [d for _, d in pairs],
                            [options] * len(pairs))
@@ -187,7 +231,9 @@ def _collect(results: Any, args: argparse.Namespace, err: Console) -> int:
             if not args.quiet:
                 _print_summary(report, err)
         elif outcome == "plugin":
-            err.print(f"[red]internal error[/red] {escape(message)}", highlight=False, soft_wrap=True)
+            err.print(f"[red]internal error[/red] {escape(message)}"
+                      + ("" if _debug() else " (set SCENECONV_DEBUG=1 for a traceback)"),
+                      highlight=False, soft_wrap=True)
             code = ExitCode.INTERNAL_ERROR
         else:
             label = "[red]error[/red] " if outcome == "input" else "error "
@@ -285,19 +331,31 @@ def main(argv: Sequence[str] | None = None) -> int:
     # Messages quote the input (names, tokens): never let rich read them as markup/emoji.
     err = Console(stderr=True, emoji=False)
     out = Console(emoji=False)
+    hint = "" if _debug() else " (set SCENECONV_DEBUG=1 for a traceback)"
     # Pass 1: only the plugin-selecting flags, so plugins can add their own options.
-    pre = argparse.ArgumentParser(add_help=False)
+    pre = _PreParser(add_help=False)
     _plugin_flags(pre)
-    known, _ = pre.parse_known_args(argv)
     try:
-        pm = make_plugin_manager(disable=_names(known.disable), enable=_names(known.enable))
-    except UsageError as exc:
-        err.print(escape(f"sceneconv: error: {exc}"), highlight=False, soft_wrap=True)
-        return int(ExitCode.USAGE_ERROR)
+        known, _ = pre.parse_known_args(argv)
+    except argparse.ArgumentError:  # e.g. --disable without a name: pass 2 reports it
+        known = pre.parse_known_args([])[0]
+    try:
+        pm = make_plugin_manager(**_plugin_kwargs(known))
+        parser = _build_parser(pm)
     except SceneconvError as exc:
-        err.print(escape(f"sceneconv: plugin error: {exc}"), highlight=False, soft_wrap=True)
+        if "--version" in argv:  # the version needs no plugin
+            try:
+                _build_parser(None).parse_args(argv)
+            except SystemExit as stop:
+                return int(stop.code or 0)
+        if isinstance(exc, UsageError):
+            _print_error(err, f"sceneconv: error: {exc}")
+            return int(ExitCode.USAGE_ERROR)
+        _print_error(err, f"sceneconv: plugin error: {exc}{hint}", exc)
         return int(ExitCode.INTERNAL_ERROR)
-    parser = _build_parser(pm)
+    except Exception as exc:  # noqa: BLE001 - a bug while loading: exit 3, as below
+        _print_error(err, f"sceneconv: internal error: {type(exc).__name__}: {exc}{hint}", exc)
+        return int(ExitCode.INTERNAL_ERROR)
     try:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
@@ -309,20 +367,19 @@ def main(argv: Sequence[str] | None = None) -> int:
             return _info(args, pm, out)
         return _plugins(args, pm, out)
     except UsageError as exc:
-        err.print(escape(f"sceneconv: error: {exc}"), highlight=False, soft_wrap=True)
+        _print_error(err, f"sceneconv: error: {exc}")
         return int(ExitCode.USAGE_ERROR)
     except InputError as exc:
         err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
         return int(ExitCode.CONVERSION_FAILED)
+    except PluginError as exc:
+        _print_error(err, f"sceneconv: plugin error: {exc}{hint}", exc)
+        return int(ExitCode.INTERNAL_ERROR)
     except KeyboardInterrupt:
         err.print("interrupted")
         return int(ExitCode.INTERRUPTED)
-    except Exception as exc:  # noqa: BLE001 - the CLI's last line: no traceback for users
-        err.print(escape(f"sceneconv: internal error: {type(exc).__name__}: {exc}"
-                  + ("" if os.environ.get("SCENECONV_DEBUG") else
-                     " (set SCENECONV_DEBUG=1 for a traceback)")), highlight=False, soft_wrap=True)
-        if os.environ.get("SCENECONV_DEBUG"):
-            raise
+    except Exception as exc:  # noqa: BLE001 - the CLI's last line: a traceback only on request
+        _print_error(err, f"sceneconv: internal error: {type(exc).__name__}: {exc}{hint}", exc)
         return int(ExitCode.INTERNAL_ERROR)
 
 

@@ -1,16 +1,26 @@
-"""Building the plugin manager: entry points, ``--disable``, ``--enable``.
+"""Building the plugin manager: entry points, ``-p``, ``--plugins-dir``, ``--disable``,
+``--enable``.
 
-Every plugin, built-in or not, comes from the ``sceneconv`` entry-point group. Blocked
-plugins are never imported. A plugin module that sets ``SCENECONV_OPT_IN = True`` is
-imported but only registered when ``--enable``-d. Unknown names are a usage error
-(pluggy would silently ignore them).
+Installed plugins, built-in or not, come from the ``sceneconv`` entry-point group. A plugin
+can also be loaded without packaging it: by module name (``-p MODULE``, named after the
+module's dotted name) or from a folder (``--plugins-dir DIR``: every ``*.py`` file directly
+in it whose name does not start with ``_``, named after the file's stem). Blocked plugins
+are never imported. A plugin module that sets ``SCENECONV_OPT_IN = True`` is imported but
+only registered when ``--enable``-d. Unknown names, missing modules or folders and name
+clashes are usage errors (pluggy would silently ignore or replace them).
 """
 
 from __future__ import annotations
 
+import hashlib
+import importlib
 import importlib.metadata as md
+import importlib.util
+import re
+import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from types import ModuleType
 from typing import Any
 
@@ -28,7 +38,7 @@ ESSENTIAL = ("scene", "hierarchy")
 @dataclass(slots=True)
 class PluginInfo:
     name: str
-    source: str  # "built-in" or the distribution's name
+    source: str  # "built-in", the distribution's name, "-p" or "--plugins-dir DIR"
     version: str
     enabled: bool
     opt_in: bool = False
@@ -91,22 +101,136 @@ def available_plugin_names() -> list[str]:
     return [ep.name for ep in _entry_points()]
 
 
+NOT_INSTALLED = (
+    "sceneconv's built-in plugins are not registered (the 'sceneconv' entry-point group has "
+    "no {missing}), so nothing would be converted: sceneconv is running from a source checkout "
+    "that was never installed. Install it: 'python3 -m pip install -e .' from the checkout, "
+    "or 'pip install sceneconv'")
+
+
+@dataclass(slots=True)
+class _LocalPlugin:
+    """A plugin loaded without packaging: ``-p MODULE`` or a file of ``--plugins-dir DIR``."""
+
+    name: str
+    source: str  # "-p" or "--plugins-dir DIR"
+    module: str = ""  # the dotted module name (-p)
+    path: Path | None = None  # the file (--plugins-dir)
+
+    def describe(self) -> str:
+        return f"-p {self.module}" if self.path is None else f"{self.path} ({self.source})"
+
+
+def _local_plugins(modules: Sequence[str], plugins_dirs: Sequence[str | Path]) -> list[_LocalPlugin]:
+    """What ``-p`` and ``--plugins-dir`` name, without importing anything."""
+    found: list[_LocalPlugin] = []
+    for module in modules:
+        if not re.fullmatch(r"[^\W\d]\w*(\.[^\W\d]\w*)*", module):
+            raise UsageError(f"-p {module}: not a dotted module name (for a file use "
+                             "--plugins-dir with its folder)")
+        if all(p.module != module for p in found):
+            found.append(_LocalPlugin(module, "-p", module=module))
+    seen_dirs: set[Path] = set()
+    for folder in plugins_dirs:
+        d = Path(folder)
+        if not d.is_dir():
+            what = "not a folder" if d.exists() else "no such folder"
+            raise UsageError(f"--plugins-dir {folder}: {what}")
+        if d.resolve() in seen_dirs:
+            continue
+        seen_dirs.add(d.resolve())
+        for f in sorted(d.glob("*.py")):
+            if f.is_file() and not f.name.startswith("_"):
+                found.append(_LocalPlugin(f.stem, f"--plugins-dir {folder}", path=f))
+    return found
+
+
+def _import_local(plugin: _LocalPlugin) -> ModuleType:
+    if plugin.path is None:
+        try:
+            return importlib.import_module(plugin.module)
+        except ModuleNotFoundError as exc:
+            missing = exc.name or ""
+            if plugin.module == missing or plugin.module.startswith(missing + "."):
+                raise UsageError(f"-p {plugin.module}: no module named {missing!r} on the "
+                                 "Python path (set PYTHONPATH, or use --plugins-dir)") from exc
+            raise PluginError(f"plugin {plugin.name!r} (-p {plugin.module}) failed to import: "
+                              f"{type(exc).__name__}: {exc}") from exc
+        except (Exception, SystemExit) as exc:
+            raise PluginError(f"plugin {plugin.name!r} (-p {plugin.module}) failed to import: "
+                              f"{type(exc).__name__}: {exc}") from exc
+    # A module name unique per folder: two folders' plugin.py never replace each other.
+    folder = str(plugin.path.resolve().parent)
+    digest = hashlib.sha1(folder.encode()).hexdigest()[:12]
+    stem = re.sub(r"\W", "_", plugin.path.stem)
+    modname = f"_sceneconv_plugins_dir_{digest}_{stem}"
+    spec = importlib.util.spec_from_file_location(modname, plugin.path)
+    if spec is None or spec.loader is None:
+        raise PluginError(f"plugin {plugin.name!r}: cannot load {plugin.path}")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules[modname] = module
+    try:
+        spec.loader.exec_module(module)
+    except (Exception, SystemExit) as exc:
+        sys.modules.pop(modname, None)
+        raise PluginError(f"plugin {plugin.name!r} ({plugin.source}) failed to load "
+                          f"{plugin.path}: {type(exc).__name__}: {exc}") from exc
+    return module
+
+
+def _register(pm: SceneconvPluginManager, plugin: Any, name: str, source: str,
+              version: str) -> None:
+    other = pm.get_name(plugin)
+    if other is not None:
+        raise UsageError(f"plugin {name!r} ({source}) is the same module as plugin {other!r}, "
+                         "already loaded")
+    try:
+        pm.add_plugin(plugin, name, source, version)
+    except pluggy.PluginValidationError as exc:
+        raise PluginError(f"plugin {name!r} ({source}): {exc}") from exc
+
+
 def make_plugin_manager(
     disable: Iterable[str] = (),
     enable: Iterable[str] = (),
     plugins: Sequence[tuple[str, ModuleType | object]] = (),
     autoload: bool = True,
+    modules: Sequence[str] = (),
+    plugins_dirs: Sequence[str | Path] = (),
 ) -> SceneconvPluginManager:
     """Build the manager for one run.
 
     :param disable: plugin names to block before anything is imported.
     :param enable: opt-in plugin names to turn on.
     :param plugins: extra ``(name, plugin object)`` pairs (tests, embedding applications).
-    :param autoload: load the entry-point group (turn off for fully controlled tests).
+    :param autoload: load the entry-point group (turn off for fully controlled tests). With
+        it on, the group must hold the built-in essential plugins, else sceneconv is not
+        installed and :class:`UsageError` says how to install it.
+    :param modules: dotted module names to import and register (``-p``), each named after
+        its dotted name.
+    :param plugins_dirs: folders whose ``*.py`` files (not starting with ``_``) are loaded
+        and registered (``--plugins-dir``), each named after its file's stem.
+    :raises UsageError: an unknown, clashing or essential name, a missing module or folder.
+    :raises PluginError: a plugin that fails to import or has a bad hook.
     """
     disable, enable = list(disable), list(enable)
     eps = _entry_points() if autoload else []
-    known = {ep.name for ep in eps} | {name for name, _ in plugins}
+    if autoload:
+        missing = [n for n in ESSENTIAL if n not in {ep.name for ep in eps}]
+        if missing:
+            raise UsageError(NOT_INSTALLED.format(missing=" or ".join(map(repr, missing))))
+    local = _local_plugins(modules, plugins_dirs)
+    owners: dict[str, str] = {}
+    for ep in eps:
+        owners[ep.name] = f"the installed plugin {ep.name!r} ({_source(ep)[0]})"
+    for name, _ in plugins:
+        owners.setdefault(name, f"the in-process plugin {name!r}")
+    for lp in local:
+        if lp.name in owners:
+            raise UsageError(f"plugin name {lp.name!r} of {lp.describe()} clashes with "
+                             f"{owners[lp.name]}; rename one of them")
+        owners[lp.name] = lp.describe()
+    known = set(owners)
     for name in (*disable, *enable):
         if name not in known:
             hint = ", ".join(sorted(known)) or "none"
@@ -122,11 +246,10 @@ def make_plugin_manager(
         pm.set_blocked(name)
     for ep in eps:
         source, version = _source(ep)
-        if name_blocked := ep.name in disable:
+        if ep.name in disable:
             pm.infos[ep.name] = PluginInfo(ep.name, source, version, enabled=False,
                                            reason="disabled")
             continue
-        del name_blocked
         try:
             module = ep.load()
         except Exception as exc:  # a broken third-party plugin must not look like our bug
@@ -135,7 +258,19 @@ def make_plugin_manager(
             pm.infos[ep.name] = PluginInfo(ep.name, source, version, enabled=False,
                                            opt_in=True, reason="opt-in (use --enable)")
             continue
-        pm.add_plugin(module, ep.name, source, version)
+        _register(pm, module, ep.name, source, version)
+    for lp in local:
+        if lp.name in disable:  # never imported
+            pm.infos[lp.name] = PluginInfo(lp.name, lp.source, "", enabled=False,
+                                           reason="disabled")
+            continue
+        module = _import_local(lp)
+        version = str(getattr(module, "__version__", "") or "")
+        if getattr(module, "SCENECONV_OPT_IN", False) and lp.name not in enable:
+            pm.infos[lp.name] = PluginInfo(lp.name, lp.source, version, enabled=False,
+                                           opt_in=True, reason="opt-in (use --enable)")
+            continue
+        _register(pm, module, lp.name, lp.source, version)
     for name, plugin in plugins:
         if name in disable:
             continue

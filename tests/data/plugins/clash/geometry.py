@@ -1,0 +1,3 @@
+"""Named like the built-in 'geometry' plugin: the clash is found before this is imported."""
+
+raise RuntimeError("clash/geometry.py must not be imported")

@@ -1,0 +1,1 @@
+"""Same file name as folder/motionblur.py: loading both folders is a name clash."""
