@@ -81,7 +81,7 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
 def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     """Every block has been dispatched. Resolve what needs the whole file.
 
-    The hierarchy plugin runs first (``tryfirst``): it links parents, breaks cycles and
+    The hierarchy plugin runs first (``tryfirst``): it links parents (a cycle is an error) and
     assigns every node its unique Maya name (``node.maya_name``). Plugins that name Maya
     nodes of their own do it here too, through ``ctx.names.claim``. A plugin that will
     connect a node's channels adds their short names to ``node.driven`` here (a Maya plug
