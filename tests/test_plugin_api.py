@@ -145,3 +145,19 @@ def test_a_disabled_plugins_list_is_read_as_blocks_and_reported_unhandled(tmp_pa
     unhandled = {u.path: u.count for u in report.unhandled_roots()}
     assert unhandled["GEOMOBJECT/MESH/MESH_WEIGHTLIST"] == 1
     assert report.unhandled["GEOMOBJECT/MESH/MESH_WEIGHTLIST/MESH_WEIGHT"].count == 3
+
+
+def test_the_cli_names_the_crashing_p_plugin_and_the_input_line(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture) -> None:
+    from sceneconv.cli import main
+
+    monkeypatch.syspath_prepend(str(Path(__file__).parent / "data" / "plugins"))
+    sample = Path(__file__).resolve().parents[1] / "src" / "sceneconv" / "samples" / "sample_scene.ase"
+    out = tmp_path / "out.ma"
+    code = main(["convert", str(sample), "-o", str(out), "-p", "sceneconv_test_get_numbers"])
+    err = capsys.readouterr().err
+    line = _line_of(sample, "*PROP_MOTIONBLUR")
+    assert code == 3 and not out.exists()
+    assert (f"{sample}:{line}:2: plugin 'sceneconv_test_get_numbers', handling"
+            " *GEOMOBJECT/PROP_MOTIONBLUR: TypeError: Block.get_numbers() missing 2 required"
+            " positional arguments") in " ".join(err.split())

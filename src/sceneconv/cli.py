@@ -231,7 +231,7 @@ def _collect(results: Any, args: argparse.Namespace, err: Console) -> int:
             if not args.quiet:
                 _print_summary(report, err)
         elif outcome == "plugin":
-            err.print(f"[red]internal error[/red] {escape(message)}"
+            err.print(f"[red]plugin error[/red] {escape(message)}"
                       + ("" if _debug() else " (set SCENECONV_DEBUG=1 for a traceback)"),
                       highlight=False, soft_wrap=True)
             code = ExitCode.INTERNAL_ERROR
