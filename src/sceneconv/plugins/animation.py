@@ -31,12 +31,13 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
-from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_rows, Scene,
-                             Node, decompose, decompose_stack, euler_xyz, MaWriter,
-                             AseSyntaxError)
+from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
+                              Node, Scene, decompose_arrays, decompose_stack, euler_xyz,
+                              hookimpl, parse_rows)
 from sceneconv.plugins import animation_math as am
 
 # controller block -> (channel, interpolation, row keyword, numbers per row, bulk?)
@@ -222,18 +223,19 @@ def _eval_times(tracks: dict[str, am.Track], start: float, end: float, tpf: floa
     return np.unique(np.concatenate(out))
 
 
-def _lead(track: am.Track, t: float, start: float) -> float | None:
-    """Before a late first key: blend weight from the NODE_TM pose (0) to the first key (1).
+def _lead(track: am.Track, t: np.ndarray, start: float) -> np.ndarray | None:
+    """Before a late first key: blend weights (T,) from the NODE_TM pose (0) to the first
+    key (1), NaN at ticks from the first key on; None when the track has no late start.
 
     The pose holds from the scene start until ``lead_from`` (one sample step before the
     first sample of a sampled track, the scene start otherwise)."""
     t0 = float(track.times[0])
-    if t >= t0 or t0 <= start:
+    if t0 <= start:
         return None
     t_from = max(float(track.extra.get("lead_from", start)), start)
-    if t <= t_from:
-        return 0.0
-    return (t - t_from) / (t0 - t_from)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ramp = np.where(t <= t_from, 0.0, (t - t_from) / (t0 - t_from))
+    return np.where(t < t0, ramp, np.nan)
 
 
 def sample_step(scene: Scene) -> float | None:
@@ -270,34 +272,38 @@ def local_matrices(node: Node, times: np.ndarray, start: float) -> np.ndarray:
     tracks: dict[str, am.Track] = node.extras.get("animation.tracks", {})
     p_static, q_static, pos_static, sign = _static_parts(node.local_max())
     pos_t, rot_t, scl_t = tracks.get("pos"), tracks.get("rot"), tracks.get("scale")
-    q_static4 = am.quat_from_matrix(q_static[None])[0]
-    rot_q = am.quat_from_matrix(rot_t.values) if rot_t is not None else None
-    if scl_t is not None:
-        scl_axes = am.quat_from_matrix(scl_t.axes)
-        first_stretch = sign * am.scale_matrix(scl_t.values[0], scl_t.axes[0])
     n = len(times)
-    pos = np.broadcast_to(pos_static, (n, 3)).copy()
-    stretch = np.broadcast_to(p_static, (n, 3, 3)).copy()
-    quats = np.empty((n, 4)) if rot_t is not None else None
-    for k, t in enumerate(times):
-        t = float(t)
-        if pos_t is not None:
-            a = _lead(pos_t, t, start)
-            pos[k] = (pos_static + a * (pos_t.values[0] - pos_static) if a is not None
-                      else am.eval_vector(pos_t, pos_t.values, t))
-        if rot_t is not None:
-            a = _lead(rot_t, t, start)
-            quats[k] = (am.slerp(q_static4, rot_q[0], a) if a is not None
-                        else am.eval_rotation(rot_t, rot_q, t))
-        if scl_t is not None:
-            a = _lead(scl_t, t, start)
-            if a is not None:
-                stretch[k] = p_static + a * (first_stretch - p_static)
-            else:
-                f = am.eval_vector(scl_t, scl_t.values, t)
-                ax = am.eval_rotation(_as_linear(scl_t), scl_axes, t)
-                stretch[k] = sign * am.scale_matrix(f, am.matrix_from_quat(ax[None])[0])
-    rot = am.matrix_from_quat(quats) if quats is not None else np.broadcast_to(q_static, (n, 3, 3))
+    if pos_t is not None:
+        pos = am.eval_vector(pos_t, pos_t.values, times)
+        a = _lead(pos_t, times, start)
+        if a is not None:
+            early = ~np.isnan(a)
+            pos[early] = pos_static + a[early, None] * (pos_t.values[0] - pos_static)
+    else:
+        pos = np.broadcast_to(pos_static, (n, 3))
+    if rot_t is not None:
+        rot_q = am.quat_from_matrix(rot_t.values)
+        quats = am.eval_rotation(rot_t, rot_q, times)
+        a = _lead(rot_t, times, start)
+        if a is not None:
+            early = ~np.isnan(a)
+            q_static4 = am.quat_from_matrix(q_static[None])[0]
+            quats[early] = am.slerp(np.broadcast_to(q_static4, (int(early.sum()), 4)),
+                                    np.broadcast_to(rot_q[0], (int(early.sum()), 4)), a[early])
+        rot = am.matrix_from_quat(quats)
+    else:
+        rot = np.broadcast_to(q_static, (n, 3, 3))
+    if scl_t is not None:
+        f = am.eval_vector(scl_t, scl_t.values, times)
+        ax = am.eval_rotation(_as_linear(scl_t), am.quat_from_matrix(scl_t.axes), times)
+        stretch = sign * am.scale_matrix(f, am.matrix_from_quat(ax))
+        a = _lead(scl_t, times, start)
+        if a is not None:
+            early = ~np.isnan(a)
+            first_stretch = sign * am.scale_matrix(scl_t.values[0], scl_t.axes[0])
+            stretch[early] = p_static + a[early, None, None] * (first_stretch - p_static)
+    else:
+        stretch = np.broadcast_to(p_static, (n, 3, 3))
     out = np.zeros((n, 4, 4))
     out[:, :3, :3] = stretch @ rot
     out[:, 3, :3] = pos
@@ -309,23 +315,45 @@ def _as_linear(track: am.Track) -> am.Track:
     return am.Track(track.channel, "linear", track.times, track.values)
 
 
-def _node_curves(node: Node, ctx: ConvertContext, bake: bool) -> list[Curve]:
+def _channels(nodes: list[Node], ctx: ConvertContext, bake: bool) -> list[Any]:
+    """Maya t, r (Euler-filtered), s and shear at the evaluation times of every animated
+    node, computed for all nodes at once: each node's keys are a slice of one stack, so
+    the axis change, the decomposition and the Euler filter are a few whole-array steps
+    instead of a few dozen tiny ones per node."""
     info = ctx.scene.info
     tpf = float(info.ticks_per_frame or 160)
     start, end = info.first_frame * tpf, info.last_frame * tpf
-    tracks = node.extras["animation.tracks"]
-    times = _eval_times(tracks, start, end, tpf, bake)
-    parent = node.parent
-    parent_native = None if parent is None else parent.native_axes
-    local = ctx.axes.local(local_matrices(node, times, start), node.native_axes, parent_native)
-    static = decompose(ctx.axes.local(node.local_max(), node.native_axes, parent_native))
-    t, rot, s, shear = decompose_stack(local)
-    r = am.unwrap_euler(euler_xyz(rot), seed=np.array(static.rotate))
-    if np.abs(shear - np.array(static.shear)).max() > 1e-5:
+    times = [_eval_times(n.extras["animation.tracks"], start, end, tpf, bake) for n in nodes]
+    counts = np.array([len(t) for t in times])
+    offsets = np.concatenate([[0], np.cumsum(counts)])
+    native = np.array([n.native_axes for n in nodes])
+    parent_native = np.array([-1 if n.parent is None else int(n.parent.native_axes)
+                              for n in nodes])
+    local = ctx.axes.local_many(
+        np.concatenate([local_matrices(n, t, start) for n, t in zip(nodes, times)]),
+        np.repeat(native, counts), np.repeat(parent_native, counts))
+    st_t, st_r, st_s, st_sh = decompose_arrays(
+        ctx.axes.local_many(np.stack([n.local_max() for n in nodes]), native, parent_native))
+    t, rot, scale, shear = decompose_stack(local)
+    euler = euler_xyz(rot)
+    # The Euler filter runs key by key: pad every node's keys to the longest (with its
+    # last key), filter all nodes together, take each node's own keys back.
+    width = int(counts.max())
+    pad = np.minimum(offsets[:-1, None] + np.arange(width), offsets[1:, None] - 1)
+    filtered = am.unwrap_euler(euler[pad], st_r)
+    keep = np.arange(width) < counts[:, None]
+    r = filtered[keep]
+    return [times, offsets, t, r, scale, shear, (st_t, st_r, st_s, st_sh), tpf]
+
+
+def _node_curves(k: int, node: Node, channels: list[Any], ctx: ConvertContext) -> list[Curve]:
+    times, offsets, t, r, s, shear, (st_t, st_r, st_s, st_sh), tpf = channels
+    a, b = offsets[k], offsets[k + 1]
+    if np.abs(shear[a:b] - st_sh[k]).max() > 1e-5:
         ctx.problem(f"animation of {node.name!r} shears its transform (non-uniform scale under"
                     " a rotated child); the shear is kept at its NODE_TM value", node)
-    columns = {"t": (t, static.translate), "r": (r, static.rotate), "s": (s, static.scale)}
-    frames = times / tpf
+    columns = {"t": (t[a:b], st_t[k]), "r": (r[a:b], st_r[k]), "s": (s[a:b], st_s[k])}
+    frames = times[k] / tpf
     curves = []
     for j, (long, short, ctype) in enumerate(CHANNELS):
         values, rest = columns[short[0]]
@@ -358,10 +386,14 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
         for node in scene.nodes:
             for track in node.extras.get("animation.tracks", {}).values():
                 hold_gaps(track, step, start)
+    animated = [node for node in scene.nodes if node.extras.get("animation.tracks")]
+    channels = _channels(animated, ctx, bake) if animated else []
+    index = {id(node): k for k, node in enumerate(animated)}
     curves: list[Curve] = []
-    for node in scene.nodes:
-        if node.extras.get("animation.tracks"):
-            curves.extend(_node_curves(node, ctx, bake))
+    for node in scene.nodes:  # names claimed in node order, as before
+        k = index.get(id(node))
+        if k is not None:
+            curves.extend(_node_curves(k, node, channels, ctx))
             ctx.report.count("animated nodes")
         vis = _visibility_curve(node, ctx)
         if vis is not None:

@@ -48,38 +48,45 @@ def axis_angle_matrix(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
 
 
 def accumulate(increments: np.ndarray) -> np.ndarray:
-    """(K, 3, 3) increments -> (K, 3, 3) orientations ``A_k = A_{k-1} @ M_k``."""
-    out = np.empty_like(increments)
-    acc = np.eye(3)
-    for k, m in enumerate(increments):
-        acc = acc @ m
-        out[k] = acc
+    """(K, 3, 3) increments -> (K, 3, 3) orientations ``A_k = A_{k-1} @ M_k``.
+
+    A parallel prefix product (log2 K batched matmuls instead of K small ones): after the
+    pass with ``step``, ``out[k]`` is the product of ``M_{k-2*step+1} .. M_k``."""
+    out = np.array(increments, dtype=np.float64)
+    step = 1
+    while step < len(out):
+        out[step:] = out[:-step] @ out[step:]
+        step *= 2
     return out
 
 
 def quat_from_matrix(m: np.ndarray) -> np.ndarray:
-    """(K, 3, 3) row-vector rotations -> (K, 4) unit quaternions (w, x, y, z), sign-continuous."""
-    r = np.swapaxes(np.asarray(m, dtype=np.float64), -1, -2)  # column-vector form
-    out = np.empty((r.shape[0], 4))
-    for k, a in enumerate(r):
-        tr = a[0, 0] + a[1, 1] + a[2, 2]
-        if tr > 0:
-            s = np.sqrt(tr + 1.0) * 2
-            q = [0.25 * s, (a[2, 1] - a[1, 2]) / s, (a[0, 2] - a[2, 0]) / s, (a[1, 0] - a[0, 1]) / s]
-        elif a[0, 0] > a[1, 1] and a[0, 0] > a[2, 2]:
-            s = np.sqrt(1.0 + a[0, 0] - a[1, 1] - a[2, 2]) * 2
-            q = [(a[2, 1] - a[1, 2]) / s, 0.25 * s, (a[0, 1] + a[1, 0]) / s, (a[0, 2] + a[2, 0]) / s]
-        elif a[1, 1] > a[2, 2]:
-            s = np.sqrt(1.0 + a[1, 1] - a[0, 0] - a[2, 2]) * 2
-            q = [(a[0, 2] - a[2, 0]) / s, (a[0, 1] + a[1, 0]) / s, 0.25 * s, (a[1, 2] + a[2, 1]) / s]
-        else:
-            s = np.sqrt(1.0 + a[2, 2] - a[0, 0] - a[1, 1]) * 2
-            q = [(a[1, 0] - a[0, 1]) / s, (a[0, 2] + a[2, 0]) / s, (a[1, 2] + a[2, 1]) / s, 0.25 * s]
-        out[k] = q
+    """(K, 3, 3) row-vector rotations -> (K, 4) unit quaternions (w, x, y, z), sign-continuous.
+
+    Shepperd's method: of the four formulas, the one whose divisor is largest (the trace,
+    or the largest diagonal element) is used for each matrix."""
+    a = np.swapaxes(np.asarray(m, dtype=np.float64), -1, -2)  # column-vector form
+    d0, d1, d2 = a[:, 0, 0], a[:, 1, 1], a[:, 2, 2]
+    tr = d0 + d1 + d2
+    which = np.where(tr > 0, 0, np.where((d0 > d1) & (d0 > d2), 1, np.where(d1 > d2, 2, 3)))
+    root = np.stack([tr + 1.0, 1.0 + d0 - d1 - d2, 1.0 + d1 - d0 - d2, 1.0 + d2 - d0 - d1], 1)
+    s = np.sqrt(np.take_along_axis(root, which[:, None], 1)[:, 0]) * 2
+    xy, yx = a[:, 0, 1], a[:, 1, 0]
+    xz, zx = a[:, 0, 2], a[:, 2, 0]
+    yz, zy = a[:, 1, 2], a[:, 2, 1]
+    q = np.stack([
+        np.stack([0.25 * s, (zy - yz) / s, (xz - zx) / s, (yx - xy) / s], 1),
+        np.stack([(zy - yz) / s, 0.25 * s, (xy + yx) / s, (xz + zx) / s], 1),
+        np.stack([(xz - zx) / s, (xy + yx) / s, 0.25 * s, (yz + zy) / s], 1),
+        np.stack([(yx - xy) / s, (xz + zx) / s, (yz + zy) / s, 0.25 * s], 1),
+    ], 1)
+    out = q[np.arange(len(q)), which]
     out /= np.linalg.norm(out, axis=1, keepdims=True)
-    for k in range(1, len(out)):  # shortest path between neighbours
-        if np.dot(out[k], out[k - 1]) < 0:
-            out[k] = -out[k]
+    # Shortest path between neighbours: flip where the running sign says so.
+    if len(out) > 1:
+        turn = np.ones(len(out))
+        turn[1:] = np.where((out[1:] * out[:-1]).sum(axis=1) < 0, -1.0, 1.0)
+        out *= np.cumprod(turn)[:, None]
     return out
 
 
@@ -122,15 +129,22 @@ def _qexp(v: np.ndarray) -> np.ndarray:
     return np.concatenate([[np.cos(n)], np.sin(n) * v / n])
 
 
-def slerp(a: np.ndarray, b: np.ndarray, u: float) -> np.ndarray:
-    d = float(np.dot(a, b))
-    if d < 0:
-        b, d = -b, -d
-    if d > 1 - 1e-12:
-        q = a + u * (b - a)
-        return q / np.linalg.norm(q)
-    th = np.arccos(min(d, 1.0))
-    return (np.sin((1 - u) * th) * a + np.sin(u * th) * b) / np.sin(th)
+def slerp(a: np.ndarray, b: np.ndarray, u: np.ndarray) -> np.ndarray:
+    """Spherical interpolation of quaternion rows ``a``, ``b`` (M, 4) by ``u`` (M,), along
+    the shorter arc (nearly equal rows: normalised linear interpolation)."""
+    a = np.asarray(a, dtype=np.float64)
+    b = np.asarray(b, dtype=np.float64)
+    u = np.asarray(u, dtype=np.float64)[:, None]
+    d = (a * b).sum(axis=1)
+    b = np.where((d < 0)[:, None], -b, b)
+    d = np.abs(d)
+    near = (d > 1 - 1e-12)[:, None]
+    lerp = a + u * (b - a)
+    lerp = lerp / np.linalg.norm(lerp, axis=1, keepdims=True)
+    th = np.arccos(np.minimum(d, 1.0))[:, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        arc = (np.sin((1 - u) * th) * a + np.sin(u * th) * b) / np.sin(th)
+    return np.where(near, lerp, arc)
 
 
 # -- tracks ------------------------------------------------------------------------------
@@ -163,33 +177,35 @@ class Track:
         return self.interp in ("bezier", "tcb") or (self.interp == "linear" and self.channel == "rot")
 
 
-def _segment(times: np.ndarray, t: float) -> tuple[int, float]:
-    i = int(np.searchsorted(times, t, side="right")) - 1
-    i = min(max(i, 0), len(times) - 2)
+def _segment(times: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """For ticks ``t`` inside the key range: the segment index and the fraction within it."""
+    i = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(times) - 2)
     dt = times[i + 1] - times[i]
-    return i, (t - times[i]) / dt if dt > 0 else 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.where(dt > 0, (t - times[i]) / dt, 0.0)
+    return i, u
 
 
-def _ease(u: float, ease_out: float, ease_in: float) -> float:
-    """3DS time warp of a TCB segment: ``ease_out`` of the first key, ``ease_in`` of the next."""
+def _ease(u: np.ndarray, ease_out: np.ndarray, ease_in: np.ndarray) -> np.ndarray:
+    """3DS time warp of TCB segments: ``ease_out`` of the first key, ``ease_in`` of the next."""
     a, b = _ease_value(ease_out), _ease_value(ease_in)
-    s = a + b
-    if s <= 0:
-        return u
-    if s > 1:
-        a, b = a / s, b / s
-    k = 1.0 / (2.0 - a - b)
-    if u < a:
-        return k / a * u * u
-    if u < 1.0 - b:
-        return k * (2 * u - a)
-    u = 1.0 - u
-    return 1.0 - k / b * u * u
+    total = a + b
+    over = total > 1
+    a = np.where(over, a / np.where(over, total, 1), a)
+    b = np.where(over, b / np.where(over, total, 1), b)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        k = 1.0 / (2.0 - a - b)
+        rise = k / a * u * u
+        flat = k * (2 * u - a)
+        v = 1.0 - u
+        fall = 1.0 - k / b * v * v
+    warped = np.where(u < a, rise, np.where(u < 1.0 - b, flat, fall))
+    return np.where(total <= 0, u, warped)
 
 
-def _ease_value(e: float) -> float:
-    e = max(float(e), 0.0)
-    return e / 50.0 if e > 1.0 else e
+def _ease_value(e: np.ndarray) -> np.ndarray:
+    e = np.maximum(np.asarray(e, dtype=np.float64), 0.0)
+    return np.where(e > 1.0, e / 50.0, e)
 
 
 def _kb_tangents(times: np.ndarray, vals: np.ndarray, tcb: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -230,42 +246,66 @@ def is_step(flags: np.ndarray | None, i: int) -> bool:
     return out_type == 2 or in_type == 2
 
 
-def eval_vector(track: Track, values: np.ndarray, t: float) -> np.ndarray:
-    """Position or scale factors (or any (K, n) values of ``track``) at tick ``t``."""
+def _split(times: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Ticks at or before the first key, at or after the last, and in between."""
+    before = t <= times[0]
+    after = ~before & (t >= times[-1])
+    return before, after, ~(before | after)
+
+
+def eval_vector(track: Track, values: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Position or scale factors (or any (K, n) values of ``track``) at ticks ``t`` (T,)."""
     times = track.times
-    if len(times) == 1 or t <= times[0]:
-        return values[0].copy()
-    if t >= times[-1]:
-        return values[-1].copy()
-    i, u = _segment(times, t)
-    if track.interp in ("sample", "linear"):
-        return values[i] + u * (values[i + 1] - values[i])
-    dt = times[i + 1] - times[i]
+    t = np.asarray(t, dtype=np.float64)
+    out = np.empty((len(t), *values.shape[1:]))
+    if len(times) == 1:
+        out[:] = values[0]
+        return out
+    before, after, mid = _split(times, t)
+    out[before] = values[0]
+    out[after] = values[-1]
+    i, u = _segment(times, t[mid])
+    v0, v1 = values[i], values[i + 1]
+    uu = u[:, None]
     if track.interp == "bezier" and track.tangents is not None and values.shape[1] == 3:
-        if is_step(track.flags, i):
-            return values[i].copy()
-        return _hermite(values[i], values[i + 1], track.tangents[i, 1] * dt,
-                        track.tangents[i + 1, 0] * dt, u)
-    if track.interp == "tcb" and track.tcb is not None:
+        dt = (times[i + 1] - times[i])[:, None]
+        curve = _hermite(v0, v1, track.tangents[i, 1] * dt, track.tangents[i + 1, 0] * dt, uu)
+        out[mid] = np.where(_steps(track.flags, i)[:, None], v0, curve)
+    elif track.interp == "tcb" and track.tcb is not None:
         key = "kb" if values is track.values else "kb-other"
         if key not in track.extra:
             track.extra[key] = _kb_tangents(times, values, track.tcb)
         tin, tout = track.extra[key]
-        u = _ease(u, track.tcb[i, 4], track.tcb[i + 1, 3])
-        return _hermite(values[i], values[i + 1], tout[i], tin[i + 1], u)
-    return values[i] + u * (values[i + 1] - values[i])
+        w = _ease(u, track.tcb[i, 4], track.tcb[i + 1, 3])[:, None]
+        out[mid] = _hermite(v0, v1, tout[i], tin[i + 1], w)
+    else:  # sample, linear
+        out[mid] = v0 + uu * (v1 - v0)
+    return out
 
 
-def eval_rotation(track: Track, quats: np.ndarray, t: float) -> np.ndarray:
-    """Orientation quaternion of a rotation track (or scale axes) at tick ``t``."""
+def _steps(flags: np.ndarray | None, i: np.ndarray) -> np.ndarray:
+    """:func:`is_step` for segments ``i``."""
+    if flags is None:
+        return np.zeros(len(i), dtype=bool)
+    f = flags.astype(np.int64)
+    return (((f[i] >> 10) & 7) == 2) | (((f[i + 1] >> 7) & 7) == 2)
+
+
+def eval_rotation(track: Track, quats: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Orientation quaternions of a rotation track (or scale axes) at ticks ``t`` (T,)."""
     times = track.times
-    if len(times) == 1 or t <= times[0]:
-        return quats[0].copy()
-    if t >= times[-1]:
-        return quats[-1].copy()
-    i, u = _segment(times, t)
+    t = np.asarray(t, dtype=np.float64)
+    out = np.empty((len(t), 4))
+    if len(times) == 1:
+        out[:] = quats[0]
+        return out
+    before, after, mid = _split(times, t)
+    out[before] = quats[0]
+    out[after] = quats[-1]
+    i, u = _segment(times, t[mid])
     if track.interp in ("sample", "linear") or len(times) < 3:
-        return slerp(quats[i], quats[i + 1], u)
+        out[mid] = slerp(quats[i], quats[i + 1], u)
+        return out
     # TCB (and Bezier rotation, which the exporter writes without tangents: treated as
     # TCB 0/0/0, i.e. Catmull-Rom) via squad with Kochanek-Bartels inner quaternions.
     tcb = track.tcb if track.tcb is not None else np.zeros((len(times), 5))
@@ -275,18 +315,20 @@ def eval_rotation(track: Track, quats: np.ndarray, t: float) -> np.ndarray:
         track.extra["squad"] = inner
     if track.interp == "tcb":
         u = _ease(u, tcb[i, 4], tcb[i + 1, 3])
-    a, b = inner[i][1], inner[i + 1][0]
+    a, b = inner[i, 1], inner[i + 1, 0]
     q = slerp(slerp(quats[i], quats[i + 1], u), slerp(a, b, u), 2 * u * (1 - u))
-    return q / np.linalg.norm(q)
+    out[mid] = q / np.linalg.norm(q, axis=1, keepdims=True)
+    return out
 
 
-def _squad_inner(times: np.ndarray, q: np.ndarray, tcb: np.ndarray) -> list[tuple[np.ndarray, np.ndarray]]:
-    """(incoming, outgoing) squad control quaternions of every key (KB tangents in log space)."""
+def _squad_inner(times: np.ndarray, q: np.ndarray, tcb: np.ndarray) -> np.ndarray:
+    """(K, 2, 4): incoming and outgoing squad control quaternions of every key (KB
+    tangents in log space)."""
     k = len(q)
-    out = []
+    out = np.empty((k, 2, 4))
     for i in range(k):
         if i == 0 or i == k - 1:
-            out.append((q[i], q[i]))
+            out[i] = q[i]
             continue
         t, c, b = tcb[i, 0], tcb[i, 1], tcb[i, 2]
         g0 = _qlog(_qmul(_qconj(q[i - 1]), q[i]))
@@ -296,39 +338,41 @@ def _squad_inner(times: np.ndarray, q: np.ndarray, tcb: np.ndarray) -> list[tupl
             * 2 * dn / (dp + dn)
         td = ((1 - t) * (1 - c) * (1 + b) / 2 * g0 + (1 - t) * (1 + c) * (1 - b) / 2 * g1) \
             * 2 * dp / (dp + dn)
-        a_in = _qmul(q[i], _qexp((g0 - td) * 0.5))
-        a_out = _qmul(q[i], _qexp((ts - g1) * 0.5))
-        out.append((a_in, a_out))
+        out[i, 0] = _qmul(q[i], _qexp((g0 - td) * 0.5))
+        out[i, 1] = _qmul(q[i], _qexp((ts - g1) * 0.5))
     return out
 
 
 def scale_matrix(factors: np.ndarray, axis_rot: np.ndarray) -> np.ndarray:
-    """Scale ``factors`` (3,) along the axes of row-vector rotation ``axis_rot`` (3, 3)."""
-    return axis_rot.T @ np.diag(factors) @ axis_rot
+    """Scale ``factors`` (..., 3) along the axes of row-vector rotations ``axis_rot``
+    (..., 3, 3): ``U^T diag(s) U``."""
+    return (np.swapaxes(axis_rot, -1, -2) * factors[..., None, :]) @ axis_rot
 
 
 # -- matrices -> Maya channels -------------------------------------------------------------
 
 
-def unwrap_euler(angles: np.ndarray, seed: np.ndarray | None = None) -> np.ndarray:
-    """Euler filter for xyz angles in degrees (K, 3): pick, per key, the equivalent triple
-    (``(x, y, z)`` or ``(x+180, 180-y, z+180)``, each shifted by whole turns) nearest the
-    previous key, so curves never jump by 360 or flip at +-180 and full turns accumulate."""
+def unwrap_euler(angles: np.ndarray, seeds: np.ndarray) -> np.ndarray:
+    """Euler filter for N curves of xyz angles in degrees, (N, K, 3), each starting from
+    its ``seeds`` row (N, 3): pick, per key, the equivalent triple (``(x, y, z)`` or
+    ``(x+180, 180-y, z+180)``, each shifted by whole turns) nearest the previous key, so
+    curves never jump by 360 or flip at +-180 and full turns accumulate. The curves are
+    filtered together, key by key (a curve shorter than K may be padded with anything)."""
     out = np.array(angles, dtype=np.float64)
-    prev = seed if seed is not None else None
-    for k in range(len(out)):
-        a = out[k]
-        cands = (a, np.array([a[0] + 180.0, 180.0 - a[1], a[2] + 180.0]))
-        if prev is None:
-            best = min(cands, key=lambda c: float(np.abs(_wrap(c)).sum()))
-            best = _wrap(best)
-        else:
-            shifted = [c + 360.0 * np.round((prev - c) / 360.0) for c in cands]
-            best = min(shifted, key=lambda c: float(np.abs(c - prev).sum()))
-        out[k] = best
+    prev = np.array(seeds, dtype=np.float64)
+    flip = np.array([180.0, 180.0, 180.0])
+    sign = np.array([1.0, -1.0, 1.0])
+    for k in range(out.shape[1]):
+        a = out[:, k]
+        best = None
+        best_d = None
+        for c in (a, a * sign + flip):
+            shifted = c + 360.0 * np.round((prev - c) / 360.0)
+            d = np.abs(shifted - prev).sum(axis=1)
+            if best is None:
+                best, best_d = shifted, d
+            else:  # the first candidate wins a tie
+                best = np.where((d < best_d)[:, None], shifted, best)
+        out[:, k] = best
         prev = best
     return out
-
-
-def _wrap(a: np.ndarray) -> np.ndarray:
-    return (a + 180.0) % 360.0 - 180.0
