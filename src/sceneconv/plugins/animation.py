@@ -39,6 +39,7 @@ from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegi
                               Node, Scene, decompose_arrays, decompose_stack, euler_xyz,
                               hookimpl, parse_rows)
 from sceneconv.plugins import animation_math as am
+from sceneconv.plugins.animation_eval import finish_tracks, local_matrices
 
 # controller block -> (channel, interpolation, row keyword, numbers per row, bulk?)
 CONTROLLERS: dict[str, tuple[str, str, str, int, bool]] = {
@@ -122,8 +123,8 @@ def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
     rows = rows[keep]
     times = rows[:, 0]
     track = am.Track(channel, interp, times, rows[:, 1:4], line=block.line)
-    if channel == "rot":
-        track.values = am.accumulate(am.axis_angle_matrix(rows[:, 1:4], rows[:, 4]))
+    if channel == "rot":  # values: finish_tracks, for all tracks at once
+        track.pending = rows[:, 1:5]
         if interp == "tcb":
             track.tcb = rows[:, 5:10]
     elif channel == "pos":
@@ -133,7 +134,7 @@ def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
         elif interp == "tcb":
             track.tcb = rows[:, 4:9]
     else:
-        track.axes = am.axis_angle_matrix(rows[:, 4:7], rows[:, 7])
+        track.pending = rows[:, 4:8]  # the scale axes: finish_tracks
         if interp == "bezier":
             track.tangents = rows[:, 8:14].reshape(-1, 2, 3)
             track.flags = rows[:, 14].astype(np.int64)
@@ -189,18 +190,6 @@ def _visibility(block: Block, ctx: ConvertContext) -> None:
 
 
 # -- evaluation ---------------------------------------------------------------------------
-def _static_parts(local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, float]:
-    """NODE_TM pose split as Max keeps it: stretch P (mirror included), rotation Q, position,
-    and the mirror sign (Max's decomp_affine keeps it out of the scale factors)."""
-    lin = local[:3, :3]
-    u, _, vt = np.linalg.svd(lin)
-    q = u @ vt
-    sign = 1.0
-    if np.linalg.det(q) < 0:
-        q, sign = -q, -1.0
-    return lin @ q.T, q, local[3, :3].copy(), sign
-
-
 def _eval_times(tracks: dict[str, am.Track], start: float, end: float, tpf: float,
                 bake: bool) -> np.ndarray:
     first = min(float(t.times[0]) for t in tracks.values())
@@ -221,21 +210,6 @@ def _eval_times(tracks: dict[str, am.Track], start: float, end: float, tpf: floa
         if t.times[0] > start:
             out.append(np.array([start, t.extra.get("lead_from", start)]))
     return np.unique(np.concatenate(out))
-
-
-def _lead(track: am.Track, t: np.ndarray, start: float) -> np.ndarray | None:
-    """Before a late first key: blend weights (T,) from the NODE_TM pose (0) to the first
-    key (1), NaN at ticks from the first key on; None when the track has no late start.
-
-    The pose holds from the scene start until ``lead_from`` (one sample step before the
-    first sample of a sampled track, the scene start otherwise)."""
-    t0 = float(track.times[0])
-    if t0 <= start:
-        return None
-    t_from = max(float(track.extra.get("lead_from", start)), start)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ramp = np.where(t <= t_from, 0.0, (t - t_from) / (t0 - t_from))
-    return np.where(t < t0, ramp, np.nan)
 
 
 def sample_step(scene: Scene) -> float | None:
@@ -267,54 +241,6 @@ def hold_gaps(track: am.Track, step: float, start: float) -> None:
         track.extra["lead_from"] = float(track.times[0] - step)
 
 
-def local_matrices(node: Node, times: np.ndarray, start: float) -> np.ndarray:
-    """Max parent-relative matrices (K, 4, 4) of ``node`` at ``times`` (ticks)."""
-    tracks: dict[str, am.Track] = node.extras.get("animation.tracks", {})
-    p_static, q_static, pos_static, sign = _static_parts(node.local_max())
-    pos_t, rot_t, scl_t = tracks.get("pos"), tracks.get("rot"), tracks.get("scale")
-    n = len(times)
-    if pos_t is not None:
-        pos = am.eval_vector(pos_t, pos_t.values, times)
-        a = _lead(pos_t, times, start)
-        if a is not None:
-            early = ~np.isnan(a)
-            pos[early] = pos_static + a[early, None] * (pos_t.values[0] - pos_static)
-    else:
-        pos = np.broadcast_to(pos_static, (n, 3))
-    if rot_t is not None:
-        rot_q = am.quat_from_matrix(rot_t.values)
-        quats = am.eval_rotation(rot_t, rot_q, times)
-        a = _lead(rot_t, times, start)
-        if a is not None:
-            early = ~np.isnan(a)
-            q_static4 = am.quat_from_matrix(q_static[None])[0]
-            quats[early] = am.slerp(np.broadcast_to(q_static4, (int(early.sum()), 4)),
-                                    np.broadcast_to(rot_q[0], (int(early.sum()), 4)), a[early])
-        rot = am.matrix_from_quat(quats)
-    else:
-        rot = np.broadcast_to(q_static, (n, 3, 3))
-    if scl_t is not None:
-        f = am.eval_vector(scl_t, scl_t.values, times)
-        ax = am.eval_rotation(_as_linear(scl_t), am.quat_from_matrix(scl_t.axes), times)
-        stretch = sign * am.scale_matrix(f, am.matrix_from_quat(ax))
-        a = _lead(scl_t, times, start)
-        if a is not None:
-            early = ~np.isnan(a)
-            first_stretch = sign * am.scale_matrix(scl_t.values[0], scl_t.axes[0])
-            stretch[early] = p_static + a[early, None, None] * (first_stretch - p_static)
-    else:
-        stretch = np.broadcast_to(p_static, (n, 3, 3))
-    out = np.zeros((n, 4, 4))
-    out[:, :3, :3] = stretch @ rot
-    out[:, 3, :3] = pos
-    out[:, 3, 3] = 1.0
-    return out
-
-
-def _as_linear(track: am.Track) -> am.Track:
-    return am.Track(track.channel, "linear", track.times, track.values)
-
-
 def _channels(nodes: list[Node], ctx: ConvertContext, bake: bool) -> list[Any]:
     """Maya t, r (Euler-filtered), s and shear at the evaluation times of every animated
     node, computed for all nodes at once: each node's keys are a slice of one stack, so
@@ -329,9 +255,8 @@ def _channels(nodes: list[Node], ctx: ConvertContext, bake: bool) -> list[Any]:
     native = np.array([n.native_axes for n in nodes])
     parent_native = np.array([-1 if n.parent is None else int(n.parent.native_axes)
                               for n in nodes])
-    local = ctx.axes.local_many(
-        np.concatenate([local_matrices(n, t, start) for n, t in zip(nodes, times)]),
-        np.repeat(native, counts), np.repeat(parent_native, counts))
+    local = ctx.axes.local_many(local_matrices(nodes, times, start),
+                                np.repeat(native, counts), np.repeat(parent_native, counts))
     st_t, st_r, st_s, st_sh = decompose_arrays(
         ctx.axes.local_many(np.stack([n.local_max() for n in nodes]), native, parent_native))
     t, rot, scale, shear = decompose_stack(local)
@@ -346,23 +271,38 @@ def _channels(nodes: list[Node], ctx: ConvertContext, bake: bool) -> list[Any]:
     return [times, offsets, t, r, scale, shear, (st_t, st_r, st_s, st_sh), tpf]
 
 
-def _node_curves(k: int, node: Node, channels: list[Any], ctx: ConvertContext) -> list[Curve]:
+def _changing(channels: list[Any]) -> np.ndarray:
+    """(N, 9) bool: which of tx..sz each node's curve must be written for: the channel
+    moves, or its first key differs from the static pose (per-node min/max in one step)."""
+    times, offsets, t, r, s, shear, (st_t, st_r, st_s, st_sh), tpf = channels
+    values = np.concatenate([t, r, s], axis=1)  # (rows, 9), CHANNELS order
+    rest = np.concatenate([st_t, st_r, st_s], axis=1)  # (N, 9)
+    starts = offsets[:-1]
+    hi = np.maximum.reduceat(values, starts, axis=0)
+    lo = np.minimum.reduceat(values, starts, axis=0)
+    tol = np.repeat([_TOL["t"], _TOL["r"], _TOL["s"]], 3)[None, :] * np.ones_like(hi)
+    # translation tolerance grows with the magnitude
+    tol[:, :3] *= np.maximum(1.0, np.maximum(np.abs(hi[:, :3]), np.abs(lo[:, :3])))
+    still = (hi - lo <= tol) & (np.abs(values[starts] - rest) <= tol)
+    return ~still
+
+
+def _node_curves(k: int, node: Node, channels: list[Any], changing: np.ndarray,
+                 ctx: ConvertContext) -> list[Curve]:
     times, offsets, t, r, s, shear, (st_t, st_r, st_s, st_sh), tpf = channels
     a, b = offsets[k], offsets[k + 1]
     if np.abs(shear[a:b] - st_sh[k]).max() > 1e-5:
         ctx.problem(f"animation of {node.name!r} shears its transform (non-uniform scale under"
                     " a rotated child); the shear is kept at its NODE_TM value", node)
-    columns = {"t": (t[a:b], st_t[k]), "r": (r[a:b], st_r[k]), "s": (s[a:b], st_s[k])}
+    columns = {"t": t, "r": r, "s": s}
     frames = times[k] / tpf
     curves = []
     for j, (long, short, ctype) in enumerate(CHANNELS):
-        values, rest = columns[short[0]]
-        col = values[:, j % 3]
-        tol = _TOL[short[0]] * (1.0 if short[0] != "t" else max(1.0, float(np.abs(col).max())))
-        if col.max() - col.min() <= tol and abs(col[0] - rest[j % 3]) <= tol:
+        if not changing[k, j]:
             continue
         name = ctx.names.claim(f"{node.maya_name}_{long}")
-        curves.append(Curve(name, ctype, frames, col, f"{node.maya_name}.{short}"))
+        curves.append(Curve(name, ctype, frames, columns[short[0]][a:b, j % 3],
+                            f"{node.maya_name}.{short}"))
         node.driven.add(short)
     return curves
 
@@ -380,6 +320,8 @@ def _visibility_curve(node: Node, ctx: ConvertContext) -> Curve | None:
 @hookimpl
 def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     bake = bool(ctx.options.get("bake_animation", False))
+    finish_tracks([t for node in scene.nodes
+                   for t in node.extras.get("animation.tracks", {}).values()])
     step = sample_step(scene)
     if step is not None:
         start = scene.info.first_frame * float(scene.info.ticks_per_frame or 160)
@@ -388,12 +330,13 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
                 hold_gaps(track, step, start)
     animated = [node for node in scene.nodes if node.extras.get("animation.tracks")]
     channels = _channels(animated, ctx, bake) if animated else []
+    changing = _changing(channels) if animated else np.zeros((0, 9), dtype=bool)
     index = {id(node): k for k, node in enumerate(animated)}
     curves: list[Curve] = []
     for node in scene.nodes:  # names claimed in node order, as before
         k = index.get(id(node))
         if k is not None:
-            curves.extend(_node_curves(k, node, channels, ctx))
+            curves.extend(_node_curves(k, node, channels, changing, ctx))
             ctx.report.count("animated nodes")
         vis = _visibility_curve(node, ctx)
         if vis is not None:
@@ -407,7 +350,10 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
         block = writer.create_node(curve.node_type, curve.name)
         block.set(".tan", 5 if curve.stepped else 2)
         block.set(".wgt", False)
-        block.set_array(".ktv", np.c_[curve.frames, curve.values])
+        keys = np.empty((len(curve.frames), 2))
+        keys[:, 0] = curve.frames
+        keys[:, 1] = curve.values
+        block.set_array(".ktv", keys)
         if curve.stepped:
             codes = np.full(len(curve.frames), 5)
             block.set_array(".kit", codes, integer=True)

@@ -47,21 +47,33 @@ def axis_angle_matrix(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     ], axis=1)
 
 
-def accumulate(increments: np.ndarray) -> np.ndarray:
-    """(K, 3, 3) increments -> (K, 3, 3) orientations ``A_k = A_{k-1} @ M_k``.
+def accumulate(increments: np.ndarray, starts: np.ndarray | None = None) -> np.ndarray:
+    """(K, 3, 3) increments -> (K, 3, 3) orientations ``A_k = A_{k-1} @ M_k``, restarting
+    at each index of ``starts`` (several tracks' keys, concatenated; default: one track).
 
     A parallel prefix product (log2 K batched matmuls instead of K small ones): after the
-    pass with ``step``, ``out[k]`` is the product of ``M_{k-2*step+1} .. M_k``."""
+    pass with ``step``, ``out[k]`` is the product of ``M_{k-2*step+1} .. M_k`` (never
+    reaching back past its track's first key)."""
     out = np.array(increments, dtype=np.float64)
+    n = len(out)
+    first = np.zeros(n, dtype=np.int64)
+    if starts is not None and len(starts):
+        first[np.asarray(starts)] = np.asarray(starts)
+        first = np.maximum.accumulate(first)
+    k = np.arange(n)
     step = 1
-    while step < len(out):
-        out[step:] = out[:-step] @ out[step:]
+    while step < n:
+        reach = np.flatnonzero(k[step:] - step >= first[step:]) + step
+        if not len(reach):
+            break
+        out[reach] = out[reach - step] @ out[reach]
         step *= 2
     return out
 
 
-def quat_from_matrix(m: np.ndarray) -> np.ndarray:
-    """(K, 3, 3) row-vector rotations -> (K, 4) unit quaternions (w, x, y, z), sign-continuous.
+def quat_from_matrix(m: np.ndarray, starts: np.ndarray | None = None) -> np.ndarray:
+    """(K, 3, 3) row-vector rotations -> (K, 4) unit quaternions (w, x, y, z), sign-continuous
+    within each track (``starts``: where the concatenated tracks begin; default one track).
 
     Shepperd's method: of the four formulas, the one whose divisor is largest (the trace,
     or the largest diagonal element) is used for each matrix."""
@@ -86,7 +98,13 @@ def quat_from_matrix(m: np.ndarray) -> np.ndarray:
     if len(out) > 1:
         turn = np.ones(len(out))
         turn[1:] = np.where((out[1:] * out[:-1]).sum(axis=1) < 0, -1.0, 1.0)
-        out *= np.cumprod(turn)[:, None]
+        sign = np.cumprod(turn)
+        if starts is not None and len(starts):
+            # restart at each track: divide by the sign reached at its first key (+-1)
+            owner = np.zeros(len(out), dtype=np.int64)
+            owner[np.asarray(starts)] = np.asarray(starts)
+            sign = sign / sign[np.maximum.accumulate(owner)]
+        out *= sign[:, None]
     return out
 
 
@@ -170,6 +188,9 @@ class Track:
     tcb: np.ndarray | None = None
     line: int = 0
     extra: dict = field(default_factory=dict)
+    #: Key rows still to convert (rotation increments, or scale axes), as axis x, y, z,
+    #: angle: :func:`~.animation_eval.finish_tracks` turns them into values/axes.
+    pending: np.ndarray | None = None
 
     @property
     def dense(self) -> bool:
