@@ -88,9 +88,9 @@ def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
 
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
-    for keyword, (_, _, _, _, bulk) in CONTROLLERS.items():
-        if bulk:
-            register.bulk_list(keyword)
+    for keyword, (_, _, row_kw, width, bulk) in CONTROLLERS.items():
+        if bulk:  # parsed ahead by the read-ahead process when there is one
+            register.bulk_list(keyword, parse_rows, row_kw, width)
     register("*/TM_ANIMATION", _tm_animation, consumes=("NODE_NAME", *CONTROLLERS))
     register("*/NODE_VISIBILITY_TRACK", _visibility, consumes=FLOAT_BLOCKS + FLOAT_ROWS)
 
@@ -111,16 +111,18 @@ def _rows(block: Block, row_kw: str, width: int, bulk: bool, ctx: ConvertContext
 def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
     channel, interp, row_kw, width, bulk = CONTROLLERS[block.keyword]
     rows = _rows(block, row_kw, width, bulk, ctx)
-    rows = rows[np.isfinite(rows).all(axis=1)] if rows.size else rows
+    if not np.isfinite(rows).all():
+        rows = rows[np.isfinite(rows).all(axis=1)]
     if not len(rows):
         return None
-    order = np.argsort(rows[:, 0], kind="stable")
-    if (np.diff(order) < 0).any():
-        ctx.problem(f"*{block.keyword} keys are not in time order; sorted", block)
-    rows = rows[order]
-    # A repeated tick: the later row wins (times must increase strictly).
-    keep = np.append(rows[1:, 0] != rows[:-1, 0], True)
-    rows = rows[keep]
+    if not (rows[1:, 0] > rows[:-1, 0]).all():  # the exporter's order needs no sort
+        order = np.argsort(rows[:, 0], kind="stable")
+        if (np.diff(order) < 0).any():
+            ctx.problem(f"*{block.keyword} keys are not in time order; sorted", block)
+        rows = rows[order]
+        # A repeated tick: the later row wins (times must increase strictly).
+        keep = np.append(rows[1:, 0] != rows[:-1, 0], True)
+        rows = rows[keep]
     times = rows[:, 0]
     track = am.Track(channel, interp, times, rows[:, 1:4], line=block.line)
     if channel == "rot":  # values: finish_tracks, for all tracks at once
