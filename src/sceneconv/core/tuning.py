@@ -30,6 +30,8 @@ LIST_PIECE_CHARS = 1 << 20
 # -- writing (core/writer.py) -------------------------------------------------------------
 #: Formatting fewer numbers than this in all is not worth a helper process.
 SHARED_FORMAT_MIN_VALUES = 400_000
+#: Tables of at most this many numbers are formatted together, stacked by kind and width.
+BATCH_FORMAT_MAX_VALUES = 4096
 #: Numbers per piece when the formatting of big arrays is shared between two processes.
 SHARED_FORMAT_PIECE_VALUES = 150_000
 #: ``MaWriter.fill_each``: below this much work in all (in the caller's unit; the

@@ -213,6 +213,8 @@ def _format_tables(tables: list[_Table], parallel: bool) -> None:
     parent and child take from opposite ends (:func:`forking.map_shared`: the text is the
     same either way).
     """
+    _format_small(tables)
+    tables = [t for t in tables if t.text is None]
     if not parallel or sum(t.values.size for t in tables) < tuning.SHARED_FORMAT_MIN_VALUES:
         return  # (map_shared also formats alone where no helper can be forked)
     pieces: list[tuple[_Table, int, int]] = []
@@ -232,6 +234,28 @@ def _format_tables(tables: list[_Table], parallel: bool) -> None:
         texts.setdefault(id(t), []).append(text)
     for t in tables:
         t.text = "\n\t\t".join(texts[id(t)])
+
+
+def _format_small(tables: list[_Table]) -> None:
+    """Format the small tables (animation keys, small meshes) together: those of one kind
+    and width are stacked into one array, formatted in one call and cut back into their
+    rows (one call per table cost more than the formatting itself in a scene of
+    thousands of objects). Each row's text depends only on its own values: the same text."""
+    groups: dict[tuple[bool, int], list[_Table]] = {}
+    for t in tables:
+        n = len(t.values)
+        if t.text is None and n and t.values.size <= tuning.BATCH_FORMAT_MAX_VALUES:
+            groups.setdefault((t.integer, t.values.size // n), []).append(t)
+    for (integer, width), group in groups.items():
+        if len(group) < 2:
+            continue
+        rows = mel.table(np.concatenate([t.values.reshape(len(t.values), width) for t in group]),
+                         integer=integer).split("\n\t\t")
+        at = 0
+        for t in group:
+            n = len(t.values)
+            t.text = "\n\t\t".join(rows[at:at + n])
+            at += n
 
 
 class MaWriter:
