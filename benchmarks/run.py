@@ -5,9 +5,10 @@ For each generated file (see generate.py) both tools are run --repeat times in t
 run; the best wall time and the peak RSS of the child process (os.wait4 rusage,
 ru_maxrss in KiB on Linux) are reported, plus user+sys CPU of the best run.
 
-    python benchmarks/run.py                 # full size (~70 MB per file)
+    python benchmarks/run.py                 # big_mesh many_objects many_animated character
     python benchmarks/run.py --scale 0.1     # quick run
     python benchmarks/run.py --json results.json
+    python benchmarks/run.py --files objects10 objects100 --repeat 1   # the memory pair
 
 sceneconv is run as `[sys.executable, "-m", "sceneconv", "convert", FILE, "-o", OUT.ma]`,
 so it must be importable by the interpreter running this script (e.g. `pip install -e .`).
@@ -31,7 +32,9 @@ from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
 GENERATOR = HERE / "generate.py"
-FILES = ("big_mesh", "many_objects")  # must match FILES
+FILES = ("big_mesh", "many_objects", "many_animated", "character")  # must match FILES
+ON_REQUEST = ("objects10", "objects100")  # must match ON_REQUEST (only with --files)
+ALL_FILES = FILES + ON_REQUEST
 DEFAULT_SEED = 20240521  # must match DEFAULT_SEED
 TOOLS = ("sceneconv", "assimp")
 
@@ -70,22 +73,38 @@ def run_generator(work: Path, scale: float, seed: int, names: list[str]) -> None
     subprocess.run(cmd, check=True)
 
 
+_CHECK_SCENECONV = """
+import importlib.util, sys
+spec = importlib.util.find_spec("sceneconv")
+if spec is None:
+    raise ModuleNotFoundError("No module named 'sceneconv'")
+print(", ".join(spec.submodule_search_locations or [spec.origin or "?"]))
+print(importlib.util.find_spec("sceneconv.__main__") is not None)
+"""
+
+
 def check_sceneconv() -> str | None:
-    """Return an error message if `python -m sceneconv` cannot work, else None."""
+    """Return an error message if `python -m sceneconv` cannot work, else None.
+
+    Checked in a child interpreter: finding ``sceneconv.__main__`` imports the package
+    (and whatever it imports, e.g. numpy), which would raise this process's peak RSS and
+    so the floor of every child's ru_maxrss (see the note above)."""
     hint = ("Install the project first, e.g. `pip install -e .` from the repository root, "
             "or benchmark only assimp with `--tools assimp`.")
     try:
-        spec = importlib.util.find_spec("sceneconv")
-        if spec is None:
-            raise ModuleNotFoundError("No module named 'sceneconv'")
-        where = ", ".join(spec.submodule_search_locations or [spec.origin or "?"])
-        if importlib.util.find_spec("sceneconv.__main__") is None:
-            return (f"found a 'sceneconv' package at {where} but it has no __main__ module, "
-                    f"so `{sys.executable} -m sceneconv` cannot run (not implemented/installed "
-                    f"yet?). {hint}")
-    except Exception as exc:  # ImportError, or an error raised while importing the package
+        res = subprocess.run([sys.executable, "-c", _CHECK_SCENECONV], capture_output=True,
+                             text=True, timeout=120)
+    except (OSError, subprocess.SubprocessError) as exc:
+        return f"cannot run {sys.executable}: {exc.__class__.__name__}: {exc}. {hint}"
+    if res.returncode != 0:  # ImportError, or an error raised while importing the package
+        lines = res.stderr.strip().splitlines()
         return (f"cannot import 'sceneconv' with {sys.executable}: "
-                f"{exc.__class__.__name__}: {exc}. {hint}")
+                f"{lines[-1] if lines else f'exit {res.returncode}'}. {hint}")
+    where, has_main = (res.stdout.strip().splitlines() + ["?", "False"])[:2]
+    if has_main != "True":
+        return (f"found a 'sceneconv' package at {where} but it has no __main__ module, "
+                f"so `{sys.executable} -m sceneconv` cannot run (not implemented/installed "
+                f"yet?). {hint}")
     return None
 
 
@@ -213,7 +232,7 @@ def _fmt(v, spec: str, width: int) -> str:
 def print_table(results: list[dict], floor: float) -> None:
     hdr = ["file", "MB", "objects", "faces", "sceneconv s", "assimp s", "ratio",
            "sceneconv MiB", "assimp MiB"]
-    widths = [16, 7, 8, 8, 12, 10, 7, 14, 11]
+    widths = [18, 7, 8, 8, 12, 10, 7, 14, 11]
     print()
     print("  ".join(h.rjust(w) if i else h.ljust(w) for i, (h, w) in enumerate(zip(hdr, widths))))
     print("  ".join("-" * w for w in widths))
@@ -251,7 +270,9 @@ def main(argv=None) -> int:
                     help="input size multiplier (1.0 = ~70 MB per file; 0.1 for a quick run)")
     ap.add_argument("--seed", type=int, default=DEFAULT_SEED)
     ap.add_argument("--repeat", type=int, default=3, help="runs per tool and file (best is kept)")
-    ap.add_argument("--files", nargs="+", choices=FILES, default=list(FILES))
+    ap.add_argument("--files", nargs="+", choices=ALL_FILES, default=list(FILES), metavar="NAME",
+                    help=f"inputs to run (default: {' '.join(FILES)}; the memory pair "
+                         f"{' '.join(ON_REQUEST)}, ~70 MB and ~700 MB, only when named)")
     ap.add_argument("--tools", default=",".join(TOOLS),
                     help="comma-separated subset of: sceneconv,assimp (default: both)")
     ap.add_argument("--timeout", type=float, default=900.0,
@@ -266,6 +287,7 @@ def main(argv=None) -> int:
     unknown = sorted(set(tools) - set(TOOLS))
     if unknown or not tools:
         ap.error(f"--tools: unknown tool(s) {unknown}; choose from {list(TOOLS)}")
+    args.files = list(dict.fromkeys(args.files))  # in order, without repeats
     if args.repeat < 1:
         ap.error("--repeat must be >= 1")
     if args.scale <= 0:
@@ -304,11 +326,12 @@ def main(argv=None) -> int:
     for name in args.files:
         info = manifest[name]
         src = work / info["file"]
+        keys = f", {info['keys']} animation keys" if info.get("keys") else ""
         print(f"\n{src.name}: {info['bytes'] / 1e6:.1f} MB, {info['objects']} objects, "
-              f"{info['vertices']} vertices, {info['faces']} faces", flush=True)
+              f"{info['vertices']} vertices, {info['faces']} faces{keys}", flush=True)
         res = {"file": src.name, **{k: info[k] for k in
                                     ("bytes", "objects", "vertices", "faces", "scale", "seed")},
-               "tools": {}}
+               **({"keys": info["keys"]} if "keys" in info else {}), "tools": {}}
         res["tools"] = bench_file(list(tools), src, out_dir, args.repeat, timeout)
         if not args.keep_outputs:
             for p in out_dir.glob(f"{src.stem}.*"):

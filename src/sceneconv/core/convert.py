@@ -91,12 +91,12 @@ def read_scene(
     return ctx
 
 
-def render(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> str:
-    """Run every plugin's ``sceneconv_emit`` and return the .ma text."""
+def emit(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> MaWriter:
+    """Run every plugin's ``sceneconv_emit``; returns the filled writer."""
     writer = MaWriter(name, problem=ctx.problem,  # NaN/inf: reported, written as 0
                       parallel=ctx.options.parallel is not False)
     call_hook(pm, "sceneconv_emit", ctx.path, scene=ctx.scene, writer=writer, ctx=ctx)
-    return writer.render()
+    return writer
 
 
 def convert_file(
@@ -116,14 +116,15 @@ def convert_file(
     started = time.perf_counter()
     try:
         ctx = read_scene(src, pm, options)
-        text = render(ctx, pm, Path(dst).name)
-    except SceneconvError:
+        writer = emit(ctx, pm, Path(dst).name)
+        ctx.scene.nodes = []  # what the writer holds is all that is left to write
+        write_atomic(dst, writer.write)
+    except (SceneconvError, OSError):
         raise
     except RecursionError as exc:  # pragma: no cover - the reader and dispatch are iterative
         raise PluginError(f"{src}: a plugin recursed too deeply") from exc
     except Exception as exc:
         raise PluginError(f"{src}: internal error: {type(exc).__name__}: {exc}") from exc
-    write_atomic(dst, text)
     report = ctx.report
     report.output = str(dst)
     report.ok = True

@@ -38,6 +38,10 @@ SHARED_FORMAT_PIECE_VALUES = 150_000
 #: geometry plugin counts faces) the blocks are filled in this process.
 SHARED_FILL_MIN_WORK = 20_000
 
+#: The writer formats and writes the output about this many numbers at a time (bounds
+#: the text held at once; the two-core formatting works within each such chunk).
+WRITE_CHUNK_VALUES = 4_000_000
+
 # -- helper processes (core/forking.py) --------------------------------------------------
 #: How long a claim waits for the shared lock before checking that the other process lives.
 LOCK_PATIENCE_SECONDS = 1.0

@@ -11,13 +11,14 @@ deterministic: the same calls give byte-identical files.
 from __future__ import annotations
 
 import functools
+import io
 import math
 import os
 import re
 import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import TypeVar
+from typing import TextIO, TypeVar
 
 import numpy as np
 
@@ -416,30 +417,48 @@ class MaWriter:
             raise ValueError("cycle in the DAG parenting")
         return out
 
-    def render(self) -> str:
-        """The whole .ma text, in Maya's section order."""
+    def write(self, out: TextIO) -> None:
+        """Write the whole .ma text to ``out``, in Maya's section order.
+
+        Blocks are formatted and written a chunk at a time and let go once written, so
+        the text of the whole file never exists at once (only about
+        ``tuning.WRITE_CHUNK_VALUES`` numbers of it). A writer writes once."""
         ma = self.name if self.name.lower().endswith(".ma") else self.name + ".ma"
-        parts = [f"//Maya ASCII {MAYA_VERSION} scene", f"//Name: {ma}", "//Codeset: UTF-8"]
-        parts += [f"requires {mel.quote(k)} {mel.quote(v)};" if k != "maya"
-                  else f"requires maya {mel.quote(v)};" for k, v in self._requires.items()]
+        head = [f"//Maya ASCII {MAYA_VERSION} scene", f"//Name: {ma}", "//Codeset: UTF-8"]
+        head += [f"requires {mel.quote(k)} {mel.quote(v)};" if k != "maya"
+                 else f"requires maya {mel.quote(v)};" for k, v in self._requires.items()]
         u = self._units
-        parts.append(f"currentUnit -l {u['l']} -a {u['a']} -t {u['t']};")
-        parts += [f"fileInfo {mel.quote(k)} {mel.quote(v)};" for k, v in self._file_info.items()]
-        dag = self._dag_order()
-        blocks = [*dag, *self._dg.values(), *self._defaults.values(), *self._scripts]
-        _format_tables([t for b in blocks for t in b.tables()], self.parallel)
-        parts += [b.render() for b in dag]
-        parts += [b.render() for b in self._dg.values()]
-        parts += [b.render() for b in self._defaults.values()]
-        parts += [b.render() for b in self._scripts]
-        parts += self._connections
-        parts += self._relationships
-        parts.append(f"// End of {ma}")
-        return "\n".join(parts) + "\n"
+        head.append(f"currentUnit -l {u['l']} -a {u['a']} -t {u['t']};")
+        head += [f"fileInfo {mel.quote(k)} {mel.quote(v)};" for k, v in self._file_info.items()]
+        out.write("\n".join(head) + "\n")
+        blocks = [*self._dag_order(), *self._dg.values(), *self._defaults.values(),
+                  *self._scripts]
+        self._dag, self._dg, self._defaults, self._scripts = {}, {}, {}, []
+        start = 0
+        while start < len(blocks):
+            stop, size = start, 0
+            while stop < len(blocks) and (stop == start or size < tuning.WRITE_CHUNK_VALUES):
+                size += sum(t.values.size for t in blocks[stop].tables())
+                stop += 1
+            chunk = blocks[start:stop]
+            _format_tables([t for b in chunk for t in b.tables()], self.parallel)
+            out.write("".join(b.render() + "\n" for b in chunk))
+            blocks[start:stop] = [None] * (stop - start)  # type: ignore[list-item]  # let go
+            start = stop
+        for line in (*self._connections, *self._relationships, f"// End of {ma}"):
+            out.write(line + "\n")
+
+    def render(self) -> str:
+        """The whole .ma text, in Maya's section order (:meth:`write` to a string)."""
+        buffer = io.StringIO()
+        self.write(buffer)
+        return buffer.getvalue()
 
 
-def write_atomic(path: str | Path, text: str) -> None:
-    """Write ``text`` to ``path`` so that a failure never leaves a partial or clobbered file.
+def write_atomic(path: str | Path, text: str | Callable[[TextIO], None]) -> None:
+    """Write ``text`` (a string, or a function writing to a text stream, e.g.
+    :meth:`MaWriter.write`) to ``path`` so that a failure never leaves a partial or
+    clobbered file.
 
     The text goes to a temporary file in the same directory, is flushed to disk, and
     replaces the target in one ``os.replace``.
@@ -458,7 +477,10 @@ def write_atomic(path: str | Path, text: str) -> None:
             mode = 0o666 & ~umask
         os.chmod(tmp, mode)
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
+            if isinstance(text, str):
+                f.write(text)
+            else:
+                text(f)
             f.flush()
             os.fsync(f.fileno())
         os.replace(tmp, target)
