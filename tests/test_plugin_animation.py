@@ -400,3 +400,11 @@ def test_curve_evaluator_on_maya_saved_curves() -> None:
                 assert np.all((got >= lo - 1e-9) | ~smooth) and np.all((got <= hi + 1e-9) | ~smooth)
                 seen += 1
     assert seen > 0
+
+
+def test_a_rounded_node_tm_is_not_reported_as_shear(tmp_path):
+    """anim2.ASE's Box02 has a non-uniform NODE_TM whose 4-decimal rows carry a 4e-5 shear
+    of rounding; its exact scale track has none: that is no shear to warn about."""
+    src = _corpus("assimp/models/ASE/anim2.ASE")
+    report = convert_file(src, tmp_path / "anim2.ma", pm=make_plugin_manager())
+    assert not [p for p in report.problems if "shears" in p.message]

@@ -67,6 +67,7 @@ CHANNELS = [(f"{kind}{axis}", f"{short}{axis.lower()}", ctype)
                                        ("scale", "s", "animCurveTU"))
             for axis in "XYZ"]
 _TOL = {"t": 1e-6, "r": 1e-5, "s": 1e-7}
+_SHEAR_TOL = 1e-3
 
 
 @dataclass(slots=True)
@@ -293,7 +294,9 @@ def _node_curves(k: int, node: Node, channels: list[Any], changing: np.ndarray,
                  ctx: ConvertContext) -> list[Curve]:
     times, offsets, t, r, s, shear, (st_t, st_r, st_s, st_sh), tpf = channels
     a, b = offsets[k], offsets[k + 1]
-    if np.abs(shear[a:b] - st_sh[k]).max() > 1e-5:
+    # NODE_TM rows have 4 decimals: the static pose's shear is rounding noise up to a few
+    # 1e-4 (anim2.ASE's Box02: 4e-5) that an exact scale track does not repeat.
+    if np.abs(shear[a:b] - st_sh[k]).max() > _SHEAR_TOL:
         ctx.problem(f"animation of {node.name!r} shears its transform (non-uniform scale under"
                     " a rotated child); the shear is kept at its NODE_TM value", node)
     columns = {"t": t, "r": r, "s": s}
