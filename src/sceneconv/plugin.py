@@ -10,7 +10,7 @@ Hooks (:mod:`sceneconv.core.hookspecs`): ``sceneconv_add_options``,
 
 from __future__ import annotations
 
-from sceneconv.core import mel
+from sceneconv.core import mel, tuning
 from sceneconv.core.axes import Axes
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext, Options
@@ -42,8 +42,8 @@ __all__ = [
     # geometry helpers
     "Axes", "TRS", "compose", "decompose", "decompose_arrays", "decompose_stack",
     "euler_xyz", "rotation_xyz",
-    # writing
-    "MaWriter", "NodeBlock", "mel",
+    # writing; the speed thresholds (read them, never change what they produce)
+    "MaWriter", "NodeBlock", "mel", "tuning",
     # errors
     "SceneconvError", "InputError", "AseSyntaxError", "PluginError", "HandlerError",
 ]

@@ -91,10 +91,12 @@ def read_scene(
     return ctx
 
 
-def emit(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> MaWriter:
-    """Run every plugin's ``sceneconv_emit``; returns the filled writer."""
+def emit(ctx: ConvertContext, pm: SceneconvPluginManager, name: str,
+         spill_dir: str | Path | None = None) -> MaWriter:
+    """Run every plugin's ``sceneconv_emit``; returns the filled writer (which spills
+    finished blocks into ``spill_dir``, the output's folder, if given)."""
     writer = MaWriter(name, problem=ctx.problem,  # NaN/inf: reported, written as 0
-                      parallel=ctx.options.parallel is not False)
+                      parallel=ctx.options.parallel is not False, spill_dir=spill_dir)
     call_hook(pm, "sceneconv_emit", ctx.path, scene=ctx.scene, writer=writer, ctx=ctx)
     return writer
 
@@ -116,7 +118,8 @@ def convert_file(
     started = time.perf_counter()
     try:
         ctx = read_scene(src, pm, options)
-        writer = emit(ctx, pm, Path(dst).name)
+        Path(dst).parent.mkdir(parents=True, exist_ok=True)
+        writer = emit(ctx, pm, Path(dst).name, spill_dir=Path(dst).parent)
         ctx.scene.nodes = []  # what the writer holds is all that is left to write
         write_atomic(dst, writer.write)
     except (SceneconvError, OSError):

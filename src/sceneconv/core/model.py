@@ -64,10 +64,23 @@ class Mesh:
     color_sets: list[ColorSet] = field(default_factory=list)
     normals: np.ndarray | None = None  # (F, 3, 3) per corner, Max OBJECT space
     face_groups: list[FaceGroup] = field(default_factory=list)
+    #: False: every material of the mesh is single-sided (Maya's ``.ds``; set by the
+    #: material plugin in ``sceneconv_scene_built``, written by the geometry plugin).
+    double_sided: bool = True
 
     @property
     def num_faces(self) -> int:
         return int(self.faces.shape[0])
+
+    def release(self) -> None:
+        """Drop the bulk arrays once the shape is written (points, UV and colour sets,
+        normals, smoothing): what is left (faces, material ids, ``face_valid``, face
+        groups) is what whole-scene fix-ups use."""
+        self.points = self.points[:0]
+        self.smoothing = self.smoothing[:0]
+        self.uv_sets = []
+        self.color_sets = []
+        self.normals = None
 
 
 @dataclass(slots=True, eq=False)

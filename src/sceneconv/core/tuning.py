@@ -38,6 +38,9 @@ SHARED_FORMAT_PIECE_VALUES = 150_000
 #: geometry plugin counts faces) the blocks are filled in this process.
 SHARED_FILL_MIN_WORK = 20_000
 
+#: The geometry plugin writes meshes in batches of about this many faces, each spilled out
+#: of memory before the next is built, when a scene has more than one batch.
+SPILL_BATCH_FACES = 100_000
 #: The writer formats and writes the output about this many numbers at a time (bounds
 #: the text held at once; the two-core formatting works within each such chunk).
 WRITE_CHUNK_VALUES = 4_000_000

@@ -15,6 +15,7 @@ import io
 import math
 import os
 import re
+import shutil
 import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
@@ -263,11 +264,17 @@ class MaWriter:
     """Collects MA fragments from plugins and renders them in Maya's section order."""
 
     def __init__(self, name: str, application: str = "sceneconv",
-                 problem: ProblemSink | None = None, parallel: bool = False) -> None:
+                 problem: ProblemSink | None = None, parallel: bool = False,
+                 spill_dir: str | Path | None = None) -> None:
         """``problem``: report (and write 0 for) a NaN or infinite attribute value, the
         last line of defence against a plugin passing one through; without it they raise.
-        ``parallel``: big outputs may share their formatting with a forked process."""
+        ``parallel``: big outputs may share their formatting with a forked process.
+        ``spill_dir``: where :meth:`spill` keeps finished blocks (an anonymous temporary
+        file, gone with the process however it ends); None: they stay in memory."""
         self._problem = problem
+        self._spill_dir = spill_dir
+        self._spill: TextIO | None = None
+        self._spilled: dict[str, str] = {}  # name -> node type, of blocks written already
         self.parallel = parallel
         self.name = re.sub(r"[^A-Za-z0-9_.\-]", "_", name)
         self._requires: dict[str, str] = {"maya": MAYA_VERSION}
@@ -322,10 +329,38 @@ class MaWriter:
 
     def node(self, name: str) -> NodeBlock:
         """The block of a node created earlier (to add attributes from another plugin)."""
-        return self._dag.get(name) or self._dg[name]
+        block = self._dag.get(name) or self._dg.get(name)
+        if block is None:
+            if name in self._spilled:
+                raise ValueError(f"node {name!r} was spilled (written already): set its"
+                                 " attributes before MaWriter.spill")
+            raise KeyError(name)
+        return block
 
     def has_node(self, name: str) -> bool:
-        return name in self._dag or name in self._dg
+        """Whether a node of that name was created (spilled ones included)."""
+        return name in self._dag or name in self._dg or name in self._spilled
+
+    def spill(self, blocks: Sequence[NodeBlock]) -> None:
+        """Write finished DAG leaf blocks (mesh shapes: nothing is parented under them,
+        nothing is added to them later) out of memory now; they land in the .ma after the
+        other DAG nodes, whose parents they name. Their tables are formatted (on two
+        cores when it pays) and the block, with its arrays, is let go. Without a
+        ``spill_dir`` this does nothing: the blocks are written with the others."""
+        if self._spill_dir is None or not blocks:
+            return
+        if self._spill is None:
+            self._spill = tempfile.TemporaryFile(  # noqa: SIM115 - kept until write()
+                "w+", encoding="utf-8", newline="\n", dir=self._spill_dir)
+        for b in blocks:
+            if self._dag.get(b.name) is not b:
+                raise ValueError(f"only DAG blocks of this writer can be spilled ({b.name!r})")
+        _format_tables([t for b in blocks for t in b.tables()], self.parallel)
+        self._spill.write("".join(b.render() + "\n" for b in blocks))
+        for b in blocks:
+            del self._dag[b.name]
+            self._spilled[b.name] = b.type
+            b.lines = []
 
     def select_default(self, default_node: str) -> NodeBlock:
         """``select -ne :node;`` to set attributes on a node every scene has."""
@@ -405,6 +440,9 @@ class MaWriter:
         for block in self._dag.values():
             parent = block.parent if block.parent in self._dag else None
             if block.parent is not None and block.parent not in self._dag:
+                if block.parent in self._spilled:
+                    raise ValueError(f"node {block.name!r} is parented under the spilled"
+                                     f" node {block.parent!r}")
                 raise ValueError(f"node {block.name!r} has unknown parent {block.parent!r}")
             children.setdefault(parent, []).append(block)
         out: list[NodeBlock] = []
@@ -431,22 +469,35 @@ class MaWriter:
         head.append(f"currentUnit -l {u['l']} -a {u['a']} -t {u['t']};")
         head += [f"fileInfo {mel.quote(k)} {mel.quote(v)};" for k, v in self._file_info.items()]
         out.write("\n".join(head) + "\n")
-        blocks = [*self._dag_order(), *self._dg.values(), *self._defaults.values(),
-                  *self._scripts]
+        dag = self._dag_order()
+        blocks: list[NodeBlock | None] = [*dag, *self._dg.values(), *self._defaults.values(),
+                                          *self._scripts]
         self._dag, self._dg, self._defaults, self._scripts = {}, {}, {}, []
-        start = 0
-        while start < len(blocks):
-            stop, size = start, 0
-            while stop < len(blocks) and (stop == start or size < tuning.WRITE_CHUNK_VALUES):
-                size += sum(t.values.size for t in blocks[stop].tables())
-                stop += 1
-            chunk = blocks[start:stop]
-            _format_tables([t for b in chunk for t in b.tables()], self.parallel)
-            out.write("".join(b.render() + "\n" for b in chunk))
-            blocks[start:stop] = [None] * (stop - start)  # type: ignore[list-item]  # let go
-            start = stop
+        self._write_blocks(out, blocks, 0, len(dag))
+        if self._spill is not None:
+            # The spilled shapes: after every DAG node still in memory (their parents).
+            self._spill.seek(0)
+            shutil.copyfileobj(self._spill, out, 1 << 20)
+            self._spill.close()
+            self._spill = None
+        self._write_blocks(out, blocks, len(dag), len(blocks))
         for line in (*self._connections, *self._relationships, f"// End of {ma}"):
             out.write(line + "\n")
+
+    def _write_blocks(self, out: TextIO, blocks: list[NodeBlock | None], start: int,
+                      stop_at: int) -> None:
+        """Write ``blocks[start:stop_at]`` a chunk of about ``tuning.WRITE_CHUNK_VALUES``
+        numbers at a time, letting each block go once written."""
+        while start < stop_at:
+            stop, size = start, 0
+            while stop < stop_at and (stop == start or size < tuning.WRITE_CHUNK_VALUES):
+                size += sum(t.values.size for t in blocks[stop].tables())  # type: ignore[union-attr]
+                stop += 1
+            chunk: list[NodeBlock] = blocks[start:stop]  # type: ignore[assignment]
+            _format_tables([t for b in chunk for t in b.tables()], self.parallel)
+            out.write("".join(b.render() + "\n" for b in chunk))
+            blocks[start:stop] = [None] * (stop - start)  # let go
+            start = stop
 
     def render(self) -> str:
         """The whole .ma text, in Maya's section order (:meth:`write` to a string)."""

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_rows,
-                             parse_faces, by_index, finite_or_zero, Scene, Node, Mesh, Axes,
-                             MaWriter, NodeBlock, mel, InputError)
+from sceneconv.plugin import (Axes, Block, ConvertContext, HandlerRegistry, InputError, MaWriter,
+                              Mesh, Node, NodeBlock, Scene, by_index, finite_or_zero, hookimpl,
+                              mel, parse_faces, parse_rows, tuning)
 
 
 @hookimpl
@@ -234,15 +234,41 @@ def _ranges(indices: np.ndarray) -> list[str]:
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     nodes = [node for node in scene.nodes if node.mesh is not None]
+    # Meshes go out in batches of about SPILL_BATCH_FACES faces: each batch is written
+    # (spilled) and its arrays let go before the next is built, so a scene of many big
+    # meshes never holds all their text at once. A scene that fits one batch stays in
+    # memory and keeps the writer's parents-first order.
+    batch: list[Node] = []
+    work = 0
+    spilled = False
+    for i, node in enumerate(nodes):
+        batch.append(node)
+        work += node.mesh.num_faces  # type: ignore[union-attr]
+        last = i == len(nodes) - 1
+        if last or work >= tuning.SPILL_BATCH_FACES:
+            spill = spilled or not last  # more meshes follow, or earlier ones went out
+            _emit_meshes(batch, work, spill, writer, ctx)
+            spilled |= spill
+            batch, work = [], 0
+
+
+def _emit_meshes(nodes: list[Node], work: int, spill: bool, writer: MaWriter,
+                 ctx: ConvertContext) -> None:
     shapes = [writer.create_node("mesh", node.shape_name, node.maya_name) for node in nodes]
-    # A shape's attributes depend on nothing but its own node: filled for all meshes
-    # first (the writer may share that between two cores on a big scene), then the
-    # shading, in node order.
+    # A shape's attributes depend on nothing but its own node: filled for the whole batch
+    # first (the writer may share that between two cores), then the shading, in node order.
     writer.fill_each(shapes, lambda shape, node: _fill_shape(shape, node, ctx.axes), nodes,
-                     work=sum(n.mesh.num_faces for n in nodes))  # type: ignore[union-attr]
+                     work=work)
     for node, shape in zip(nodes, shapes):
-        _emit_shading(node, node.mesh, np.flatnonzero(node.mesh.face_valid),  # type: ignore[union-attr]
-                      shape, writer, ctx)
+        mesh = node.mesh
+        assert mesh is not None
+        _emit_shading(node, mesh, np.flatnonzero(mesh.face_valid), shape, writer, ctx)
+        if not mesh.double_sided:
+            shape.set(".ds", False)
+    if spill:
+        writer.spill(shapes)
+        for node in nodes:
+            node.mesh.release()  # type: ignore[union-attr]
 
 
 def _fill_shape(shape: NodeBlock, node: Node, axes: Axes) -> None:

@@ -143,7 +143,12 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
         mesh_groups = [g for g in mesh_groups if g.faces is None or len(g.faces)]
         if mesh_groups:
             node.mesh.face_groups = mesh_groups
-            node.extras["material.shaders"] = [shaders[k] for k, *_ in groups]
+            used = [shaders[k] for k, *_ in groups]
+            node.extras["material.shaders"] = used
+            # Max renders a face single-sided unless its material is two-sided; Maya's
+            # default is double-sided (the geometry plugin writes the flag).
+            if all(s.material is not None and not s.two_sided for s in used):
+                node.mesh.double_sided = False
 
 
 def _new_shader(key: str, mat: Material | None, wire: tuple[float, float, float] | None,
@@ -216,14 +221,6 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     for sh in shaders.values():
         _emit_shader(sh, writer, ctx)
     ctx.report.count("materials", len(shaders))
-    # Max renders a face single-sided unless its material is two-sided; Maya's default is
-    # double-sided. Runs after the geometry plugin (trylast) so the shape block exists.
-    for node in scene.nodes:
-        used = node.extras.get("material.shaders")
-        if not used or node.mesh is None or not writer.has_node(node.shape_name):
-            continue
-        if all(s.material is not None and not s.two_sided for s in used):
-            writer.node(node.shape_name).set(".ds", False)
 
 
 def _emit_shader(sh: Shader, writer: MaWriter, ctx: ConvertContext) -> None:

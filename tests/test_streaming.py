@@ -1,0 +1,84 @@
+"""Meshes written in batches (spilled out of memory) give the same scene, in a valid order.
+
+A scene bigger than one batch (``tuning.SPILL_BATCH_FACES``) has its mesh shapes written to
+an anonymous temporary file batch by batch and their arrays released; the .ma then holds the
+shapes after every other DAG node. Here the batch is made tiny, so every multi-mesh file of
+the corpus and the sample are converted both ways and compared: the same statements, each
+parent before its children, nothing left in the output folder but the output.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+import pytest
+
+from sceneconv.core import tuning
+from sceneconv.core.convert import convert_file
+from support.corpus import CORPUS
+from support.ma_reader import parse_file, world_matrix
+
+SAMPLE = Path(__file__).resolve().parents[1] / "src" / "sceneconv" / "samples" / "sample_scene.ase"
+FILES = [SAMPLE] + [CORPUS / rel for rel in ("assimp/models/ASE/anim2.ASE",
+                                             "kgca/fbx/newMan.ASE",
+                                             "gfootball/stadiums/goals.ase",
+                                             "kgca/object/Turret.ASE")]
+
+
+def _statements(path: Path) -> list[str]:
+    """Each top-level statement with its attribute lines (the header comments left out)."""
+    out: list[str] = []
+    for line in path.read_text().splitlines():
+        if line.startswith("//"):
+            continue
+        if line.startswith("\t") and out:
+            out[-1] += "\n" + line
+        else:
+            out.append(line)
+    return out
+
+
+@pytest.mark.parametrize("src", FILES, ids=lambda p: p.name)
+def test_spilled_meshes_give_the_same_statements_parents_first(
+        src: Path, tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    if not src.exists():
+        pytest.skip(f"corpus file {src} not found (the corpus lives in ../shared/corpus)")
+    whole = tmp_path / "whole" / "out.ma"
+    convert_file(src, whole)
+    monkeypatch.setattr(tuning, "SPILL_BATCH_FACES", 1)  # a batch per mesh: all spilled
+    spilled = tmp_path / "spilled" / "out.ma"
+    report = convert_file(src, spilled)
+    a, b = _statements(whole), _statements(spilled)
+    assert sorted(a) == sorted(b)
+    meshes = [s for s in b if s.startswith("createNode mesh ")]
+    if len(meshes) > 1:
+        # every shape after every transform: they were written out first and copied last
+        last_transform = max(i for i, s in enumerate(b) if s.startswith("createNode transform "))
+        assert min(b.index(m) for m in meshes) > last_transform
+    created: set[str] = set()
+    for s in b:  # a parent is created before any node that names it
+        m = re.match(r'createNode \w+(?: -s)? -n "([^"]+)"(?: -p "([^"]+)")?', s)
+        if m:
+            assert m.group(2) is None or m.group(2) in created, s.splitlines()[0]
+            created.add(m.group(1))
+    assert sorted(p.name for p in spilled.parent.iterdir()) == ["out.ma"]  # no temp left
+    assert report.ok
+
+
+def test_spilled_meshes_stay_where_they_were(tmp_path: Path,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    """Read back by the independent .ma reader: every mesh node has the same points and
+    the same world matrix either way."""
+    whole = tmp_path / "a.ma"
+    convert_file(SAMPLE, whole)
+    monkeypatch.setattr(tuning, "SPILL_BATCH_FACES", 1)
+    spilled = tmp_path / "b.ma"
+    convert_file(SAMPLE, spilled)
+    ma_a, ma_b = parse_file(whole), parse_file(spilled)
+    shapes = [n for n in ma_a.nodes.values() if n.type == "mesh"]
+    assert len(shapes) == 3
+    for shape in shapes:
+        other = ma_b.node(shape.name)
+        assert other.get("vt") == shape.get("vt")
+        assert (world_matrix(ma_b, other.parent) == world_matrix(ma_a, shape.parent)).all()
