@@ -161,3 +161,19 @@ def test_the_cli_names_the_crashing_p_plugin_and_the_input_line(
     assert (f"{sample}:{line}:2: plugin 'sceneconv_test_get_numbers', handling"
             " *GEOMOBJECT/PROP_MOTIONBLUR: TypeError: Block.get_numbers() missing 2 required"
             " positional arguments") in " ".join(err.split())
+
+
+def test_an_after_handler_runs_once_its_object_is_complete(tmp_path: Path) -> None:
+    seen: list[str] = []
+
+    @hookimpl
+    def sceneconv_register_handlers(register):  # type: ignore[no-untyped-def]
+        register("GEOMOBJECT", lambda block, ctx: seen.append(f"done {ctx.node.name}"),
+                 after=True)
+        register("GEOMOBJECT/MESH/MESH_TAGS", lambda block, ctx: seen.append("tags"),
+                 consumes=("MESH_TAG", "MESH_TAG_NOTE"))
+
+    report = _convert(SimpleNamespace(sceneconv_register_handlers=sceneconv_register_handlers),
+                      tmp_path)
+    assert seen == ["tags", "done Tri"]  # after every block inside the object
+    assert "GEOMOBJECT" not in report.unhandled  # the hierarchy plugin still handles it

@@ -27,15 +27,26 @@ FILES = [SAMPLE] + [CORPUS / rel for rel in ("assimp/models/ASE/anim2.ASE",
 
 
 def _statements(path: Path) -> list[str]:
-    """Each top-level statement with its attribute lines (the header comments left out)."""
+    """Each top-level statement with its attribute lines (the header comments left out);
+    the lines of a later ``select -ne "node";`` block joined to that node's own block."""
     out: list[str] = []
+    index: dict[str, int] = {}
+    target: int | None = None
     for line in path.read_text().splitlines():
         if line.startswith("//"):
             continue
         if line.startswith("\t") and out:
-            out[-1] += "\n" + line
-        else:
-            out.append(line)
+            out[target if target is not None else -1] += "\n" + line
+            continue
+        target = None
+        m = re.match(r'select -ne "([^"]+)";$', line)
+        if m and m.group(1) in index:
+            target = index[m.group(1)]
+            continue
+        m = re.match(r'createNode \w+(?: -s)? -n "([^"]+)"', line)
+        if m:
+            index[m.group(1)] = len(out)
+        out.append(line)
     return out
 
 

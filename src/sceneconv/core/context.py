@@ -24,6 +24,7 @@ from sceneconv.core.report import ConversionReport, Located, Problem
 
 if TYPE_CHECKING:
     from sceneconv.core.readahead import ReadAhead
+    from sceneconv.core.writer import MaWriter
 
 T = TypeVar("T")
 
@@ -56,6 +57,8 @@ class ConvertContext:
     :ivar names: the :class:`~sceneconv.core.mel.NameRegistry` every Maya node name is
         claimed from (``names.claim(wanted)`` returns a unique, safe name).
     :ivar state: per-file scratch space for plugins, by plugin name.
+    :ivar writer: the file's :class:`~sceneconv.core.writer.MaWriter` while it is read, or
+        None when nothing will be written.
     """
 
     def __init__(self, path: str, options: Options, report: ConversionReport) -> None:
@@ -66,6 +69,10 @@ class ConvertContext:
         self.axes = Axes(options.up_axis)  # type: ignore[arg-type]
         self.names = NameRegistry()
         self.state: dict[str, Any] = {}
+        #: The writer of this file's .ma while it is read (handlers may write finished
+        #: objects out early: see ``register(..., after=True)``); None when the file is
+        #: only read (``sceneconv info``, :func:`~sceneconv.core.convert.read_scene`).
+        self.writer: MaWriter | None = None
         #: The keyword path of the block being handled (``"GEOMOBJECT/MESH"``; objects
         #: inside a ``*GROUP`` have their top-level path); "" outside the event loop.
         self.keyword_path = ""

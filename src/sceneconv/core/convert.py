@@ -9,7 +9,7 @@ The read path is one line: :func:`~sceneconv.core.source.open_ase` (bytes to tex
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
@@ -64,13 +64,17 @@ def read_scene(
     path: str | Path,
     pm: SceneconvPluginManager | None = None,
     options: Options | dict[str, Any] | None = None,
+    writer: Callable[[ConvertContext], MaWriter] | None = None,
 ) -> ConvertContext:
-    """Read and resolve ``path`` without writing anything; returns the filled context."""
+    """Read and resolve ``path``; returns the filled context. With ``writer`` (making the
+    .ma's writer for the context, as :func:`convert_file` does) plugins may write finished
+    objects out as they go; without, nothing is written."""
     pm = pm or make_plugin_manager()
     opts = _options(options)
     where = str(path)
     report = ConversionReport(input=where, plugins=sorted(pm.infos))
     ctx = ConvertContext(where, opts, report)
+    ctx.writer = writer(ctx) if writer is not None else None
     registry = pm.handler_registry()
     blocks: Iterable[Block]
     if opts.parallel is not False and forking.available() and (
@@ -91,14 +95,19 @@ def read_scene(
     return ctx
 
 
-def emit(ctx: ConvertContext, pm: SceneconvPluginManager, name: str,
-         spill_dir: str | Path | None = None) -> MaWriter:
-    """Run every plugin's ``sceneconv_emit``; returns the filled writer (which spills
-    finished blocks into ``spill_dir``, the output's folder, if given)."""
-    writer = MaWriter(name, problem=ctx.problem,  # NaN/inf: reported, written as 0
-                      parallel=ctx.options.parallel is not False, spill_dir=spill_dir)
+def emit(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> MaWriter:
+    """Run every plugin's ``sceneconv_emit`` into the context's writer (a new one when the
+    file was only read); returns it."""
+    writer = ctx.writer or new_writer(ctx, name)
     call_hook(pm, "sceneconv_emit", ctx.path, scene=ctx.scene, writer=writer, ctx=ctx)
     return writer
+
+
+def new_writer(ctx: ConvertContext, name: str, spill_dir: str | Path | None = None) -> MaWriter:
+    """The writer of one file: NaN/inf reported through ``ctx.problem`` (and written as 0),
+    two cores when the options allow, finished blocks spilled into ``spill_dir``."""
+    return MaWriter(name, problem=ctx.problem, parallel=ctx.options.parallel is not False,
+                    spill_dir=spill_dir)
 
 
 def convert_file(
@@ -117,9 +126,11 @@ def convert_file(
     pm = pm or make_plugin_manager()
     started = time.perf_counter()
     try:
-        ctx = read_scene(src, pm, options)
-        Path(dst).parent.mkdir(parents=True, exist_ok=True)
-        writer = emit(ctx, pm, Path(dst).name, spill_dir=Path(dst).parent)
+        out_dir = Path(dst).parent
+        out_dir.mkdir(parents=True, exist_ok=True)
+        ctx = read_scene(src, pm, options,
+                         writer=lambda c: new_writer(c, Path(dst).name, out_dir))
+        writer = emit(ctx, pm, Path(dst).name)
         ctx.scene.nodes = []  # what the writer holds is all that is left to write
         write_atomic(dst, writer.write)
     except (SceneconvError, OSError):

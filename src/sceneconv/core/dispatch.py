@@ -33,6 +33,7 @@ class Handler:
     plugin: str
     order: int
     seq: int
+    after: bool = False  # called once the block's whole subtree has been dispatched
 
 
 class HandlerRegistry:
@@ -44,6 +45,7 @@ class HandlerRegistry:
         self._suffix: dict[str, list[Handler]] = {}
         self._cache: dict[str, tuple[Handler, ...]] = {}
         self._consumed: dict[str, frozenset[str]] = {}
+        self._after: dict[str, tuple[Handler, ...]] = {}
         #: keyword -> [(parse, args)]: what the read-ahead process parses for handlers.
         self.parses: Parses = {}
         self._bulk: set[str] = set()
@@ -54,16 +56,19 @@ class HandlerRegistry:
         self.current_plugin = "?"
 
     def __call__(self, path: str, func: HandlerFunc, consumes: Iterable[str] = (),
-                 order: int = 0) -> None:
+                 order: int = 0, after: bool = False) -> None:
         """Claim ``path`` for ``func(block, ctx)``.
 
         ``consumes``: child keywords ``func`` reads itself; they are not dispatched and
         count as handled. ``order``: lower runs first among handlers of one path
-        (e.g. the node-creating hierarchy handler uses -100).
+        (e.g. the node-creating hierarchy handler uses -100). ``after``: call ``func``
+        once the block and everything in it have been dispatched (the object is complete:
+        the geometry plugin writes a finished mesh out then); it does not count as
+        handling the block.
         """
         path = path.strip("/").upper()
         handler = Handler(path, func, frozenset(k.upper() for k in consumes),
-                          self.current_plugin, order, self._seq)
+                          self.current_plugin, order, self._seq, after)
         self._seq += 1
         if path.startswith("*/"):
             self._suffix.setdefault(path[1:], []).append(handler)
@@ -71,6 +76,11 @@ class HandlerRegistry:
             self._exact.setdefault(path, []).append(handler)
         self._cache.clear()
         self._consumed.clear()
+        self._after.clear()
+
+    def _after_of(self, path: str) -> tuple[Handler, ...]:
+        """The ``after`` handlers of ``path`` (cached; call :meth:`lookup` first)."""
+        return self._after.get(path, ())
 
     def bulk_list(self, keyword: str, parse: Callable[..., Any] | None = None,
                   *args: Any) -> None:
@@ -117,6 +127,7 @@ class HandlerRegistry:
                     hs.extend(more)
             found = tuple(sorted(hs, key=lambda h: (h.order, h.seq)))
             self._cache[path] = found
+            self._after[path] = tuple(h for h in found if h.after)
         return found
 
     def consumed(self, path: str) -> frozenset[str]:
@@ -146,39 +157,51 @@ class HandlerRegistry:
 def dispatch(block: Block, registry: HandlerRegistry, ctx: ConvertContext) -> None:
     """Dispatch one top-level block and, depth first, its children (iteratively)."""
     containers = registry.containers
-    # (block, its parent path); None marks the end of a subtree: leave its scope.
-    stack: list[tuple[Block, str] | None] = [(block, "")]
+    # (block, its parent path); (block, path, after-handlers) marks the end of a subtree:
+    # run those, then leave its scope.
+    stack: list[tuple[Block, str] | tuple[Block, str, tuple[Handler, ...]]] = [(block, "")]
     try:
         while stack:
             item = stack.pop()
-            if item is None:
+            if len(item) == 3:
+                blk, path, after = item  # type: ignore[misc]
+                if after:
+                    _run(after, blk, path, ctx)
                 ctx._leave()
                 continue
-            blk, parent_path = item
+            blk, parent_path = item  # type: ignore[misc]
             path = f"{parent_path}/{blk.keyword}" if parent_path else blk.keyword
             handlers = registry.lookup(path)
+            after = registry._after_of(path)
             children = blk.children
             if children:
                 ctx._enter()
-            ctx.keyword_path = path
-            ctx.block = blk
-            for handler in handlers:
-                ctx.plugin = handler.plugin
-                try:
-                    handler.func(blk, ctx)
-                except SceneconvError:
-                    raise
-                except Exception as exc:
-                    raise ctx._handler_error(f"{type(exc).__name__}: {exc}") from exc
-            if not handlers:
+            if len(after) < len(handlers):
+                _run([h for h in handlers if not h.after] if after else handlers, blk, path, ctx)
+            if len(after) == len(handlers):  # none handles the block itself
                 ctx.report.note_unhandled(path, blk.line)
             if children:
                 consumed = registry.consumed(path)
                 child_path = "" if blk.keyword in containers else path
-                stack.append(None)
+                stack.append((blk, path, after))
                 for child in reversed(children):
                     if child.keyword not in consumed:
                         stack.append((child, child_path))
+            elif after:
+                _run(after, blk, path, ctx)
     finally:
         ctx.keyword_path, ctx.block, ctx.plugin = "", None, ""
         del ctx._scopes[1:]
+
+
+def _run(handlers: Iterable[Handler], blk: Block, path: str, ctx: ConvertContext) -> None:
+    ctx.keyword_path = path
+    ctx.block = blk
+    for handler in handlers:
+        ctx.plugin = handler.plugin
+        try:
+            handler.func(blk, ctx)
+        except SceneconvError:
+            raise
+        except Exception as exc:
+            raise ctx._handler_error(f"{type(exc).__name__}: {exc}") from exc

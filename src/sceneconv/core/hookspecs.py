@@ -56,7 +56,7 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
 
     :param register: a :class:`~sceneconv.core.dispatch.HandlerRegistry`.
 
-    * ``register(path, func, consumes=(), order=0)``: ``path`` is a keyword path without
+    * ``register(path, func, consumes=(), order=0, after=False)``: ``path`` is a keyword path without
       stars (``"GEOMOBJECT/MESH"``), or ``"*/SUFFIX"`` for a block under any parent
       (``"*/TM_ANIMATION"``). ``func(block, ctx)`` is called with the
       :class:`~sceneconv.core.blocks.Block` and the
@@ -64,7 +64,8 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
       block's path, ``ctx.node`` the object it belongs to). ``consumes`` lists child
       keywords ``func`` reads itself (they are then not dispatched further and not
       reported as unhandled; ``ctx.unhandled(child)`` reports one after all). Among
-      handlers of one path, lower ``order`` runs first.
+      handlers of one path, lower ``order`` runs first. ``after=True``: called once the
+      block and all it holds have been dispatched (the object is complete).
     * ``register.bulk_list(keyword, parse=None, *args)``: the keyword's body is rows of
       numbers, kept as one string (``block.raw``) for ``ctx.parse(block, parse, *args)``,
       which the read-ahead process may compute in advance.
@@ -81,8 +82,9 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
 def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     """Every block has been dispatched. Resolve what needs the whole file.
 
-    The hierarchy plugin runs first (``tryfirst``): it links parents (a cycle is an error) and
-    assigns every node its unique Maya name (``node.maya_name``). Plugins that name Maya
+    The hierarchy plugin runs first (``tryfirst``): it links parents (a cycle is an error;
+    every node got its unique Maya name, ``node.maya_name``, when its block was read, and
+    each mesh its ``shape_name`` when its object was complete). Plugins that name Maya
     nodes of their own do it here too, through ``ctx.names.claim``. A plugin that will
     connect a node's channels adds their short names to ``node.driven`` here (a Maya plug
     takes one input: the light/camera aim constraints check it).

@@ -70,14 +70,19 @@ class Mesh:
 
     @property
     def num_faces(self) -> int:
-        return int(self.faces.shape[0])
+        return int(self.face_valid.shape[0])
 
     def release(self) -> None:
-        """Drop the bulk arrays once the shape is written (points, UV and colour sets,
-        normals, smoothing): what is left (faces, material ids, ``face_valid``, face
+        """Drop the bulk arrays once the shape is written (points, faces, UV and colour
+        sets, normals, smoothing): what is left (material ids, ``face_valid``, face
         groups) is what whole-scene fix-ups use."""
-        self.points = self.points[:0]
-        self.smoothing = self.smoothing[:0]
+        # New empty arrays, not slices: a view would keep the whole array alive. The kept
+        # arrays are copied for the same reason (they may be views of a parse's table).
+        self.points = np.empty((0, 3))
+        self.faces = np.empty((0, 3), dtype=np.int64)
+        self.smoothing = np.empty(0, dtype=np.uint64)
+        self.material_ids = np.array(self.material_ids)
+        self.face_valid = np.array(self.face_valid)
         self.uv_sets = []
         self.color_sets = []
         self.normals = None

@@ -275,6 +275,7 @@ class MaWriter:
         self._spill_dir = spill_dir
         self._spill: TextIO | None = None
         self._spilled: dict[str, str] = {}  # name -> node type, of blocks written already
+        self._late: dict[str, NodeBlock] = {}  # attributes set on spilled nodes later
         self.parallel = parallel
         self.name = re.sub(r"[^A-Za-z0-9_.\-]", "_", name)
         self._requires: dict[str, str] = {"maya": MAYA_VERSION}
@@ -331,10 +332,14 @@ class MaWriter:
         """The block of a node created earlier (to add attributes from another plugin)."""
         block = self._dag.get(name) or self._dg.get(name)
         if block is None:
-            if name in self._spilled:
-                raise ValueError(f"node {name!r} was spilled (written already): set its"
-                                 " attributes before MaWriter.spill")
-            raise KeyError(name)
+            if name not in self._spilled:
+                raise KeyError(name)
+            # Written already: more attributes go in a ``select -ne`` block after it.
+            block = self._late.get(name)
+            if block is None:
+                block = self._late[name] = NodeBlock(f'select -ne "{name}";', name,
+                                                     self._spilled[name], None)
+                block._problem = self._problem
         return block
 
     def has_node(self, name: str) -> bool:
@@ -342,10 +347,11 @@ class MaWriter:
         return name in self._dag or name in self._dg or name in self._spilled
 
     def spill(self, blocks: Sequence[NodeBlock]) -> None:
-        """Write finished DAG leaf blocks (mesh shapes: nothing is parented under them,
-        nothing is added to them later) out of memory now; they land in the .ma after the
-        other DAG nodes, whose parents they name. Their tables are formatted (on two
-        cores when it pays) and the block, with its arrays, is let go. Without a
+        """Write finished DAG leaf blocks (mesh shapes: nothing is parented under them) out
+        of memory now; they land in the .ma after the other DAG nodes, whose parents they
+        name. Their tables are formatted (on two cores when it pays) and the block, with
+        its arrays, is let go. Attributes set on such a node later (``node(name)``) go in
+        a ``select -ne "name";`` block right after the spilled ones. Without a
         ``spill_dir`` this does nothing: the blocks are written with the others."""
         if self._spill_dir is None or not blocks:
             return
@@ -470,9 +476,10 @@ class MaWriter:
         head += [f"fileInfo {mel.quote(k)} {mel.quote(v)};" for k, v in self._file_info.items()]
         out.write("\n".join(head) + "\n")
         dag = self._dag_order()
-        blocks: list[NodeBlock | None] = [*dag, *self._dg.values(), *self._defaults.values(),
-                                          *self._scripts]
+        blocks: list[NodeBlock | None] = [*dag, *self._late.values(), *self._dg.values(),
+                                          *self._defaults.values(), *self._scripts]
         self._dag, self._dg, self._defaults, self._scripts = {}, {}, {}, []
+        self._late = {}
         self._write_blocks(out, blocks, 0, len(dag))
         if self._spill is not None:
             # The spilled shapes: after every DAG node still in memory (their parents).

@@ -27,6 +27,35 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register.bulk_list("MESH_FACE_LIST", parse_faces)
     register("GEOMOBJECT/MESH", _mesh, consumes=("TIMEVALUE", "MESH_NUMVERTEX", "MESH_NUMFACES",
                                                  "MESH_VERTEX_LIST", "MESH_FACE_LIST"))
+    register("GEOMOBJECT", _object_done, after=True)
+
+
+class _Stream:
+    """Meshes read but not written yet, and whether any went out early."""
+
+    def __init__(self) -> None:
+        self.pending: list[Node] = []
+        self.work = 0
+        self.spilled: set[int] = set()  # id() of nodes whose shape is written already
+
+
+def _object_done(block: Block, ctx: ConvertContext) -> None:
+    """A ``*GEOMOBJECT`` is complete (its UVs, colours and normals read): name its shape,
+    and when a full batch of earlier meshes waits, write that batch out now (the arrays
+    go; only what the scene-wide fix-ups need stays)."""
+    node = ctx.optional_node
+    if node is None or node.mesh is None or node.shape_name:
+        return
+    node.shape_name = ctx.names.claim(node.maya_name + "Shape")
+    if ctx.writer is None:
+        return  # only read: everything stays for sceneconv_emit
+    stream: _Stream = ctx.state.setdefault("geometry", _Stream())
+    if stream.work >= tuning.SPILL_BATCH_FACES:  # a batch is full and another mesh follows
+        _emit_meshes(stream.pending, stream.work, True, ctx.writer, ctx, shading=False)
+        stream.spilled.update(id(n) for n in stream.pending)
+        stream.pending, stream.work = [], 0
+    stream.pending.append(node)
+    stream.work += node.mesh.num_faces
 
 
 def _mesh(block: Block, ctx: ConvertContext) -> None:
@@ -127,8 +156,8 @@ def _count(block: Block, keyword: str, ctx: ConvertContext) -> int | None:
 
 @hookimpl
 def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
-    for node in scene.nodes:
-        if node.mesh is not None:
+    for node in scene.nodes:  # meshes outside a *GEOMOBJECT path (another plugin's)
+        if node.mesh is not None and not node.shape_name:
             node.shape_name = ctx.names.claim(node.maya_name + "Shape")
 
 
@@ -233,14 +262,26 @@ def _ranges(indices: np.ndarray) -> list[str]:
 
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
+    stream: _Stream = ctx.state.get("geometry") or _Stream()
     nodes = [node for node in scene.nodes if node.mesh is not None]
-    # Meshes go out in batches of about SPILL_BATCH_FACES faces: each batch is written
+    # Shapes written while the file was read get their shading now, in node order (the
+    # writer keeps these attributes for after the shapes).
+    for node in nodes:
+        if id(node) in stream.spilled:
+            mesh = node.mesh
+            assert mesh is not None
+            _emit_shading(node, mesh, np.flatnonzero(mesh.face_valid),
+                          writer.node(node.shape_name), writer, ctx)
+            if not mesh.double_sided:
+                writer.node(node.shape_name).set(".ds", False)
+    # The rest go out in batches of about SPILL_BATCH_FACES faces: each batch is written
     # (spilled) and its arrays let go before the next is built, so a scene of many big
     # meshes never holds all their text at once. A scene that fits one batch stays in
     # memory and keeps the writer's parents-first order.
+    nodes = [node for node in nodes if id(node) not in stream.spilled]
     batch: list[Node] = []
     work = 0
-    spilled = False
+    spilled = bool(stream.spilled)
     for i, node in enumerate(nodes):
         batch.append(node)
         work += node.mesh.num_faces  # type: ignore[union-attr]
@@ -253,13 +294,14 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
 
 
 def _emit_meshes(nodes: list[Node], work: int, spill: bool, writer: MaWriter,
-                 ctx: ConvertContext) -> None:
+                 ctx: ConvertContext, shading: bool = True) -> None:
     shapes = [writer.create_node("mesh", node.shape_name, node.maya_name) for node in nodes]
     # A shape's attributes depend on nothing but its own node: filled for the whole batch
-    # first (the writer may share that between two cores), then the shading, in node order.
+    # first (the writer may share that between two cores), then the shading, in node order
+    # (or, for a batch written while the file is read, in sceneconv_emit).
     writer.fill_each(shapes, lambda shape, node: _fill_shape(shape, node, ctx.axes), nodes,
                      work=work)
-    for node, shape in zip(nodes, shapes):
+    for node, shape in zip(nodes, shapes) if shading else ():
         mesh = node.mesh
         assert mesh is not None
         _emit_shading(node, mesh, np.flatnonzero(mesh.face_valid), shape, writer, ctx)

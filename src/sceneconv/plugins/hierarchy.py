@@ -1,11 +1,11 @@
 """Nodes and their hierarchy: NODE_NAME, NODE_PARENT, NODE_TM, *GROUP, *HELPEROBJECT.
 
 Every object block becomes a :class:`~sceneconv.core.model.Node` here (first, order
--100), so the plugins of each object kind only add their shape to ``ctx.node``. This
-plugin also declares the object keywords and ``*GROUP`` (a container) to the reader.
-After the file is read, parents are linked by name (a parent may come after its child;
-a cycle is an error), every node gets its unique Maya name, and each becomes a Maya
-transform built from TM_ROW0..3 (never from the decomposed TM_* values, which lose
+-100), named at once (its unique Maya name, in file order), so the plugins of each object
+kind only add their shape to ``ctx.node``. This plugin also declares the object keywords
+and ``*GROUP`` (a container) to the reader. After the file is read, parents are linked by
+name (a parent may come after its child; a cycle is an error), and each node becomes a
+Maya transform built from TM_ROW0..3 (never from the decomposed TM_* values, which lose
 mirroring).
 """
 
@@ -81,6 +81,8 @@ def _object(block: Block, ctx: ConvertContext) -> None:
             node.world = m
             node.has_tm = True
     ctx.scene.add_node(node)
+    # Named now, in file order (a plugin may write the object out before the file ends).
+    node.maya_name = ctx.names.claim(node.name)
     ctx.node = node
     ctx.report.count("nodes")
     if node.target_world is not None:
@@ -90,6 +92,7 @@ def _object(block: Block, ctx: ConvertContext) -> None:
         node.target = ctx.scene.add_node(Node(
             name=f"{name}.Target", kind="TARGET", line=block.line, path=ctx.path,
             world=node.target_world, has_tm=True))
+        node.target.maya_name = ctx.names.claim(node.target.name)
 
 
 def _group(block: Block, ctx: ConvertContext) -> None:
@@ -100,6 +103,7 @@ def _group(block: Block, ctx: ConvertContext) -> None:
         node.parent_name = outer.name
         node.extras["hierarchy.group"] = outer
     ctx.scene.add_node(node)
+    node.maya_name = ctx.names.claim(node.name)
     ctx.group = node
     ctx.report.count("groups")
 
@@ -155,8 +159,6 @@ def _link_parents(scene: Scene, ctx: ConvertContext) -> None:
 @hookimpl(tryfirst=True)
 def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     _link_parents(scene, ctx)
-    for node in scene.nodes:
-        node.maya_name = ctx.names.claim(node.name)
 
 
 def _depth_first(scene: Scene) -> list[Node]:
