@@ -9,6 +9,7 @@ parent before its children, nothing left in the output folder but the output.
 
 from __future__ import annotations
 
+import os
 import re
 from pathlib import Path
 
@@ -93,3 +94,23 @@ def test_spilled_meshes_stay_where_they_were(tmp_path: Path,
         other = ma_b.node(shape.name)
         assert other.get("vt") == shape.get("vt")
         assert (world_matrix(ma_b, other.parent) == world_matrix(ma_a, shape.parent)).all()
+
+
+def test_a_killed_runs_temporary_file_is_removed_by_the_next_run(tmp_path: Path) -> None:
+    """SIGKILL during the final write leaves ``.<name>.<pid>.<random>.tmp``; the next
+    conversion into that folder removes it, and leaves a live process's file alone."""
+    import subprocess
+    import sys
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    stale = tmp_path / f".scene.ma.{dead}.abc123xy.tmp"
+    stale.write_text("//Maya ASCII 2018 scene\n// cut short")
+    live = tmp_path / f".other.ma.{os.getpid()}.zzz999aa.tmp"
+    live.write_text("being written")
+    unrelated = tmp_path / ".notes.tmp"
+    unrelated.write_text("not ours")
+    convert_file(SAMPLE, tmp_path / "scene.ma")
+    assert not stale.exists()
+    assert live.exists() and unrelated.exists()
+    assert sorted(p.name for p in tmp_path.iterdir()) == [".notes.tmp", live.name, "scene.ma"]

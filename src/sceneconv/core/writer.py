@@ -519,11 +519,15 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None]) -> None
     clobbered file.
 
     The text goes to a temporary file in the same directory, is flushed to disk, and
-    replaces the target in one ``os.replace``.
+    replaces the target in one ``os.replace``. The temporary file's name carries this
+    process's id; one left behind by a process that was killed (SIGKILL leaves nothing
+    else: the spill files are anonymous) is removed by the next write into the folder.
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
+    remove_stale_temporaries(target.parent)
+    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.{os.getpid()}.",
+                               suffix=".tmp")
     try:
         # mkstemp makes the file private (0600); give it the mode a plain open() would
         # (the existing file's mode, else 0666 minus the umask).
@@ -548,3 +552,38 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None]) -> None
         except FileNotFoundError:
             pass
         raise
+
+
+#: ``.<output name>.<pid>.<random>.tmp``: write_atomic's temporary files.
+_TEMPORARY = re.compile(r"\..+\.(\d+)\.[A-Za-z0-9_]{6,}\.tmp")
+
+
+def remove_stale_temporaries(folder: Path) -> list[Path]:
+    """Remove the temporary files of writes whose process no longer runs; returns them."""
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        m = _TEMPORARY.fullmatch(entry.name)
+        if m is None or _alive(int(m.group(1))):
+            continue
+        try:
+            os.unlink(entry.path)
+            removed.append(Path(entry.path))
+        except OSError:  # gone meanwhile, or not ours to remove
+            pass
+    return removed
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True  # another user's process, or nothing we can tell: keep its file
+    return True
