@@ -2,31 +2,32 @@
 
 Only this module prints and chooses exit codes; everything else raises. Progress and
 messages go to stderr, ``--json`` documents to stdout.
+
+Start-up time matters (a batch of small files pays it per file), so what a run does not
+need is imported when it is needed: the core and numpy when a file is converted, rich
+only to print a table or a line rich would style (see :class:`_Console`), json for
+``--json``. ``sceneconv --version`` imports none of them and loads no plugin.
 """
 
 from __future__ import annotations
 
 import argparse
 import enum
-import glob
-import json
 import os
 import sys
-import traceback
 from collections.abc import Sequence
-from pathlib import Path
-from typing import Any
-
-from rich.console import Console
-from rich.markup import escape
-from rich.table import Table
 
 from sceneconv import __version__
-from sceneconv.core.context import Options
-from sceneconv.core.convert import convert_file, failure_report, read_scene
 from sceneconv.core.errors import InputError, PluginError, SceneconvError, UsageError
-from sceneconv.core.manager import SceneconvPluginManager, make_plugin_manager
-from sceneconv.core.report import ConversionReport
+
+TYPE_CHECKING = False  # (typing.TYPE_CHECKING, without importing typing or pathlib)
+if TYPE_CHECKING:
+    from pathlib import Path
+    from typing import Any
+
+    from sceneconv.core.context import Options
+    from sceneconv.core.manager import SceneconvPluginManager
+    from sceneconv.core.report import ConversionReport
 
 JSON_VERSION = 1
 
@@ -51,10 +52,163 @@ def _debug() -> bool:
 
 
 def _traceback(exc: BaseException) -> str:
+    import traceback
+
     return "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
 
 
-def _print_error(err: Console, text: str, exc: BaseException | None = None) -> None:
+def escape(text: str) -> str:
+    """``rich.markup.escape(text)``; without importing rich when there is nothing to
+    escape (no ``[``, no backslash), where it returns ``text`` itself."""
+    if "[" not in text and "\\" not in text:
+        return text
+    from rich.markup import escape as rich_escape
+
+    return rich_escape(text)
+
+
+# rich strips these control characters from what it prints (rich.control.STRIP_CONTROL_CODES:
+# bell, backspace, vertical tab, form feed, carriage return).
+_STRIP_CONTROL = {7: None, 8: None, 11: None, 12: None, 13: None}
+# The tags of the CLI's own markup; their text is printed as is when nothing is styled.
+_STYLES = frozenset({"red", "green", "yellow"})
+# Environment variables that make rich treat a stream as a terminal (or not) whatever it
+# is, or otherwise change how it prints (COLUMNS only sets the width: _console_width).
+_RICH_ENV = ("FORCE_COLOR", "TTY_COMPATIBLE", "TTY_INTERACTIVE", "JUPYTER_COLUMNS",
+             "JUPYTER_LINES")
+
+
+class _Console:
+    """Prints what ``rich.console.Console(stderr=stderr, emoji=False).print`` prints.
+
+    rich costs about 25 ms to import, a good part of converting a small file. So when
+    rich would style nothing - the stream is not a terminal (a batch, a log, a pipe) and
+    no environment variable says otherwise - a line of the CLI's own markup (``[red]``,
+    ``[green]``, ``[yellow]`` around plain text) is written directly: its text, without
+    the tags and the control characters rich strips. Anything else (a terminal, a table,
+    an escaped bracket or backslash, a tab, a line rich would wrap) goes to a real rich
+    console, made on first use. tests/test_cli_console.py checks the two agree.
+    """
+
+    def __init__(self, stderr: bool = False) -> None:
+        self.stderr = stderr
+        self._rich: Any = None
+        self._quiet = False
+        self._plain = self._styles_nothing()
+
+    @property
+    def file(self) -> Any:
+        """The stream, looked up at each use as rich does (tests swap sys.stderr)."""
+        file = sys.stderr if self.stderr else sys.stdout
+        return getattr(file, "rich_proxied_file", file)
+
+    def _styles_nothing(self) -> bool:
+        """True when rich would find no colour system for this stream: not Windows (its
+        console API), not Jupyter, no variable forcing a terminal, not a TTY."""
+        if sys.platform == "win32" or any(k in os.environ for k in _RICH_ENV):
+            return False
+        import builtins
+
+        if hasattr(builtins, "get_ipython"):  # (IPython, Jupyter: rich looks closer)
+            return False
+        stdin_module = getattr(sys.stdin, "__module__", "") or ""
+        if stdin_module.startswith("idlelib"):
+            return False
+        file = self.file
+        isatty = getattr(file, "isatty", None)
+        if file is None or isatty is None:
+            return False
+        try:
+            return not isatty()
+        except ValueError:  # a closed stream: rich says "not a terminal" too
+            return True
+
+    def rich(self) -> Any:
+        if self._rich is None:
+            from rich.console import Console
+
+            self._rich = Console(stderr=self.stderr, emoji=False)
+            self._rich.quiet = self._quiet
+        return self._rich
+
+    def print(self, obj: Any = "", *, highlight: bool | None = None,
+              soft_wrap: bool | None = None) -> None:
+        text = self._plain_text(obj, bool(soft_wrap)) if self._plain else None
+        if text is None:
+            self.rich().print(obj, highlight=highlight, soft_wrap=soft_wrap)
+            return
+        if self._quiet:
+            return
+        file = self.file
+        try:
+            try:
+                file.write(text + "\n")
+            except UnicodeEncodeError as error:  # (rich's own words)
+                error.reason = (f"{error.reason}\n*** You may need to add "
+                                "PYTHONIOENCODING=utf-8 to your environment ***")
+                raise
+            file.flush()
+        except BrokenPipeError:  # what rich's Console.on_broken_pipe does
+            self._quiet = True
+            if self._rich is not None:
+                self._rich.quiet = True
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, sys.stdout.fileno())
+            raise SystemExit(1) from None
+
+    def _plain_text(self, markup: Any, soft_wrap: bool) -> str | None:
+        """What rich prints for ``markup`` when it styles nothing, if that is certain."""
+        if not isinstance(markup, str) or "\\" in markup or "\t" in markup:
+            return None
+        text = markup
+        if "[" in markup:
+            import re
+
+            pieces, open_tag, at = [], None, 0
+            # rich.markup.RE_TAGS, less the backslashes (there are none)
+            for m in re.finditer(r"\[([a-z#/@][^[]*?)]", markup):
+                tag = m.group(1)
+                if open_tag is None and tag in _STYLES:
+                    open_tag = tag
+                elif open_tag is not None and tag == "/" + open_tag:
+                    open_tag = None
+                else:  # any other tag: rich knows what it means
+                    return None
+                pieces.append(markup[at:m.start()])
+                at = m.end()
+            if open_tag is not None:
+                return None
+            pieces.append(markup[at:])
+            text = "".join(pieces)
+        text = text.translate(_STRIP_CONTROL)
+        if not soft_wrap:
+            # Without soft_wrap rich wraps and crops at the console width: only lines of
+            # printable ASCII that fit are certain to come out unchanged.
+            width = _console_width()
+            if not all(line.isascii() and line.isprintable() and len(line) < width
+                       for line in text.split("\n")):
+                return None
+        return text
+
+
+def _console_width() -> int:
+    """rich's console width when it styles nothing: COLUMNS if it is a number, else the
+    first standard stream that is a terminal gives it, else 80."""
+    columns = os.environ.get("COLUMNS")
+    if columns is not None and columns.isdigit():
+        try:
+            return int(columns)
+        except ValueError:  # (a digit that is not 0-9: no width is certain)
+            return 0
+    for fd in (0, 1, 2):
+        try:
+            return os.get_terminal_size(fd).columns or 80
+        except (AttributeError, ValueError, OSError):
+            pass
+    return 80
+
+
+def _print_error(err: _Console, text: str, exc: BaseException | None = None) -> None:
     """One error line on stderr; with ``SCENECONV_DEBUG`` set, ``exc``'s traceback after it."""
     err.print(escape(text), highlight=False, soft_wrap=True)
     if exc is not None and _debug():
@@ -138,6 +292,8 @@ def _is_ase(path: Path) -> bool:
 
 def expand_inputs(inputs: Sequence[str]) -> list[tuple[Path, Path]]:
     """Files, folders and globs -> sorted unique (file, path relative to its root)."""
+    from pathlib import Path
+
     found: dict[Path, Path] = {}
     for arg in inputs:
         p = Path(arg)
@@ -148,6 +304,8 @@ def expand_inputs(inputs: Sequence[str]) -> list[tuple[Path, Path]]:
         elif p.is_file():
             found.setdefault(p, Path(p.name))
         elif any(ch in arg for ch in "*?["):
+            import glob
+
             matches = [Path(m) for m in sorted(glob.glob(arg, recursive=True))]
             for f in matches:
                 if f.is_file() and _is_ase(f):
@@ -162,6 +320,8 @@ def expand_inputs(inputs: Sequence[str]) -> list[tuple[Path, Path]]:
 
 
 def _outputs(args: argparse.Namespace, files: list[tuple[Path, Path]]) -> list[tuple[Path, Path]]:
+    from pathlib import Path
+
     if args.output:
         if len(files) != 1:
             raise UsageError("-o/--output takes one input; use --out-dir for several")
@@ -176,6 +336,8 @@ _WORKER_PM: SceneconvPluginManager | None = None
 
 def _init_worker(plugin_kwargs: dict[str, list[str]]) -> None:
     # A plugin manager cannot be pickled: each worker process builds its own from the names.
+    from sceneconv.core.manager import make_plugin_manager
+
     global _WORKER_PM
     _WORKER_PM = make_plugin_manager(**plugin_kwargs)
 
@@ -184,6 +346,8 @@ def _convert_one(src: Path, dst: Path, options: Options,
                  pm: SceneconvPluginManager | None = None) -> tuple[ConversionReport, str, str]:
     """Convert one file; returns (report, outcome, message) with outcome "ok", "input",
     "plugin" or "os". Module level so that worker processes can run it."""
+    from sceneconv.core.convert import convert_file, failure_report
+
     try:
         return convert_file(src, dst, pm or _WORKER_PM, options), "ok", ""
     except InputError as exc:
@@ -197,7 +361,9 @@ def _convert_one(src: Path, dst: Path, options: Options,
         return failure_report(src, exc), "os", f"{src}: cannot write {dst}: {exc.strerror or exc}"
 
 
-def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console) -> int:
+def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: _Console) -> int:
+    from sceneconv.core.context import Options
+
     pairs = _outputs(args, expand_inputs(args.inputs))
     known = {"inputs", "output", "out_dir", "up_axis", "strict", "skip_existing", "json",
              "quiet", "enable", "disable", "modules", "plugins_dirs", "verb", "jobs",
@@ -222,7 +388,7 @@ def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console)
         return _collect(results, args, err)
 
 
-def _collect(results: Any, args: argparse.Namespace, err: Console) -> int:
+def _collect(results: Any, args: argparse.Namespace, err: _Console) -> int:
     reports: list[ConversionReport] = []
     code = ExitCode.OK
     for report, outcome, message in results:
@@ -240,6 +406,8 @@ def _collect(results: Any, args: argparse.Namespace, err: Console) -> int:
             err.print(label + escape(message), highlight=False, soft_wrap=True)
             code = max(code, ExitCode.CONVERSION_FAILED)
     if args.json:
+        import json
+
         doc = {"sceneconv": __version__, "format": JSON_VERSION, "command": "convert",
                "ok": code == ExitCode.OK, "exit_code": int(code),
                "files": [r.to_dict() for r in reports]}
@@ -247,7 +415,7 @@ def _collect(results: Any, args: argparse.Namespace, err: Console) -> int:
     return int(code)
 
 
-def _print_summary(report: ConversionReport, err: Console) -> None:
+def _print_summary(report: ConversionReport, err: _Console) -> None:
     s = report.stats
     err.print(f"[green]wrote[/green] {escape(str(report.output))}  ({s.get('nodes', 0)} nodes, "
               f"{s.get('meshes', 0)} meshes, {s.get('faces', 0)} faces, {report.seconds:.2f} s)",
@@ -264,7 +432,11 @@ def _print_summary(report: ConversionReport, err: Console) -> None:
                       highlight=False, soft_wrap=True)
 
 
-def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) -> int:
+def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: _Console) -> int:
+    import json
+
+    from sceneconv.core.convert import read_scene
+
     ctx = read_scene(args.input, pm)
     scene = ctx.scene
     nodes = [{"name": n.name, "maya_name": n.maya_name, "kind": n.kind,
@@ -286,6 +458,8 @@ def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) ->
     if args.json:
         print(json.dumps(doc, indent=2))
         return 0
+    from rich.table import Table
+
     table = Table(title=escape(f"{args.input}: {len(nodes)} nodes"))
     for col in ("node", "kind", "parent", "shape", "vertices", "faces"):
         table.add_column(col)
@@ -309,13 +483,17 @@ def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) ->
     return 0
 
 
-def _plugins(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) -> int:
+def _plugins(args: argparse.Namespace, pm: SceneconvPluginManager, out: _Console) -> int:
     pm.handler_registry()
     infos = sorted(pm.infos.values(), key=lambda i: i.name)
     if args.json:
+        import json
+
         print(json.dumps({"sceneconv": __version__, "format": JSON_VERSION, "command": "plugins",
                           "plugins": [i.to_dict() for i in infos]}, indent=2))
         return 0
+    from rich.table import Table
+
     table = Table(title="sceneconv plugins")
     for col in ("name", "source", "version", "status", "keyword paths"):
         table.add_column(col)
@@ -326,11 +504,42 @@ def _plugins(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console)
     return 0
 
 
+def _version_only(argv: list[str]) -> bool:
+    """``sceneconv --version ...``: argparse prints the version and exits at the first
+    argument, before reading the others, and the version needs no plugin; so none is
+    loaded and nothing imported for it."""
+    return bool(argv) and argv[0] == "--version"
+
+
+# run() pauses the cyclic garbage collector while the CLI starts: importing numpy, pluggy
+# and the plugins makes tens of thousands of objects and, with them, some forty
+# collections (about 5 % of a small file's conversion) that find next to nothing.
+_GC_PAUSED = False
+
+
+def _resume_gc() -> None:
+    """End run()'s pause: the start-up's objects go to the collector's permanent
+    generation (gc.freeze: later collections of a big conversion skip them, and so do
+    forked workers' copy-on-write pages), then collection resumes, before any file is read."""
+    global _GC_PAUSED
+    if _GC_PAUSED:
+        import gc
+
+        _GC_PAUSED = False
+        gc.freeze()
+        gc.enable()
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    if _version_only(argv):
+        try:
+            _build_parser(None).parse_args(argv)
+        except SystemExit as stop:
+            return int(stop.code or 0)
     # Messages quote the input (names, tokens): never let rich read them as markup/emoji.
-    err = Console(stderr=True, emoji=False)
-    out = Console(emoji=False)
+    err = _Console(stderr=True)
+    out = _Console()
     hint = "" if _debug() else " (set SCENECONV_DEBUG=1 for a traceback)"
     # Pass 1: only the plugin-selecting flags, so plugins can add their own options.
     pre = _PreParser(add_help=False)
@@ -340,6 +549,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     except argparse.ArgumentError:  # e.g. --disable without a name: pass 2 reports it
         known = pre.parse_known_args([])[0]
     try:
+        from sceneconv.core.manager import make_plugin_manager
+
         pm = make_plugin_manager(**_plugin_kwargs(known))
         parser = _build_parser(pm)
     except SceneconvError as exc:
@@ -360,6 +571,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         args = parser.parse_args(argv)
     except SystemExit as exc:  # argparse: --help (0) or a usage error (2)
         return int(exc.code or 0)
+    _resume_gc()
     try:
         if args.verb == "convert":
             return _convert(args, pm, err)
@@ -388,7 +600,14 @@ def run() -> None:
 
     Everything is written and flushed by then; freeing a big scene object by object at
     exit only costs time (about 0.1 s on a 70 MB file), so the process ends at once.
+    The garbage collector waits until the start-up is done (see _resume_gc).
     """
+    import gc
+
+    global _GC_PAUSED
+    if gc.isenabled():
+        gc.disable()
+        _GC_PAUSED = True
     code = main()
     try:
         sys.stdout.flush()

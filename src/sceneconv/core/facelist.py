@@ -43,13 +43,31 @@ _FACE_PATTERN = (
     r"\*MESH_FACE[ \t]+(-?\d+)[ \t]*:?[ \t]*A:[ \t]*(-?\d+)[ \t]+B:[ \t]*(-?\d+)[ \t]+C:[ \t]*(-?\d+)"
     r"[^*\n]*(?:\*MESH_SMOOTHING[ \t]*([\d,]*))?[^*\n]*(?:\*MESH_MTLID[ \t]+(-?\d+))?[^*\n]*"
 )
-_FACE = re.compile(_FACE_PATTERN)
+
+
+class _Pattern:
+    """A regex compiled on first use: the regexes read only the face lists that
+    :func:`_exporter_faces` does not, and compiling them costs ~1.5 ms of every start."""
+
+    __slots__ = ("_args", "_compiled")
+
+    def __init__(self, pattern: str, flags: int = 0) -> None:
+        self._args = (pattern, flags)
+        self._compiled: re.Pattern[str] | None = None
+
+    def __getattr__(self, name: str):  # findall, match, pattern, ...
+        if self._compiled is None:
+            self._compiled = re.compile(*self._args)
+        return getattr(self._compiled, name)
+
+
+_FACE = _Pattern(_FACE_PATTERN)
 # The 3ds Max exporter's exact spacing (EXP ``export.cpp``): a literal pattern that the
 # regex engine runs ~30% faster; any other layout falls back to the tolerant one.
-_FACE_EXPORTER = re.compile(
+_FACE_EXPORTER = _Pattern(
     r"\*MESH_FACE +(\d+): +A: +(\d+) B: +(\d+) C: +(\d+) AB: +\d+ BC: +\d+ CA: +\d+\t "
     r"\*MESH_SMOOTHING ([\d,]*) ?\t\*MESH_MTLID (\d+)")
-_FACE_ANY_CASE = re.compile(_FACE_PATTERN + r"$", re.IGNORECASE)
+_FACE_ANY_CASE = _Pattern(_FACE_PATTERN + r"$", re.IGNORECASE)
 
 
 def smoothing_mask(text: str) -> int:

@@ -8,27 +8,35 @@ in it whose name does not start with ``_``, named after the file's stem). Blocke
 are never imported. A plugin module that sets ``SCENECONV_OPT_IN = True`` is imported but
 only registered when ``--enable``-d. Unknown names, missing modules or folders and name
 clashes are usage errors (pluggy would silently ignore or replace them).
+
+The entry points are found by :func:`_scan_entry_points`, which reads what
+``importlib.metadata`` reads, the same way, without importing it (about 15 ms with the
+``email`` package it needs) and without parsing every installed distribution's
+``entry_points.txt``; anything it does not handle exactly as ``importlib.metadata``
+does sends the whole search there.
 """
 
 from __future__ import annotations
 
-import hashlib
 import importlib
-import importlib.metadata as md
 import importlib.util
+import os
 import re
 import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import pluggy
 
 from sceneconv.core import hookspecs
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.errors import PluginError, UsageError
+
+if TYPE_CHECKING:
+    import importlib.metadata as md
 
 GROUP = "sceneconv"
 #: Plugins the others build on; they cannot be disabled.
@@ -81,20 +89,216 @@ class SceneconvPluginManager(pluggy.PluginManager):
         return self._registry
 
 
-def _entry_points() -> list[md.EntryPoint]:
-    eps = md.entry_points(group=GROUP)
-    seen: dict[str, md.EntryPoint] = {}
+class _Unusual(Exception):
+    """Something :func:`_scan_entry_points` does not read exactly as importlib.metadata
+    does: the search goes there instead."""
+
+
+def _read_text(path: str, filename: str) -> str | None:
+    """``PathDistribution(path).read_text(filename)``: the file's text, or None when
+    there is no such file."""
+    try:
+        with open(os.path.join(path, filename) if filename else path, encoding="utf-8") as f:
+            return f.read()
+    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError):
+        return None
+    except (OSError, ValueError) as exc:  # (importlib.metadata raises these: let it)
+        raise _Unusual from exc
+
+
+def _normalize(name: str) -> str:
+    """``importlib.metadata.Prepared.normalize``: PEP 503, with underscores."""
+    return re.sub(r"[-_.]+", "-", name).lower().replace("-", "_")
+
+
+# importlib.metadata.EntryPoint.pattern
+_EP_VALUE = re.compile(r"(?P<module>[\w.]+)\s*(:\s*(?P<attr>[\w.]+)\s*)?((?P<extras>\[.*\])\s*)?$")
+# email's header line (compat32 feedparser headerRE), less the "From " and continuation cases
+_HEADER = re.compile(r"[\041-\071\073-\176]*:")
+
+
+class _EntryPoint:
+    """An entry point of the group, as :func:`_scan_entry_points` finds it: what sceneconv
+    uses of an ``importlib.metadata.EntryPoint`` (``name``, ``value``, ``group``,
+    ``load()``, ``dist``), and its distribution's folder."""
+
+    __slots__ = ("name", "value", "group", "path")
+
+    def __init__(self, name: str, value: str, group: str, path: str) -> None:
+        self.name, self.value, self.group, self.path = name, value, group, path
+
+    def __repr__(self) -> str:
+        return f"EntryPoint(name={self.name!r}, value={self.value!r}, group={self.group!r})"
+
+    def load(self) -> Any:
+        """``EntryPoint.load()``: import the module, follow the attribute path."""
+        match = _EP_VALUE.match(self.value)
+        if match is None:  # whatever importlib.metadata makes of it
+            import importlib.metadata as md
+
+            return md.EntryPoint(self.name, self.value, self.group).load()
+        module = importlib.import_module(match.group("module"))
+        for attr in filter(None, (match.group("attr") or "").split(".")):
+            module = getattr(module, attr)
+        return module
+
+    @property
+    def dist(self) -> md.Distribution:
+        import importlib.metadata as md
+
+        return md.PathDistribution(Path(self.path))
+
+    def source(self) -> tuple[str, str]:
+        """(metadata Name, Version) of the distribution, as ``dist.metadata`` reads them."""
+        text = (_read_text(self.path, "METADATA") or _read_text(self.path, "PKG-INFO")
+                or _read_text(self.path, ""))
+        if not text:
+            raise _Unusual
+        found: dict[str, str] = {}
+        last = ""
+        for line in text.split("\n"):
+            if not line:
+                break  # the end of the headers
+            if "\r" in line:
+                raise _Unusual  # (email ends lines there too)
+            if line[0] in " \t":  # a header's continuation
+                if last in ("name", "version"):
+                    raise _Unusual
+                continue
+            if line.startswith("From ") or not _HEADER.match(line):
+                raise _Unusual  # (email reads these otherwise)
+            key, value = line.split(":", 1)
+            if not key:
+                raise _Unusual  # (email skips the line, a defect)
+            last = key.lower()
+            found.setdefault(last, value.lstrip(" \t"))
+        if "name" not in found or "version" not in found:
+            raise _Unusual  # (importlib.metadata warns)
+        return found["name"] or "unknown", found["version"]
+
+
+def _scan_entry_points() -> list[_EntryPoint]:
+    """``importlib.metadata.entry_points(group=GROUP)``, found the way it finds them.
+
+    The distributions are the ``*.dist-info`` and ``*.egg-info`` entries of each folder
+    on ``sys.path``, in order, grouped by normalized name within a folder; a name seen
+    before hides a later distribution of that name. Only the ``entry_points.txt`` that
+    mention the group are parsed. :class:`_Unusual` for what this does not handle: a
+    finder of distributions other than the standard one, a zip file or an ``.egg``
+    folder on the path, a name the folder's name does not give.
+    """
+    import importlib.machinery
+
+    for finder in sys.meta_path:
+        if (getattr(finder, "find_distributions", None) is not None
+                and finder is not importlib.machinery.PathFinder):
+            raise _Unusual
+    seen: set[str] = set()
+    found: list[_EntryPoint] = []
+    for root in sys.path:
+        if not isinstance(root, str) or os.path.basename(root).lower().endswith(".egg"):
+            raise _Unusual
+        try:
+            children = os.listdir(root or ".")
+        except OSError as exc:
+            if os.path.exists(root):  # (a zip file: importlib.metadata reads it)
+                raise _Unusual from exc
+            continue
+        infos: dict[str, list[str]] = {}
+        for child in children:
+            low = child.lower()
+            if low.endswith((".dist-info", ".egg-info")):
+                infos.setdefault(_normalize(low.rpartition(".")[0].partition("-")[0]),
+                                 []).append(child)
+        for group in infos.values():
+            for child in group:
+                stem, ext = os.path.splitext(child)
+                key = _normalize(stem.partition("-")[0])
+                if ext not in (".dist-info", ".egg-info") or not key:
+                    raise _Unusual  # (the name would come from the metadata)
+                if key in seen:
+                    continue
+                seen.add(key)
+                path = os.path.join(root, child)
+                text = _read_text(path, "entry_points.txt")
+                if text and GROUP in text:  # (a section [sceneconv] holds the name)
+                    found.extend(_group_of(text, path))
+    return found
+
+
+def _group_of(text: str, path: str) -> list[_EntryPoint]:
+    """The group's entry points in an ``entry_points.txt`` (importlib.metadata's
+    ``Sectioned`` parse: stripped lines, ``#`` comments, ``[section]``, ``name = value``)."""
+    section = None
+    found = []
+    for line in text.splitlines():
+        line = line.strip()
+        if not line or line.startswith("#"):
+            continue
+        if line.startswith("[") and line.endswith("]"):
+            section = line.strip("[]")
+            continue
+        if section is None:
+            continue
+        if "=" not in line:
+            raise _Unusual  # (importlib.metadata raises)
+        name, value = (part.strip() for part in line.split("=", 1))
+        if section == GROUP:
+            found.append(_EntryPoint(name, value, section, path))
+    return found
+
+
+def _entry_points() -> list[Any]:
+    """The group's entry points (``importlib.metadata.EntryPoint`` or the same found by
+    :func:`_scan_entry_points`), one per name - the first found wins - sorted by name."""
+    try:
+        eps: Iterable[Any] = _scan_entry_points()
+    except _Unusual:
+        import importlib.metadata as md
+
+        eps = md.entry_points(group=GROUP)
+    seen: dict[str, Any] = {}
     for ep in eps:
         seen.setdefault(ep.name, ep)  # first distribution wins on a name clash
     return sorted(seen.values(), key=lambda e: e.name)
 
 
-def _source(ep: md.EntryPoint) -> tuple[str, str]:
-    dist = getattr(ep, "dist", None)
-    if dist is None:
-        return "unknown", ""
-    name = dist.metadata["Name"] or "unknown"
-    return ("built-in" if name == "sceneconv" else name), dist.version or ""
+def _source(ep: Any, _cache: dict[Any, tuple[Any, tuple[str, str]]] | None = None
+            ) -> tuple[str, str]:
+    """(source, version) of the distribution ``ep`` comes from. ``_cache`` (one call's,
+    keyed by the distribution) reads each distribution's metadata once, not once per
+    entry point: the built-ins are ten entry points of one distribution."""
+    if isinstance(ep, _EntryPoint):
+        key: Any = ep.path
+        if _cache is not None and key in _cache:
+            return _cache[key][1]
+        try:
+            name, version = ep.source()
+        except _Unusual:
+            name, version = _dist_source(ep.dist)
+    else:
+        dist = getattr(ep, "dist", None)
+        if dist is None:
+            return "unknown", ""
+        key = id(dist)
+        if _cache is not None and key in _cache:
+            return _cache[key][1]
+        name, version = _dist_source(dist)
+    found = ("built-in" if name == "sceneconv" else name), version or ""
+    if _cache is not None:
+        _cache[key] = (ep, found)  # (ep keeps its distribution, so its id, alive)
+    return found
+
+
+def _dist_source(dist: Any) -> tuple[str, str]:
+    """(metadata Name or "unknown", version) of an importlib.metadata distribution."""
+    import importlib.metadata as md
+
+    meta = dist.metadata
+    name = meta["Name"] or "unknown"
+    # (Distribution.version is metadata['Version']; the metadata is parsed once here.)
+    version = meta["Version"] if type(dist).version is md.Distribution.version else dist.version
+    return name, version
 
 
 def available_plugin_names() -> list[str]:
@@ -159,6 +363,8 @@ def _import_local(plugin: _LocalPlugin) -> ModuleType:
         except (Exception, SystemExit) as exc:
             raise PluginError(f"plugin {plugin.name!r} (-p {plugin.module}) failed to import: "
                               f"{type(exc).__name__}: {exc}") from exc
+    import hashlib  # (only --plugins-dir needs it)
+
     # A module name unique per folder: two folders' plugin.py never replace each other.
     folder = str(plugin.path.resolve().parent)
     digest = hashlib.sha1(folder.encode()).hexdigest()[:12]
@@ -220,9 +426,10 @@ def make_plugin_manager(
         if missing:
             raise UsageError(NOT_INSTALLED.format(missing=" or ".join(map(repr, missing))))
     local = _local_plugins(modules, plugins_dirs)
+    dists: dict[Any, tuple[Any, tuple[str, str]]] = {}
     owners: dict[str, str] = {}
     for ep in eps:
-        owners[ep.name] = f"the installed plugin {ep.name!r} ({_source(ep)[0]})"
+        owners[ep.name] = f"the installed plugin {ep.name!r} ({_source(ep, dists)[0]})"
     for name, _ in plugins:
         owners.setdefault(name, f"the in-process plugin {name!r}")
     for lp in local:
@@ -245,7 +452,7 @@ def make_plugin_manager(
     for name in disable:
         pm.set_blocked(name)
     for ep in eps:
-        source, version = _source(ep)
+        source, version = _source(ep, dists)
         if ep.name in disable:
             pm.infos[ep.name] = PluginInfo(ep.name, source, version, enabled=False,
                                            reason="disabled")
