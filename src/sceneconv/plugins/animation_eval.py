@@ -137,13 +137,7 @@ def local_matrices(nodes: Sequence[Node], times: Sequence[np.ndarray],
 
     # Positions: values are absolute; sampled/linear tracks together, others one by one.
     pos_tracks = [(k, t["pos"]) for k, t in enumerate(tracks) if "pos" in t]
-    fast = [(k, t) for k, t in pos_tracks if _linear(t)]
-    if fast:
-        at, v = _interpolate(fast, rows, [t.values for _, t in fast], quaternions=False)
-        pos[at] = v
-    for k, t in pos_tracks:
-        if not _linear(t):
-            pos[rows.of(k)] = am.eval_vector(t, t.values, rows.times[k])
+    _vectors(pos_tracks, rows, pos)
 
     # Rotations: orientations as quaternions, continuous per track.
     rot_tracks = [(k, t["rot"]) for k, t in enumerate(tracks) if "rot" in t]
@@ -166,13 +160,7 @@ def local_matrices(nodes: Sequence[Node], times: Sequence[np.ndarray],
     if scl_tracks:
         factors = np.empty((rows.n, 3))
         axes = np.empty((rows.n, 4))
-        fast = [(k, t) for k, t in scl_tracks if _linear(t)]
-        if fast:
-            at, v = _interpolate(fast, rows, [t.values for _, t in fast], quaternions=False)
-            factors[at] = v
-        for k, t in scl_tracks:
-            if not _linear(t):
-                factors[rows.of(k)] = am.eval_vector(t, t.values, rows.times[k])
+        _vectors(scl_tracks, rows, factors)
         counts = [len(t.axes) for _, t in scl_tracks]
         axq = am.quat_from_matrix(np.concatenate([t.axes for _, t in scl_tracks]),
                                   _starts(counts))
@@ -207,6 +195,18 @@ def local_matrices(nodes: Sequence[Node], times: Sequence[np.ndarray],
     out[:, 3, :3] = pos
     out[:, 3, 3] = 1.0
     return out
+
+
+def _vectors(tracks: list[tuple[int, am.Track]], rows: _Rows, target: np.ndarray) -> None:
+    """Positions or scale factors of ``tracks`` at their nodes' rows, into ``target``:
+    sampled and linear tracks together, the others one by one."""
+    fast = [(k, t) for k, t in tracks if _linear(t)]
+    if fast:
+        at, v = _interpolate(fast, rows, [t.values for _, t in fast], quaternions=False)
+        target[at] = v
+    for k, t in tracks:
+        if not _linear(t):
+            target[rows.of(k)] = am.eval_vector(t, t.values, rows.times[k])
 
 
 def _blend(track: am.Track, rows: _Rows, k: int, start: float, target: np.ndarray,

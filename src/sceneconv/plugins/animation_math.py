@@ -274,18 +274,28 @@ def _split(times: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np
     return before, after, ~(before | after)
 
 
-def eval_vector(track: Track, values: np.ndarray, t: np.ndarray) -> np.ndarray:
-    """Position or scale factors (or any (K, n) values of ``track``) at ticks ``t`` (T,)."""
-    times = track.times
-    t = np.asarray(t, dtype=np.float64)
+def _held(times: np.ndarray, values: np.ndarray, t: np.ndarray
+          ) -> tuple[np.ndarray, np.ndarray | None, np.ndarray, np.ndarray]:
+    """The result array with the held values filled in (the first key's before it, the last
+    key's after it), and for the ticks in between: their mask (None: there are none to
+    interpolate, one key only), segment indices and fractions."""
     out = np.empty((len(t), *values.shape[1:]))
     if len(times) == 1:
         out[:] = values[0]
-        return out
+        return out, None, np.zeros(0, dtype=np.int64), np.zeros(0)
     before, after, mid = _split(times, t)
     out[before] = values[0]
     out[after] = values[-1]
     i, u = _segment(times, t[mid])
+    return out, mid, i, u
+
+
+def eval_vector(track: Track, values: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """Position or scale factors (or any (K, n) values of ``track``) at ticks ``t`` (T,)."""
+    times = track.times
+    out, mid, i, u = _held(times, values, np.asarray(t, dtype=np.float64))
+    if mid is None:
+        return out
     v0, v1 = values[i], values[i + 1]
     uu = u[:, None]
     if track.interp == "bezier" and track.tangents is not None and values.shape[1] == 3:
@@ -315,15 +325,9 @@ def _steps(flags: np.ndarray | None, i: np.ndarray) -> np.ndarray:
 def eval_rotation(track: Track, quats: np.ndarray, t: np.ndarray) -> np.ndarray:
     """Orientation quaternions of a rotation track (or scale axes) at ticks ``t`` (T,)."""
     times = track.times
-    t = np.asarray(t, dtype=np.float64)
-    out = np.empty((len(t), 4))
-    if len(times) == 1:
-        out[:] = quats[0]
+    out, mid, i, u = _held(times, quats, np.asarray(t, dtype=np.float64))
+    if mid is None:
         return out
-    before, after, mid = _split(times, t)
-    out[before] = quats[0]
-    out[after] = quats[-1]
-    i, u = _segment(times, t[mid])
     if track.interp in ("sample", "linear") or len(times) < 3:
         out[mid] = slerp(quats[i], quats[i + 1], u)
         return out
