@@ -15,7 +15,7 @@ from pathlib import Path
 
 import pytest
 
-from sceneconv.core import tuning
+from sceneconv.core import forking, tuning
 from sceneconv.core.convert import convert_file
 from support.corpus import CORPUS
 from support.ma_reader import parse_file, world_matrix
@@ -114,3 +114,23 @@ def test_a_killed_runs_temporary_file_is_removed_by_the_next_run(tmp_path: Path)
     assert not stale.exists()
     assert live.exists() and unrelated.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [".notes.tmp", live.name, "scene.ma"]
+
+
+@pytest.mark.skipif(not forking.available(), reason="needs fork on Linux with 2+ cores")
+def test_spilling_with_every_helper_process_on_changes_nothing(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Read-ahead, shared shape filling and shared formatting all forced on while meshes
+    are spilled during the read: the same statements as one process writing in memory."""
+    src = CORPUS / "gfootball/stadiums/goals.ase"
+    if not src.exists():
+        pytest.skip(f"corpus file {src} not found (the corpus lives in ../shared/corpus)")
+    alone = tmp_path / "alone" / "out.ma"
+    convert_file(src, alone, options={"parallel": False})
+    for name, value in (("SPILL_BATCH_FACES", 1), ("READ_AHEAD_MIN_BYTES", 0),
+                        ("READ_AHEAD_MIN_LEAD", 0), ("SHARED_FILL_MIN_WORK", 0),
+                        ("SHARED_FORMAT_MIN_VALUES", 0)):
+        monkeypatch.setattr(tuning, name, value)
+    shared = tmp_path / "shared" / "out.ma"
+    convert_file(src, shared, options={"parallel": True})
+    assert sorted(_statements(alone)) == sorted(_statements(shared))
+    assert sorted(p.name for p in shared.parent.iterdir()) == ["out.ma"]
