@@ -120,13 +120,14 @@ def test_a_killed_runs_temporary_file_is_removed_by_the_next_run(tmp_path: Path)
 def test_spilling_with_every_helper_process_on_changes_nothing(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Read-ahead, shared shape filling and shared formatting all forced on while meshes
-    are spilled during the read: the same statements as one process writing in memory."""
+    are spilled during the read (batches of 700 faces: several meshes each, so the helper
+    fills some of them): the same statements as one process writing in memory."""
     src = CORPUS / "gfootball/stadiums/goals.ase"
     if not src.exists():
         pytest.skip(f"corpus file {src} not found (the corpus lives in ../shared/corpus)")
     alone = tmp_path / "alone" / "out.ma"
     convert_file(src, alone, options={"parallel": False})
-    for name, value in (("SPILL_BATCH_FACES", 1), ("READ_AHEAD_MIN_BYTES", 0),
+    for name, value in (("SPILL_BATCH_FACES", 700), ("READ_AHEAD_MIN_BYTES", 0),
                         ("READ_AHEAD_MIN_LEAD", 0), ("SHARED_FILL_MIN_WORK", 0),
                         ("SHARED_FORMAT_MIN_VALUES", 0)):
         monkeypatch.setattr(tuning, name, value)
