@@ -49,6 +49,26 @@ def _typed(type_name: str) -> str:
     return f" -type {mel.quote(type_name)}"
 
 
+def _constant_line(attr: str, values: tuple[int | bool, ...], type: str | None) -> str:
+    """``setAttr "attr" [-type "t"] values;`` for integer and boolean values, cached. The
+    values' types are part of the cache key: ``True == 1``, but one is written ``yes``."""
+    return _constant_text(attr, tuple((v, v.__class__) for v in values), type)
+
+
+@functools.lru_cache(maxsize=1024)
+def _constant_text(attr: str, typed_values: tuple[tuple[int | bool, type], ...],
+                   type: str | None) -> str:
+    typed = _typed(type) if type else ""
+    return f'\tsetAttr "{mel.check_attr(attr)}"{typed} {_values(v for v, _ in typed_values)};'
+
+
+@functools.lru_cache(maxsize=256)
+def _check_type(node_type: str) -> str:
+    if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", node_type):
+        raise ValueError(f"illegal node type {node_type!r}")
+    return node_type
+
+
 class NodeBlock:
     """The ``createNode`` (or ``select -ne``) statement of one node and its attribute lines.
 
@@ -71,6 +91,12 @@ class NodeBlock:
     def set(self, attr: str, *values: Value, type: str | None = None,
             size: int | None = None, keyable: bool | None = None) -> NodeBlock:
         """``setAttr [-k on|off] [-s N] "attr" [-type "t"] values;``"""
+        if keyable is None and size is None and values and all(
+                v.__class__ is int or v.__class__ is bool for v in values):
+            # The same few constant lines (".tan" 2, ".wgt" no, ".v" ...) on thousands of
+            # nodes: formatted once.
+            self.lines.append(_constant_line(attr, values, type))
+            return self
         flags = ""
         if keyable is not None:
             flags += f" -k {'on' if keyable else 'off'}"
@@ -314,8 +340,7 @@ class MaWriter:
                     dag: bool | None = None, shared: bool = False) -> NodeBlock:
         """``createNode type -n name [-p parent]``. DAG nodes (with a parent, or ``dag=True``)
         are written parents first; others in call order after them."""
-        if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", node_type):
-            raise ValueError(f"illegal node type {node_type!r}")
+        _check_type(node_type)
         mel.check_name(name)
         if name in self._dag or name in self._dg:
             raise ValueError(f"node {name!r} created twice")
