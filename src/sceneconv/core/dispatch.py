@@ -80,7 +80,7 @@ class HandlerRegistry:
 
     def _after_of(self, path: str) -> tuple[Handler, ...]:
         """The ``after`` handlers of ``path`` (cached; call :meth:`lookup` first)."""
-        return self._after.get(path, ())
+        return self._after[path]
 
     def bulk_list(self, keyword: str, parse: Callable[..., Any] | None = None,
                   *args: Any) -> None:
@@ -118,23 +118,27 @@ class HandlerRegistry:
         return Grammar(frozenset(self._bulk), frozenset(self._objects), self.containers)
 
     def lookup(self, path: str) -> tuple[Handler, ...]:
-        """The handlers of ``path``, in call order (cached)."""
+        """The handlers of ``path`` that run on the block itself, in call order (cached);
+        its ``after`` handlers: :meth:`_after_of`."""
         found = self._cache.get(path)
         if found is None:
             hs = list(self._exact.get(path, ()))
             for suffix, more in self._suffix.items():
                 if ("/" + path).endswith(suffix):
                     hs.extend(more)
-            found = tuple(sorted(hs, key=lambda h: (h.order, h.seq)))
+            ordered = sorted(hs, key=lambda h: (h.order, h.seq))
+            found = tuple(h for h in ordered if not h.after)
             self._cache[path] = found
-            self._after[path] = tuple(h for h in found if h.after)
+            self._after[path] = tuple(h for h in ordered if h.after)
         return found
 
     def consumed(self, path: str) -> frozenset[str]:
         """The child keywords the handlers of ``path`` read themselves (cached)."""
         found = self._consumed.get(path)
         if found is None:
-            found = frozenset().union(*(h.consumes for h in self.lookup(path)))
+            self.lookup(path)
+            found = frozenset().union(*(h.consumes for h in (*self._cache[path],
+                                                             *self._after[path])))
             self._consumed[path] = found
         return found
 
@@ -176,9 +180,9 @@ def dispatch(block: Block, registry: HandlerRegistry, ctx: ConvertContext) -> No
             children = blk.children
             if children:
                 ctx._enter()
-            if len(after) < len(handlers):
-                _run([h for h in handlers if not h.after] if after else handlers, blk, path, ctx)
-            if len(after) == len(handlers):  # none handles the block itself
+            if handlers:
+                _run(handlers, blk, path, ctx)
+            else:  # an after handler alone does not handle the block
                 ctx.report.note_unhandled(path, blk.line)
             if children:
                 consumed = registry.consumed(path)
