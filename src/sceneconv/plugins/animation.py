@@ -31,7 +31,6 @@ from __future__ import annotations
 
 import argparse
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -244,11 +243,24 @@ def hold_gaps(track: am.Track, step: float, start: float) -> None:
         track.extra["lead_from"] = float(track.times[0] - step)
 
 
-def _channels(nodes: list[Node], ctx: ConvertContext, bake: bool) -> list[Any]:
-    """Maya t, r (Euler-filtered), s and shear at the evaluation times of every animated
-    node, computed for all nodes at once: each node's keys are a slice of one stack, so
-    the axis change, the decomposition and the Euler filter are a few whole-array steps
-    instead of a few dozen tiny ones per node."""
+@dataclass(slots=True)
+class Channels:
+    """Maya tx..sz of every animated node at its evaluation times, in one stack: node k owns
+    rows ``offsets[k]:offsets[k+1]``."""
+
+    times: list[np.ndarray]  # per node, ticks
+    offsets: np.ndarray  # (N + 1,)
+    values: np.ndarray  # (rows, 9) in CHANNELS order, rotations Euler-filtered
+    shear: np.ndarray  # (rows, 3)
+    static_shear: np.ndarray  # (N, 3), of each NODE_TM pose
+    changing: np.ndarray  # (N, 9) bool: the channel's curve must be written
+    tpf: float
+
+
+def _channels(nodes: list[Node], ctx: ConvertContext, bake: bool) -> Channels:
+    """The channels of every animated node, computed for all nodes at once: each node's
+    keys are a slice of one stack, so the axis change, the decomposition and the Euler
+    filter are a few whole-array steps instead of a few dozen tiny ones per node."""
     info = ctx.scene.info
     tpf = float(info.ticks_per_frame or 160)
     start, end = info.first_frame * tpf, info.last_frame * tpf
@@ -269,17 +281,16 @@ def _channels(nodes: list[Node], ctx: ConvertContext, bake: bool) -> list[Any]:
     width = int(counts.max())
     pad = np.minimum(offsets[:-1, None] + np.arange(width), offsets[1:, None] - 1)
     filtered = am.unwrap_euler(euler[pad], st_r)
-    keep = np.arange(width) < counts[:, None]
-    r = filtered[keep]
-    return [times, offsets, t, r, scale, shear, (st_t, st_r, st_s, st_sh), tpf]
+    r = filtered[np.arange(width) < counts[:, None]]
+    values = np.concatenate([t, r, scale], axis=1)
+    rest = np.concatenate([st_t, st_r, st_s], axis=1)
+    return Channels(times, offsets, values, shear, st_sh, _changing(values, rest, offsets), tpf)
 
 
-def _changing(channels: list[Any]) -> np.ndarray:
+def _changing(values: np.ndarray, rest: np.ndarray, offsets: np.ndarray) -> np.ndarray:
     """(N, 9) bool: which of tx..sz each node's curve must be written for: the channel
-    moves, or its first key differs from the static pose (per-node min/max in one step)."""
-    times, offsets, t, r, s, shear, (st_t, st_r, st_s, st_sh), tpf = channels
-    values = np.concatenate([t, r, s], axis=1)  # (rows, 9), CHANNELS order
-    rest = np.concatenate([st_t, st_r, st_s], axis=1)  # (N, 9)
+    moves, or its first key differs from the static pose ``rest`` (per-node min/max in one
+    step)."""
     starts = offsets[:-1]
     hi = np.maximum.reduceat(values, starts, axis=0)
     lo = np.minimum.reduceat(values, starts, axis=0)
@@ -290,24 +301,20 @@ def _changing(channels: list[Any]) -> np.ndarray:
     return ~still
 
 
-def _node_curves(k: int, node: Node, channels: list[Any], changing: np.ndarray,
-                 ctx: ConvertContext) -> list[Curve]:
-    times, offsets, t, r, s, shear, (st_t, st_r, st_s, st_sh), tpf = channels
-    a, b = offsets[k], offsets[k + 1]
+def _node_curves(k: int, node: Node, ch: Channels, ctx: ConvertContext) -> list[Curve]:
+    a, b = ch.offsets[k], ch.offsets[k + 1]
     # NODE_TM rows have 4 decimals: the static pose's shear is rounding noise up to a few
     # 1e-4 (anim2.ASE's Box02: 4e-5) that an exact scale track does not repeat.
-    if np.abs(shear[a:b] - st_sh[k]).max() > _SHEAR_TOL:
+    if np.abs(ch.shear[a:b] - ch.static_shear[k]).max() > _SHEAR_TOL:
         ctx.problem(f"animation of {node.name!r} shears its transform (non-uniform scale under"
                     " a rotated child); the shear is kept at its NODE_TM value", node)
-    columns = {"t": t, "r": r, "s": s}
-    frames = times[k] / tpf
+    frames = ch.times[k] / ch.tpf
     curves = []
     for j, (long, short, ctype) in enumerate(CHANNELS):
-        if not changing[k, j]:
+        if not ch.changing[k, j]:
             continue
         name = ctx.names.claim(f"{node.maya_name}_{long}")
-        curves.append(Curve(name, ctype, frames, columns[short[0]][a:b, j % 3],
-                            f"{node.maya_name}.{short}"))
+        curves.append(Curve(name, ctype, frames, ch.values[a:b, j], f"{node.maya_name}.{short}"))
         node.driven.add(short)
     return curves
 
@@ -334,14 +341,13 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
             for track in node.extras.get("animation.tracks", {}).values():
                 hold_gaps(track, step, start)
     animated = [node for node in scene.nodes if node.extras.get("animation.tracks")]
-    channels = _channels(animated, ctx, bake) if animated else []
-    changing = _changing(channels) if animated else np.zeros((0, 9), dtype=bool)
+    channels = _channels(animated, ctx, bake) if animated else None
     index = {id(node): k for k, node in enumerate(animated)}
     curves: list[Curve] = []
     for node in scene.nodes:  # names claimed in node order, as before
         k = index.get(id(node))
         if k is not None:
-            curves.extend(_node_curves(k, node, channels, changing, ctx))
+            curves.extend(_node_curves(k, node, channels, ctx))  # type: ignore[arg-type]
             ctx.report.count("animated nodes")
         vis = _visibility_curve(node, ctx)
         if vis is not None:
