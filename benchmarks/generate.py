@@ -271,6 +271,18 @@ class _Text:
         return "".join(self.parts)
 
 
+
+def small_torus(rng: np.random.Generator, nu_max: int) -> tuple:
+    """A small random torus and its TM_SCALE (non-uniform for about 10 % of them): the
+    objects of many_objects and many_animated (the draws' order fixes both files' bytes)."""
+    nu = int(rng.integers(5, nu_max))
+    nv = int(rng.integers(4, 8))
+    mesh = torus(nu, nv, R=float(rng.uniform(3, 10)), r=float(rng.uniform(0.5, 2.5)),
+                 n_smooth=int(rng.integers(1, 3)), n_mtl=1)
+    scaled = rng.random() < 0.1
+    scale3 = tuple(rng.uniform(0.5, 2.0, 3)) if scaled else (1.0, 1.0, 1.0)
+    return mesh, scaled, scale3
+
 def write_mesh(out, mesh: Mesh, node: Node, cache: dict | None = None) -> None:
     """`cache` (a dict kept by the caller for one `mesh`) keeps the text of every list but
     the vertices, which is the same for each node the mesh is written under."""
@@ -571,12 +583,7 @@ def gen_many_objects(path: Path, scale: float, seed: int) -> dict:
                 hn = Node(f"Dummy{h:03d}", random_rotation(rng), rng.uniform(-500, 500, 3))
                 write_helper(out, hn, size=float(rng.uniform(5, 20)))
                 parents.append(hn)
-            nu = int(rng.integers(5, 12))
-            nv = int(rng.integers(4, 8))
-            mesh = torus(nu, nv, R=float(rng.uniform(3, 10)), r=float(rng.uniform(0.5, 2.5)),
-                         n_smooth=int(rng.integers(1, 3)), n_mtl=1)
-            scaled = rng.random() < 0.1
-            scale3 = tuple(rng.uniform(0.5, 2.0, 3)) if scaled else (1.0, 1.0, 1.0)
+            mesh, scaled, scale3 = small_torus(rng, nu_max=12)
             name = f"Torus{g:05d}"
             if parents and rng.random() < 0.3:
                 parent = parents[int(rng.integers(max(0, len(parents) - 50), len(parents)))]
@@ -645,12 +652,7 @@ def gen_many_animated(path: Path, scale: float, seed: int) -> dict:
                 a = anim(hn.name, hn.rot, hn.pos, hn.scale, True, 40.0)
                 write_helper(out, hn, size=float(rng.uniform(5, 20)), anim=a)
                 parents.append(hn)
-            nu = int(rng.integers(5, 10))
-            nv = int(rng.integers(4, 8))
-            mesh = torus(nu, nv, R=float(rng.uniform(3, 10)), r=float(rng.uniform(0.5, 2.5)),
-                         n_smooth=int(rng.integers(1, 3)), n_mtl=1)
-            scaled = rng.random() < 0.1
-            scale3 = tuple(rng.uniform(0.5, 2.0, 3)) if scaled else (1.0, 1.0, 1.0)
+            mesh, scaled, scale3 = small_torus(rng, nu_max=10)
             name = f"Torus{g:05d}"
             if parents and rng.random() < 0.3:
                 parent = parents[int(rng.integers(max(0, len(parents) - 50), len(parents)))]
