@@ -12,7 +12,6 @@ from __future__ import annotations
 import os
 import signal
 from collections.abc import Callable, Iterator
-from concurrent.futures import Future
 from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
@@ -21,6 +20,8 @@ from typing import TYPE_CHECKING, Any
 from sceneconv.core.errors import InputError, PluginError
 
 if TYPE_CHECKING:
+    from concurrent.futures import Future  # (and logging, threading...: only with -j)
+
     from sceneconv.core.context import Options
     from sceneconv.core.manager import SceneconvPluginManager
     from sceneconv.core.report import ConversionReport
@@ -108,8 +109,6 @@ def convert_one(src: Path, dst: Path, options: Options,
                 progress: Callable[[int, int], None] | None = None) -> Result:
     """Convert one file; returns (report, outcome, message). Module level so that worker
     processes can run it. ``progress``: ``convert_file``'s (bytes read, total)."""
-    import traceback
-
     from sceneconv.core.convert import convert_file, failure_report
 
     try:
@@ -119,6 +118,8 @@ def convert_one(src: Path, dst: Path, options: Options,
     except PluginError as exc:
         # A traceback cannot cross from a worker process: with SCENECONV_DEBUG it travels
         # as text in the message.
+        import traceback
+
         message = str(exc) + ("\n" + "".join(traceback.format_exception(exc)).rstrip()
                               if _debug() else "")
         return failure_report(src, exc), "plugin", message

@@ -121,8 +121,10 @@ def read_scene(
     meter = _Meter(path, progress) if progress is not None else None
     position = meter.position if meter is not None else None
     blocks: Iterable[Block]
-    if opts.parallel is not False and forking.available() and (
-            opts.parallel or readahead.worth_it(path)):
+    # (The file's size first: a small file's conversion never asks forking.available(),
+    # whose answer costs an import of threading.)
+    if opts.parallel is not False and (opts.parallel or readahead.worth_it(path)) and (
+            forking.available()):
         blocks = ctx._ahead = readahead.ReadAhead(path, ctx.problem, registry.grammar,
                                                   registry.parses, position)
     else:

@@ -19,13 +19,11 @@ event loop; formatting part of the output). The rules that keep this invisible:
 from __future__ import annotations
 
 import mmap
-import multiprocessing
 import os
 import pickle
 import signal
 import struct
 import sys
-import threading
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any, TypeVar
 
@@ -45,6 +43,8 @@ def available() -> bool:
     """
     if _IN_CHILD or not sys.platform.startswith("linux") or not hasattr(os, "fork"):
         return False
+    import threading  # (here: a small file's conversion never asks, nor imports it)
+
     if threading.active_count() > 1:
         return False
     try:
@@ -200,6 +200,8 @@ def map_shared(fn: Callable[[T], R], items: Sequence[T], enabled: bool = True,
     done = finish or (lambda r: r)
     ends = mmap.mmap(-1, _ENDS.size)
     _ENDS.pack_into(ends, 0, 0, n)
+    import multiprocessing  # (about 10 ms: only when a helper process is forked)
+
     lock = multiprocessing.get_context("fork").Lock()
     parent = os.getpid()
 

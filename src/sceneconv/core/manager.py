@@ -19,14 +19,13 @@ does sends the whole search there.
 from __future__ import annotations
 
 import importlib
-import importlib.util
 import os
 import re
 import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from types import ModuleType
+from types import FunctionType, ModuleType
 from typing import TYPE_CHECKING, Any
 
 import pluggy
@@ -41,6 +40,9 @@ if TYPE_CHECKING:
 GROUP = "sceneconv"
 #: Plugins the others build on; they cannot be disabled.
 ESSENTIAL = ("scene", "hierarchy")
+#: The attribute ``hookimpl`` marks a function with (SceneconvPluginManager.parse_hookimpl_opts).
+_IMPL = GROUP + "_impl"
+_ABSENT = object()
 
 
 @dataclass(slots=True)
@@ -74,6 +76,26 @@ class SceneconvPluginManager(pluggy.PluginManager):
         self.infos[name] = PluginInfo(name, source, version, enabled=True,
                                       opt_in=bool(getattr(plugin, "SCENECONV_OPT_IN", False)))
         self._registry = None
+
+    def parse_hookimpl_opts(self, plugin: Any, name: str) -> Any:
+        """pluggy's answer, with a shortcut for what is certainly no hook implementation.
+
+        ``register`` asks this of every name in the plugin's ``dir()``: a plugin module's
+        imports and helpers, hundreds of names for the built-ins, each looked up through
+        ``inspect.getattr_static`` (about 5 ms of a small file's conversion). A module's
+        own value pluggy cannot take is skipped here: one whose type binds nothing (no
+        ``__get__``: a module, a class, a number, a builtin - every pluggy version sees
+        no routine there, or none that can carry a marker), and a plain function without
+        the ``sceneconv_impl`` marker (a function's attributes live in its ``__dict__``).
+        Anything else, and every plugin that is not a plain module, goes to pluggy.
+        """
+        if type(plugin) is ModuleType:
+            value = plugin.__dict__.get(name, _ABSENT)
+            if value is not _ABSENT and (
+                    not hasattr(type(value), "__get__")
+                    or (type(value) is FunctionType and _IMPL not in value.__dict__)):
+                return None
+        return super().parse_hookimpl_opts(plugin, name)
 
     def handler_registry(self) -> HandlerRegistry:
         """Ask every plugin for its claims (once) and return the registry."""
@@ -363,17 +385,18 @@ def _import_local(plugin: _LocalPlugin) -> ModuleType:
         except (Exception, SystemExit) as exc:
             raise PluginError(f"plugin {plugin.name!r} (-p {plugin.module}) failed to import: "
                               f"{type(exc).__name__}: {exc}") from exc
-    import hashlib  # (only --plugins-dir needs it)
+    import hashlib  # (only --plugins-dir needs these)
+    from importlib.util import module_from_spec, spec_from_file_location
 
     # A module name unique per folder: two folders' plugin.py never replace each other.
     folder = str(plugin.path.resolve().parent)
     digest = hashlib.sha1(folder.encode()).hexdigest()[:12]
     stem = re.sub(r"\W", "_", plugin.path.stem)
     modname = f"_sceneconv_plugins_dir_{digest}_{stem}"
-    spec = importlib.util.spec_from_file_location(modname, plugin.path)
+    spec = spec_from_file_location(modname, plugin.path)
     if spec is None or spec.loader is None:
         raise PluginError(f"plugin {plugin.name!r}: cannot load {plugin.path}")
-    module = importlib.util.module_from_spec(spec)
+    module = module_from_spec(spec)
     sys.modules[modname] = module
     try:
         spec.loader.exec_module(module)

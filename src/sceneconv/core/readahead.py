@@ -21,7 +21,6 @@ parent's own reader, never relayed.
 from __future__ import annotations
 
 import mmap
-import multiprocessing
 import os
 import struct
 from collections import deque
@@ -166,6 +165,8 @@ class ReadAhead:
         # has taken, so the child can tell how far ahead it is; and who parses what.
         self._taken = mmap.mmap(-1, _COUNT.size)
         claims = mmap.mmap(-1, _CLAIM_SLOTS)
+        import multiprocessing  # (about 10 ms: only for a file read ahead)
+
         lock = multiprocessing.get_context("fork").Lock()
         taken = self._taken
         track = position is not None
