@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import enum
+import functools
 import os
 import sys
 from collections.abc import Sequence
@@ -269,11 +270,43 @@ class _ArgumentParser(argparse.ArgumentParser):
         super().error(message)
 
 
-def _build_parser(pm: SceneconvPluginManager | None) -> argparse.ArgumentParser:
+class _SubParser(_ArgumentParser):
+    """A verb's parser that can get its arguments when it is first used.
+
+    A run uses one verb, and making a parser's arguments is a good part of the CLI's own
+    start-up (argparse formats and translates as it goes): :meth:`later` keeps ``fill``
+    until this parser parses, or runs it at once when the parser is not ``lazy``. The
+    top-level help needs none of it (it shows each verb's ``help``).
+    """
+
+    def __init__(self, *args: Any, lazy: bool = False, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._lazy = lazy
+        self._fill: Any = None
+
+    def later(self, fill: Any) -> None:
+        """Add the arguments: ``fill(self)``, now or before the first parse."""
+        if self._lazy:
+            self._fill = fill
+        else:
+            fill(self)
+
+    def parse_known_args(self, args: Any = None, namespace: Any = None) -> Any:
+        fill, self._fill = self._fill, None
+        if fill is not None:
+            fill(self)
+        return super().parse_known_args(args, namespace)
+
+
+def _build_parser(pm: SceneconvPluginManager | None, lazy: bool = False) -> argparse.ArgumentParser:
+    """The command line's parser; with ``lazy``, the verbs other than ``convert`` get their
+    arguments when they parse (``convert``'s are made at once: a plugin's
+    ``sceneconv_add_options`` that fails is an error whatever the verb)."""
     parser = _ArgumentParser(
         prog="sceneconv", description="Convert 3ds Max ASCII Scene Export (.ase) to Maya ASCII (.ma).")
     parser.add_argument("--version", action="version", version=f"sceneconv {__version__}")
-    sub = parser.add_subparsers(dest="verb", required=True, metavar="{convert,info,plugins,check,preview}")
+    sub = parser.add_subparsers(dest="verb", required=True, metavar="{convert,info,plugins,check,preview}",
+                                parser_class=functools.partial(_SubParser, lazy=lazy))
 
     conv = sub.add_parser("convert", help="convert .ase files to .ma")
     conv.add_argument("inputs", nargs="+", metavar="INPUT",
@@ -320,17 +353,23 @@ def _build_parser(pm: SceneconvPluginManager | None) -> argparse.ArgumentParser:
     # Options.plugin holds exactly these (whatever other options convert has).
     conv.set_defaults(plugin_dests=frozenset(plugin_dests))
 
-    info = sub.add_parser("info", help="what an .ase file holds and which plugin reads what")
+    sub.add_parser("info", help="what an .ase file holds and which plugin reads what").later(
+        _info_arguments)
+    sub.add_parser("plugins", help="list plugins").later(_plugins_arguments)
+    cli_check.add_parser(sub)
+    cli_preview.add_parser(sub, _plugin_flags)
+    return parser
+
+
+def _info_arguments(info: argparse.ArgumentParser) -> None:
     info.add_argument("input", metavar="INPUT")
     info.add_argument("--json", action="store_true")
     _plugin_flags(info)
 
-    plugins = sub.add_parser("plugins", help="list plugins")
+
+def _plugins_arguments(plugins: argparse.ArgumentParser) -> None:
     plugins.add_argument("--json", action="store_true")
     _plugin_flags(plugins)
-    cli_check.add_parser(sub)
-    cli_preview.add_parser(sub, _plugin_flags)
-    return parser
 
 
 def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: _Console,
@@ -488,7 +527,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
     if _version_only(argv):
         try:
-            _build_parser(None).parse_args(argv)
+            _build_parser(None, lazy=True).parse_args(argv)
         except SystemExit as stop:
             return int(stop.code or 0)
     # Messages quote the input (names, tokens): never let rich read them as markup/emoji.
@@ -520,11 +559,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         from sceneconv.core.manager import make_plugin_manager
 
         pm = make_plugin_manager(**_plugin_kwargs(known))
-        parser = _build_parser(pm)
+        parser = _build_parser(pm, lazy=True)
     except SceneconvError as exc:
         if "--version" in argv:  # the version needs no plugin
             try:
-                _build_parser(None).parse_args(argv)
+                _build_parser(None, lazy=True).parse_args(argv)
             except SystemExit as stop:
                 return int(stop.code or 0)
         if isinstance(exc, UsageError):

@@ -14,8 +14,13 @@ if TYPE_CHECKING:
 
 
 def add_parser(sub: Any) -> None:
-    p = sub.add_parser("check", help="validate .ma files (the command subset, node types, "
-                                     "attributes, values, connections)")
+    """The ``check`` verb; its arguments are made when it parses (``later``: see
+    ``sceneconv.cli._SubParser``)."""
+    sub.add_parser("check", help="validate .ma files (the command subset, node types, "
+                                 "attributes, values, connections)").later(_arguments)
+
+
+def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("inputs", nargs="+", metavar="FILE.ma", help=".ma files or folders (searched recursively)")
     p.add_argument("--strict", action="store_true",
                    help="hold the files to what sceneconv writes: warnings are errors")

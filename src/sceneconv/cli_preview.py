@@ -41,7 +41,13 @@ def _color(text: str) -> tuple[float, float, float]:
 
 
 def add_parser(sub: Any, plugin_flags: Any) -> None:
-    p = sub.add_parser("preview", help="draw a .ma (or an .ase, converted in memory) into a PNG")
+    """The ``preview`` verb; its arguments are made when it parses (``later``: see
+    ``sceneconv.cli._SubParser``)."""
+    sub.add_parser("preview", help="draw a .ma (or an .ase, converted in memory) into a PNG"
+                   ).later(lambda p: _arguments(p, plugin_flags))
+
+
+def _arguments(p: argparse.ArgumentParser, plugin_flags: Any) -> None:
     p.add_argument("input", metavar="INPUT", help="a .ma or .ase file, or a folder with --sheet")
     p.add_argument("-o", "--output", metavar="OUT.png",
                    help="the picture (default: INPUT with .png, or .compare.png with --compare)")
