@@ -5,11 +5,13 @@ speed and the time left. Only when stderr is a terminal and neither ``-q`` nor
 
 The bytes bar comes from ``convert_file(..., progress=)``, which this process sees only
 for the files it converts itself: with ``-j N`` (N > 1) or ``--scheduler`` there is the
-files bar alone. The files bar needs more than one file to convert.
+files bar alone. The files bar needs more than one file to convert; a single file under
+:data:`ONE_FILE_MIN_BYTES` gets no bar at all.
 """
 
 from __future__ import annotations
 
+import os
 import sys
 from typing import TYPE_CHECKING, Any
 
@@ -25,18 +27,52 @@ def wanted(args: Any) -> bool:
         return False
 
 
+#: A single input smaller than this is converted in a fraction of a second: its bar would
+#: only flash, and rich's live display costs more start-up than converting it (importing
+#: rich.progress and rich.live, a refresh thread), so :meth:`Bar.start` draws none.
+ONE_FILE_MIN_BYTES = 1 << 20
+
+
+def _size(item: Item) -> int:
+    try:
+        return os.path.getsize(item.src)
+    except OSError:  # (the conversion reports it)
+        return 0
+
+
 class Bar:
     """The bars of a batch, in one live display at the bottom of the terminal; each
-    finished file's lines print above it (through :attr:`console`)."""
+    finished file's lines print above it (through :attr:`console`). Until :meth:`start`
+    knows the files, and for one small file, there is no display (``live`` is None) and
+    every method does nothing."""
 
     def __init__(self, console: Any) -> None:
+        self.console = console
+        self.live: Any = None
+        self.progress: Any = None  # (the files bar and the bytes bar: made by start)
+        self.bytes: Any = None
+        self.task: Any = None
+        self.file_task: Any = None
+        self.current: Item | None = None  # the file the bytes bar is about
+        self.todo: list[Item] = []
+
+    def start(self, todo: list[Item]) -> None:
+        self.todo = todo
+        if not todo or (len(todo) == 1 and _size(todo[0]) < ONE_FILE_MIN_BYTES):
+            return
+        self._make()
+        if len(todo) > 1:
+            self.task = self.progress.add_task(self._name(0), total=len(todo))
+        self.live.start()
+
+    def _make(self) -> None:
         from rich.console import Group
         from rich.live import Live
         from rich.progress import (BarColumn, DownloadColumn, MofNCompleteColumn, Progress,
                                    TextColumn, TimeElapsedColumn, TimeRemainingColumn,
                                    TransferSpeedColumn)
 
-        self.console = console
+        console = self.console
         self.progress = Progress(TextColumn("{task.description}"), BarColumn(),
                                  MofNCompleteColumn(), TextColumn("files"),
                                  TimeElapsedColumn(), TextColumn("ETA"), TimeRemainingColumn(),
@@ -47,17 +83,6 @@ class Bar:
         # The two Progress objects are drawn by this Live, never started themselves.
         self.live = Live(Group(self.progress, self.bytes), console=console, transient=True,
                          refresh_per_second=10)
-        self.task: Any = None
-        self.file_task: Any = None
-        self.current: Item | None = None  # the file the bytes bar is about
-        self.todo: list[Item] = []
-
-    def start(self, todo: list[Item]) -> None:
-        self.todo = todo
-        if len(todo) > 1:
-            self.task = self.progress.add_task(self._name(0), total=len(todo))
-        if todo:
-            self.live.start()
 
     def _name(self, i: int) -> str:
         from rich.markup import escape
@@ -66,6 +91,8 @@ class Bar:
 
     def advance(self) -> None:
         """A file is finished (call it before printing the file's lines)."""
+        if self.live is None:
+            return
         if self.file_task is not None:  # until the next file's first bytes
             self.bytes.update(self.file_task, visible=False)
             self.current = None
@@ -77,6 +104,8 @@ class Bar:
     def on_bytes(self, item: Item, read: int, total: int) -> None:
         """``convert_file``'s progress for ``item``: a new file resets the bytes bar; once
         everything is read the output is being written, and the bar says so."""
+        if self.live is None:
+            return
         from rich.markup import escape
 
         name = escape(item.src.name)
@@ -93,5 +122,5 @@ class Bar:
             self.bytes.update(self.file_task, completed=read, description=name)
 
     def stop(self) -> None:
-        if self.live.is_started:
+        if self.live is not None and self.live.is_started:
             self.live.stop()
