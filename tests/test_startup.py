@@ -105,3 +105,122 @@ cli.run()
     import gc
 
     assert gc.isenabled()  # (main() itself, as tests call it, leaves the collector alone)
+
+
+# -- what one small conversion leaves unimported, and what the options that need it load ---
+
+#: What converting one small file needs none of: the batch's worker pool and the Dask farm,
+#: the read-ahead helper process (multiprocessing, and threading for its check), the
+#: .ma reader of --check, the renderer of --preview, rich (nothing to style or draw).
+NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "threading", "dask", "distributed",
+                        "sceneconv.batch.farm", "sceneconv.batch.manifest", "sceneconv.maya",
+                        "sceneconv.preview", "PIL", "rich")
+
+
+def _grid_ase(path: Path, n: int) -> int:
+    """An .ase of one n x n vertex grid (2 (n-1)^2 triangles); returns its face count."""
+    verts = "".join(f"\t\t\t*MESH_VERTEX {i}\t{i % n:.4f}\t{i // n:.4f}\t0.0000\n"
+                    for i in range(n * n))
+    faces = []
+    for r in range(n - 1):
+        for c in range(n - 1):
+            a = r * n + c
+            for tri in ((a, a + 1, a + n + 1), (a + n + 1, a + n, a)):
+                faces.append(f"\t\t\t*MESH_FACE {len(faces)}:    A: {tri[0]} B: {tri[1]} "
+                             f"C: {tri[2]} AB:    1 BC:    1 CA:    0\t *MESH_SMOOTHING 1 "
+                             "\t*MESH_MTLID 0\n")
+    path.write_text(
+        "*3DSMAX_ASCIIEXPORT\t200\n*GEOMOBJECT {\n\t*NODE_NAME \"Grid\"\n\t*MESH {\n"
+        f"\t\t*MESH_NUMVERTEX {n * n}\n\t\t*MESH_NUMFACES {len(faces)}\n"
+        f"\t\t*MESH_VERTEX_LIST {{\n{verts}\t\t}}\n\t\t*MESH_FACE_LIST {{\n{''.join(faces)}"
+        "\t\t}\n\t}\n}\n")
+    return len(faces)
+
+
+def test_a_small_conversion_imports_no_batch_farm_helper_process_ma_reader_or_preview(tmp_path):
+    code, _, after, err = _run("convert", str(GOOD), "-o", str(tmp_path / "out.ma"))
+    assert code == 0 and err.startswith("wrote ")
+    assert (tmp_path / "out.ma").read_text().startswith("//Maya ASCII")
+    assert _loaded(after, *NOT_FOR_A_SMALL_FILE) == []
+
+
+def test_the_options_that_need_them_import_them(tmp_path):
+    """The same laziness seen from the other side: each of those modules is loaded when
+    an option (or the input) needs it, so the test above can fail."""
+    two = [str(GOOD), str(GOOD.with_name("hierarchy_mirror.ase"))]
+    code, _, after, _ = _run("convert", *two, "-j", "2", "--out-dir", str(tmp_path / "j"))
+    assert code == 0 and len(list((tmp_path / "j").glob("*.ma"))) == 2
+    assert {"concurrent.futures", "multiprocessing", "sceneconv.batch.manifest"} <= after
+    code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "c.ma"), "--check")
+    assert code == 0 and "sceneconv.maya.check" in after
+    code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "d.ma"),
+                             "--scheduler", "local:1", "--dry-run")
+    assert code == 0 and "sceneconv.batch.farm" in after
+    code, _, after, _ = _run("info", str(GOOD))
+    assert code == 0 and "rich.table" in after  # a table to draw
+
+
+def test_preview_imports_the_renderer(tmp_path):
+    import importlib.util
+
+    if importlib.util.find_spec("PIL") is None:
+        import pytest
+
+        pytest.skip("Pillow is not installed (sceneconv[preview])")
+    code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "p.ma"), "--preview")
+    assert code == 0 and (tmp_path / "p.png").stat().st_size > 0
+    assert "sceneconv.preview" in after
+
+
+def test_a_big_file_loads_the_read_ahead_process(tmp_path):
+    """A file of READ_AHEAD_MIN_BYTES or more is read ahead in a helper process: that
+    conversion, and only that one, imports multiprocessing (and threading for the check)."""
+    import pytest
+
+    from sceneconv.core import forking, tuning
+
+    if not forking.available():
+        pytest.skip("no fork on this platform, or a single core")
+    big = tmp_path / "grid.ase"
+    faces = _grid_ase(big, 105)
+    assert big.stat().st_size >= tuning.READ_AHEAD_MIN_BYTES
+    code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "grid.ma"))
+    assert code == 0 and f"{faces} faces" in err
+    assert {"multiprocessing", "threading"} <= after
+    code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "one.ma"),
+                               "--one-process")
+    assert code == 0 and f"{faces} faces" in err
+    assert _loaded(after, "multiprocessing", "threading") == []
+    assert (tmp_path / "one.ma").read_bytes() == (tmp_path / "grid.ma").read_bytes().replace(
+        b"grid.ma", b"one.ma")
+
+
+def test_one_small_file_on_a_terminal_starts_no_live_display(tmp_path):
+    """On a terminal the messages are styled (rich.console), but one small file draws no
+    bar: rich.live and rich.progress stay unimported; a batch of two draws its bars."""
+    import pty
+    import select
+
+    def on_a_terminal(*argv: str) -> set[str]:
+        master, slave = pty.openpty()
+        proc = subprocess.Popen([sys.executable, "-c", _PROBE, *argv], stderr=slave,
+                                stdout=subprocess.PIPE, text=True,
+                                env={**os.environ, "COLUMNS": "100"})
+        os.close(slave)
+        while select.select([master], [], [], 30)[0]:
+            try:
+                if not os.read(master, 65536):
+                    break
+            except OSError:  # the other side closed
+                break
+        out = proc.stdout.read()  # type: ignore[union-attr]
+        assert proc.wait(timeout=60) == 0
+        os.close(master)
+        return set(json.loads(out.rstrip("\n").rpartition("\n")[2])["after"])
+
+    after = on_a_terminal("convert", str(GOOD), "-o", str(tmp_path / "out.ma"))
+    assert "rich.console" in after
+    assert _loaded(after, "rich.live", "rich.progress") == []
+    after = on_a_terminal("convert", str(GOOD), str(GOOD.with_name("hierarchy_mirror.ase")),
+                          "--out-dir", str(tmp_path / "two"))
+    assert {"rich.live", "rich.progress"} <= after
