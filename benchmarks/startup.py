@@ -7,7 +7,13 @@ again and again, so this times what a run costs before and around the work itsel
 * `python3 -m sceneconv --version` (no file read, no plugin loaded);
 * `python3 -m sceneconv convert tiny.ase -o tiny.ma` (one 8-vertex, 12-triangle box);
 * `assimp export tiny.ase tiny.obj -f obj` (package assimp-utils), for scale;
-* `python3 -c pass`, the interpreter's own start, the floor under both sceneconv rows.
+* `python3 -c pass`, the interpreter's own start, the floor under both sceneconv rows;
+* `python3 -c 'import numpy'`, the floor under a conversion (which cannot do without numpy).
+
+The runs use cached bytecode, as an installed sceneconv does: when the environment turns
+bytecode writing off (PYTHONDONTWRITEBYTECODE, as some sandboxes do), every run would
+compile sceneconv's sources again, so the commands get a PYTHONPYCACHEPREFIX of their own
+(in the temporary folder, filled by the first, untimed run of each) instead.
 
 The commands take turns, run after run, so each sees the same moments of a host whose
 speed drifts; the table gives the median and the best of --repeat runs (default 10) and
@@ -75,10 +81,11 @@ def tiny_ase() -> str:
     )
 
 
-def _run(cmd: list[str], cwd: Path) -> float:
+def _run(cmd: list[str], cwd: Path, env: dict[str, str] | None = None) -> float:
     """Wall seconds of one run; exits the script if it fails."""
     start = time.perf_counter()
-    proc = subprocess.run(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    proc = subprocess.run(cmd, cwd=cwd, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                          env=env)
     wall = time.perf_counter() - start
     if proc.returncode != 0:
         sys.stderr.write(f"startup.py: {' '.join(cmd)} exited {proc.returncode}\n")
@@ -107,8 +114,13 @@ def main(argv: list[str] | None = None) -> int:
         else:
             src.write_text(tiny_ase(), encoding="ascii", newline="\n")
         py = args.python
+        env = None
+        if os.environ.get("PYTHONDONTWRITEBYTECODE"):
+            env = {k: v for k, v in os.environ.items() if k != "PYTHONDONTWRITEBYTECODE"}
+            env["PYTHONPYCACHEPREFIX"] = str(work / "pycache")
         commands: dict[str, list[str]] = {
             "python3 -c pass  (interpreter start)": [py, "-c", "pass"],
+            "python3 -c 'import numpy'": [py, "-c", "import numpy"],
             "sceneconv --version": [py, "-m", "sceneconv", "--version"],
             f"sceneconv convert {src.name}": [py, "-m", "sceneconv", "convert", str(src),
                                               "-o", str(work / "tiny.ma")],
@@ -118,11 +130,11 @@ def main(argv: list[str] | None = None) -> int:
             commands[f"assimp export {src.name} -f obj"] = [
                 assimp, "export", str(src), str(work / "tiny.obj"), "-f", "obj"]
         for cmd in commands.values():  # a first run of each, untimed: caches, .pyc files
-            _run(cmd, work)
+            _run(cmd, work, env)
         times: dict[str, list[float]] = {label: [] for label in commands}
         for _ in range(args.repeat):
             for label, cmd in commands.items():
-                times[label].append(_run(cmd, work))
+                times[label].append(_run(cmd, work, env))
 
     medians = {label: statistics.median(t) for label, t in times.items()}
     base = medians[next(iter(medians))] if not assimp else medians[list(medians)[-1]]
@@ -130,6 +142,8 @@ def main(argv: list[str] | None = None) -> int:
     width = max(len(label) for label in times)
     print(f"{args.repeat} runs each, {py} (Python {sys.version.split()[0]}), "
           f"{os.cpu_count()} CPUs; file: {args.file or 'generated box, 12 triangles'}")
+    if env is not None:
+        print("(PYTHONDONTWRITEBYTECODE is set: the runs used a bytecode cache of their own)")
     print(f"{'command':<{width}}  {'median ms':>9}  {'best ms':>8}  {ratio_head:>8}")
     print(f"{'-' * width}  {'-' * 9}  {'-' * 8}  {'-' * 8}")
     for label, t in times.items():
