@@ -224,3 +224,48 @@ def test_one_small_file_on_a_terminal_starts_no_live_display(tmp_path):
     after = on_a_terminal("convert", str(GOOD), str(GOOD.with_name("hierarchy_mirror.ase")),
                           "--out-dir", str(tmp_path / "two"))
     assert {"rich.live", "rich.progress"} <= after
+
+
+def test_the_hook_search_shortcut_finds_what_pluggy_finds():
+    """SceneconvPluginManager.parse_hookimpl_opts skips, without pluggy's static lookup,
+    what cannot be a hook implementation; on every built-in plugin and on a module holding
+    each kind of value pluggy may take, it answers as pluggy does."""
+    import functools
+    import types
+
+    import pluggy
+
+    from sceneconv.core.hookspecs import hookimpl
+    from sceneconv.core.manager import make_plugin_manager
+
+    odd = types.ModuleType("odd_plugin")
+
+    def emit(scene, writer, ctx):  # noqa: ARG001
+        pass
+
+    def helper():
+        pass
+
+    class Holder:
+        pass
+
+    marked_instance = Holder()
+    marked_instance.sceneconv_impl = {}  # a marker on something no pluggy binds
+    odd.__dict__.update({
+        "renamed": hookimpl(specname="sceneconv_emit")(emit),
+        "sceneconv_scene_built": staticmethod(hookimpl(lambda scene, ctx: None)),
+        "as_classmethod": classmethod(hookimpl(lambda cls: None)),
+        "partial": functools.partial(helper), "helper": helper, "Holder": Holder,
+        "marked_instance": marked_instance, "number": 3, "np": __import__("numpy"),
+    })
+    pm = make_plugin_manager()
+    plugins = [plugin for _, plugin in pm.list_name_plugin()] + [odd]
+    for plugin in plugins:
+        for name in dir(plugin):
+            assert pm.parse_hookimpl_opts(plugin, name) == \
+                pluggy.PluginManager.parse_hookimpl_opts(pm, plugin, name), (plugin, name)
+    found = {name for name in dir(odd) if pm.parse_hookimpl_opts(odd, name) is not None}
+    assert {"renamed", "sceneconv_scene_built"} <= found
+    assert not found & {"helper", "partial", "Holder", "marked_instance", "number", "np"}
+    assert sum(1 for name in dir(pm.get_plugin("geometry"))
+               if pm.parse_hookimpl_opts(pm.get_plugin("geometry"), name)) >= 2
