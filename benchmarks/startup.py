@@ -22,6 +22,7 @@ each median's ratio to assimp's.
     python3 benchmarks/startup.py
     python3 benchmarks/startup.py --repeat 30
     python3 benchmarks/startup.py --file src/sceneconv/samples/sample_scene.ase
+    python3 benchmarks/startup.py --python venv/bin/python --also old-venv/bin/python
 
 Standard library only. sceneconv must be importable by the interpreter that runs this
 script (`pip install -e .`); --python names another one.
@@ -102,6 +103,9 @@ def main(argv: list[str] | None = None) -> int:
                     help="convert this file instead of the generated 12-triangle box")
     ap.add_argument("--python", default=sys.executable, metavar="EXE",
                     help="the interpreter that runs sceneconv (default: this one)")
+    ap.add_argument("--also", action="append", default=[], metavar="EXE",
+                    help="also time the sceneconv rows with this interpreter (another install, "
+                         "e.g. the code before a change), in the same turns (repeatable)")
     args = ap.parse_args(argv)
     if args.repeat < 1:
         ap.error("--repeat must be at least 1")
@@ -125,6 +129,11 @@ def main(argv: list[str] | None = None) -> int:
             f"sceneconv convert {src.name}": [py, "-m", "sceneconv", "convert", str(src),
                                               "-o", str(work / "tiny.ma")],
         }
+        for n, other in enumerate(args.also, 1):
+            commands[f"sceneconv --version  (--also {n})"] = [other, "-m", "sceneconv",
+                                                               "--version"]
+            commands[f"sceneconv convert {src.name}  (--also {n})"] = [
+                other, "-m", "sceneconv", "convert", str(src), "-o", str(work / f"also{n}.ma")]
         assimp = shutil.which("assimp")
         if assimp:
             commands[f"assimp export {src.name} -f obj"] = [
@@ -149,6 +158,8 @@ def main(argv: list[str] | None = None) -> int:
     for label, t in times.items():
         print(f"{label:<{width}}  {medians[label] * 1e3:9.1f}  {min(t) * 1e3:8.1f}  "
               f"{medians[label] / base:8.1f}")
+    for n, other in enumerate(args.also, 1):
+        print(f"(--also {n}: {other})")
     if not assimp:
         print("(assimp not found: install assimp-utils for its row)")
     return 0
