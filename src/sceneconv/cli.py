@@ -423,8 +423,6 @@ def _print_json(doc: dict[str, Any]) -> None:
 
 
 def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: _Console) -> int:
-    import json
-
     from sceneconv.batch.inputs import one_file
     from sceneconv.core.convert import read_scene
 
@@ -448,7 +446,7 @@ def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: _Console) -
         "problems": [p.to_dict() for p in report.problems],
     }
     if args.json:
-        print(json.dumps(doc, indent=2))
+        _print_json(doc)
         return 0
     from rich.table import Table
 
