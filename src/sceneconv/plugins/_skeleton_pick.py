@@ -20,12 +20,13 @@ hierarchy and animation plugins read it there).
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from sceneconv.plugin import TRS, Block, ConvertContext, InputError, Node, compose, decompose
+from sceneconv.plugin import Block, ConvertContext, InputError, Node
 
 BIPED_ROOT = re.compile(r"Bip\d+")
 _MESH_KEYS = ("material.", "geometry.")  # per-object shading data that follows the mesh to its child
@@ -145,27 +146,67 @@ def _representable(node: Node, state: Picking, ctx: ConvertContext) -> None:
     joint has none), composed with the parent's world. The position is kept exactly and
     the error of one joint does not carry into the next; a non-joint child (a bone's own
     mesh) keeps its exact world, its transform absorbing the difference. Biped NODE_TMs
-    have 4 decimals: their shear is that rounding (~1e-5)."""
+    have 4 decimals: their shear is that rounding (~1e-5).
+
+    Maya's ``S @ SH @ R`` is an LQ split of the local 3x3: with rows ``r0, r1, r2``,
+    Gram-Schmidt gives ``S @ R`` (the matrix without shear) as the rows ``r0``,
+    ``r1`` minus its part along ``r0``, ``r2`` minus its parts along the first two; the
+    shear is what was removed. Done on plain floats: this runs once per joint while the
+    file is read (a bone's mesh may be written before the file ends, under the joint's
+    final matrix), and a dozen numpy calls on 3x3 arrays cost far more than the
+    arithmetic."""
     if not node.has_tm:
         return
     parent = state.seen.get(node.parent_name) if node.parent_name is not None else None
     if parent is node or (parent is None and node.parent_name is not None):
         return  # a parent not read yet, or not an object: left as it is
-    parent_world = parent.world if parent is not None else np.eye(4)
-    parent_native = None if parent is None else parent.native_axes
-    local = ctx.axes.local(node.world @ np.linalg.inv(parent_world), node.native_axes,
-                           parent_native)
-    trs = decompose(local)
-    dropped = max(abs(v) for v in trs.shear)
+    axes = ctx.axes
+    if parent is None:  # Axes.local's right factor for a scene root, and its inverse
+        rel, right, right_inv = node.world, axes.change, axes.change_inv
+    else:
+        rel = node.world @ np.linalg.inv(parent.world)
+        right, right_inv = axes.frame_inv(parent.native_axes), axes.frame(parent.native_axes)
+    local = axes.frame(node.native_axes) @ rel @ right
+    clean = _without_shear(local[:3, :3].tolist())
+    if clean is None:
+        return
+    rows, dropped = clean
     if dropped <= 1e-12:
         return
     node.extras["skeleton.shear"] = dropped
     node.extras["skeleton.source_world"] = node.world  # the animation plugin's target
-    clean = compose(TRS(trs.translate, trs.rotate, trs.scale, (0.0, 0.0, 0.0)))
-    back = ctx.axes.local(np.eye(4), node.native_axes, parent_native)  # F @ I @ right
-    frame = ctx.axes.frame(node.native_axes)
-    right = np.linalg.inv(frame) @ back  # the right factor of Axes.local
-    node.world = np.linalg.inv(frame) @ clean @ np.linalg.inv(right) @ parent_world
+    local[:3, :3] = rows
+    local[:3, 3] = 0.0  # affine: inv(parent) leaves ~1e-18 there
+    local[3, 3] = 1.0
+    world = axes.frame_inv(node.native_axes) @ local @ right_inv
+    node.world = world if parent is None else world @ parent.world
+
+
+def _without_shear(lin: list[list[float]]) -> tuple[list[list[float]], float] | None:
+    """``S @ R`` of a row-vector 3x3 ``lin = S @ SH @ R`` (Maya's shear matrix
+    ``[[1,0,0],[xy,1,0],[xz,yz,1]]``) and the largest shear magnitude; None for a
+    singular matrix. (A mirror changes the signs of ``S`` and ``R``, not their product.)"""
+    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = lin
+    n0 = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
+    if not n0 > 1e-300:
+        return None
+    u0, u1, u2 = a0 / n0, a1 / n0, a2 / n0
+    d = b0 * u0 + b1 * u1 + b2 * u2
+    b0, b1, b2 = b0 - d * u0, b1 - d * u1, b2 - d * u2
+    n1 = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
+    if not n1 > 1e-300:
+        return None
+    v0, v1, v2 = b0 / n1, b1 / n1, b2 / n1
+    e = c0 * u0 + c1 * u1 + c2 * u2
+    c0, c1, c2 = c0 - e * u0, c1 - e * u1, c2 - e * u2
+    f = c0 * v0 + c1 * v1 + c2 * v2
+    c0, c1, c2 = c0 - f * v0, c1 - f * v1, c2 - f * v2
+    n2 = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
+    if not n2 > 1e-300:
+        return None
+    # shear xy = L10 / L11, xz = L20 / L22, yz = L21 / L22 (up to the mirror's sign)
+    dropped = max(abs(d) / n1, abs(e) / n2, abs(f) / n2)
+    return [[a0, a1, a2], [b0, b1, b2], [c0, c1, c2]], dropped
 
 
 def bone_mesh(node: Node, ctx: ConvertContext, linked: bool = False) -> None:
