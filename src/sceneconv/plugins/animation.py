@@ -43,7 +43,7 @@ from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegi
                               hookimpl, parse_rows)
 from sceneconv.plugins import animation_joints as aj
 from sceneconv.plugins import animation_math as am
-from sceneconv.plugins.animation_eval import finish_tracks, local_matrices
+from sceneconv.plugins.animation_eval import Evaluated, finish_tracks, local_matrices
 
 # controller block -> (channel, interpolation, row keyword, numbers per row, bulk?)
 CONTROLLERS: dict[str, tuple[str, str, str, int, bool]] = {
@@ -207,55 +207,88 @@ def _visibility(block: Block, ctx: ConvertContext) -> None:
 
 
 # -- evaluation ---------------------------------------------------------------------------
-def _eval_times(tracks: dict[str, am.Track], start: float, end: float, tpf: float,
-                bake: bool) -> np.ndarray:
-    first = min(float(t.times[0]) for t in tracks.values())
-    last = max(float(t.times[-1]) for t in tracks.values())
-    if bake:
-        lo, hi = np.floor(min(start, first) / tpf), np.ceil(max(end, last) / tpf)
-        return np.arange(lo, hi + 1) * tpf
-    out = [np.array([start])] if first > start else []
-    for t in tracks.values():
-        out.append(t.times)
-        if t.dense:
-            lo, hi = np.ceil(t.times[0] / tpf), np.floor(t.times[-1] / tpf)
-            out.append(np.arange(lo, hi + 1) * tpf)
-        # A stepped Bezier segment holds until one tick before the next key.
-        held = [t.times[i + 1] - 1 for i in range(len(t.times) - 1) if am.is_step(t.flags, i)]
-        if held:
-            out.append(np.array(held))
-        if t.times[0] > start:
-            out.append(np.array([start, t.extra.get("lead_from", start)]))
-    return np.unique(np.concatenate(out))
+def _eval_times(nodes: list[Node], start: float, end: float, tpf: float,
+                bake: bool) -> list[np.ndarray]:
+    """Each animated node's evaluation ticks: its tracks' keys, every frame of a dense
+    track's range, a stepped Bezier segment's last tick, and the scene start and blend
+    start before a late first key (``--bake-animation``: every frame of the scene range
+    and the keys' range). All nodes' ticks are sorted and deduplicated together."""
+    pieces: list[np.ndarray] = []
+    owners: list[int] = []
+    for k, node in enumerate(nodes):
+        tracks = node.extras["animation.tracks"].values()
+        if bake:
+            first = min(float(t.times[0]) for t in tracks)
+            last = max(float(t.times[-1]) for t in tracks)
+            lo, hi = np.floor(min(start, first) / tpf), np.ceil(max(end, last) / tpf)
+            pieces.append(np.arange(lo, hi + 1) * tpf)
+            owners.append(k)
+            continue
+        for t in tracks:
+            pieces.append(t.times)
+            owners.append(k)
+            if t.dense:
+                lo, hi = np.ceil(t.times[0] / tpf), np.floor(t.times[-1] / tpf)
+                pieces.append(np.arange(lo, hi + 1) * tpf)
+                owners.append(k)
+            if t.flags is not None:  # a stepped Bezier segment holds until one tick before
+                held = [t.times[i + 1] - 1 for i in range(len(t.times) - 1)
+                        if am.is_step(t.flags, i)]
+                if held:
+                    pieces.append(np.array(held))
+                    owners.append(k)
+            if t.times[0] > start:  # (so the scene start is there when every track is late)
+                pieces.append(np.array([start, t.extra.get("lead_from", start)]))
+                owners.append(k)
+    ticks = np.concatenate(pieces)
+    owner = np.repeat(np.array(owners, dtype=np.int64), [len(p) for p in pieces])
+    order = np.lexsort((ticks, owner))
+    ticks, owner = ticks[order], owner[order]
+    keep = np.ones(len(ticks), dtype=bool)
+    keep[1:] = (ticks[1:] != ticks[:-1]) | (owner[1:] != owner[:-1])
+    counts = np.bincount(owner[keep], minlength=len(nodes))
+    return np.split(ticks[keep], np.cumsum(counts)[:-1])
 
 
-def sample_step(scene: Scene) -> float | None:
+def _sampled(scene: Scene) -> list[am.Track]:
+    return [t for node in scene.nodes for t in node.extras.get("animation.tracks", {}).values()
+            if t.interp == "sample"]
+
+
+def sample_step(tracks: list[am.Track]) -> float | None:
     """The exporter's sample spacing: the smallest key spacing of any sampled track."""
-    best = None
-    for node in scene.nodes:
-        for track in node.extras.get("animation.tracks", {}).values():
-            if track.interp == "sample" and len(track.times) > 1:
-                d = float(np.diff(track.times).min())
-                best = d if best is None else min(best, d)
-    return best
+    if not tracks:
+        return None
+    times = np.concatenate([t.times for t in tracks])
+    inner = np.ones(len(times) - 1, dtype=bool)  # spacings within a track
+    inner[np.cumsum([len(t.times) for t in tracks])[:-1] - 1] = False
+    spacing = np.diff(times)[inner]
+    return float(spacing.min()) if len(spacing) else None
 
 
-def hold_gaps(track: am.Track, step: float, start: float) -> None:
+def hold_gaps(tracks: list[am.Track], step: float, start: float) -> None:
     """Sampled tracks skip a sample that equals the previous one (EXP updates ``prevQ`` /
     ``prevFac`` before the skip), so across a gap the value *held* until one step before
-    the next key: add that hold key, and start a late first key's blend one step early."""
-    if track.interp != "sample":
+    the next key: add that hold key, and start a late first key's blend one step early.
+    (The gaps of all tracks are found in one pass; only tracks with one are changed.)"""
+    if not tracks:
         return
-    times = track.times
-    gaps = np.flatnonzero(np.diff(times) > step * (1 + 1e-9))
-    if len(gaps):
+    times = np.concatenate([t.times for t in tracks])
+    ends = np.cumsum([len(t.times) for t in tracks])
+    gap = np.diff(times) > step * (1 + 1e-9)
+    gap[ends[:-1] - 1] = False  # between two tracks
+    first = times[ends - np.array([len(t.times) for t in tracks])]
+    changed = np.unique(np.searchsorted(ends, np.flatnonzero(gap), side="right"))
+    for k in changed.tolist():
+        track = tracks[k]
+        gaps = np.flatnonzero(np.diff(track.times) > step * (1 + 1e-9))
         at = gaps + 1
-        track.times = np.insert(times, at, times[at] - step)
+        track.times = np.insert(track.times, at, track.times[at] - step)
         track.values = np.insert(track.values, at, track.values[gaps], axis=0)
         if track.axes is not None:
             track.axes = np.insert(track.axes, at, track.axes[gaps], axis=0)
-    if track.times[0] - step > start:
-        track.extra["lead_from"] = float(track.times[0] - step)
+    for k in np.flatnonzero(first - step > start).tolist():
+        tracks[k].extra["lead_from"] = float(first[k] - step)
 
 
 @dataclass(slots=True)
@@ -287,7 +320,8 @@ def _channels(nodes: list[Node], times: list[np.ndarray], ctx: ConvertContext,
     native = np.array([n.native_axes for n in nodes])
     parent_native = np.array([-1 if n.parent is None else int(n.parent.native_axes)
                               for n in nodes])
-    local = ctx.axes.local_many(local_matrices(nodes, times, start),
+    evaluated = Evaluated(nodes, times)  # the tracks at every row, for both poses below
+    local = ctx.axes.local_many(local_matrices(nodes, times, start, evaluated=evaluated),
                                 np.repeat(native, counts), np.repeat(parent_native, counts))
     static = ctx.axes.local_many(np.stack([n.local_max() for n in nodes]), native, parent_native)
     st_t, st_r, st_s, st_sh = decompose_arrays(static)
@@ -302,7 +336,7 @@ def _channels(nodes: list[Node], times: list[np.ndarray], ctx: ConvertContext,
         written[rows] = 0.0
         if exact_joints:
             source = local_matrices(nodes, times, start,
-                                    np.stack([aj.source_local(n) for n in nodes]))
+                                    np.stack([aj.source_local(n) for n in nodes]), evaluated)
             aj.exact_translates(nodes, offsets, times, source, t, rot, scale, written, ctx)
         st_r = _relative_to_orient(joint, counts, static, rot, st_r)
     euler = euler_xyz(rot)
@@ -389,19 +423,16 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     bake = bool(ctx.options.get("bake_animation", False))
     finish_tracks([t for node in scene.nodes
                    for t in node.extras.get("animation.tracks", {}).values()])
-    step = sample_step(scene)
+    sampled = _sampled(scene)
+    step = sample_step(sampled)
     if step is not None:
-        start = scene.info.first_frame * float(scene.info.ticks_per_frame or 160)
-        for node in scene.nodes:
-            for track in node.extras.get("animation.tracks", {}).values():
-                hold_gaps(track, step, start)
+        hold_gaps(sampled, step, scene.info.first_frame * float(scene.info.ticks_per_frame or 160))
     animated = [node for node in scene.nodes if node.extras.get("animation.tracks")]
     channels = None
     if animated:
         tpf = float(scene.info.ticks_per_frame or 160)
         start, end = scene.info.first_frame * tpf, scene.info.last_frame * tpf
-        times = [_eval_times(n.extras["animation.tracks"], start, end, tpf, bake)
-                 for n in animated]
+        times = _eval_times(animated, start, end, tpf, bake)
         # the skeleton plugin's --joint-translate: exact joint positions need every joint of
         # a keyed tree keyed at the tree's key times
         exact = ctx.options.get("joint_translate", "exact") == "exact"

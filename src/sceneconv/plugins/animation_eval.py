@@ -83,35 +83,43 @@ class _Rows:
         counts = [len(t) for t in times]
         self.offsets = np.concatenate([[0], np.cumsum(counts)]).astype(np.int64)
         self.n = int(self.offsets[-1])
+        self.all = np.concatenate(times) if len(times) else np.zeros(0)
 
     def of(self, k: int) -> slice:
         return slice(int(self.offsets[k]), int(self.offsets[k + 1]))
+
+    def of_nodes(self, ks: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The rows of nodes ``ks`` (in that order) and, for each row, its place in ``ks``."""
+        lo, hi = self.offsets[ks], self.offsets[ks + 1]
+        count = hi - lo
+        which = np.repeat(np.arange(len(ks)), count)
+        return np.arange(int(count.sum())) - np.repeat(np.cumsum(count) - count, count) + \
+            lo[which], which
 
 
 def _interpolate(tracks: list[tuple[int, am.Track]], rows: _Rows, values: list[np.ndarray],
                  quaternions: bool) -> tuple[np.ndarray, np.ndarray]:
     """Linear interpolation (slerp for ``quaternions``) of many tracks, each at its node's
     rows: returns the row indices and the values there. Before the first key a track holds
-    its first value, after the last its last."""
+    its first value, after the last its last.
+
+    The key segment of every row is found by one search over all tracks' keys, ordered by
+    (track, time): times are replaced by their exact ranks among all times, so the
+    combined integer keys are exact."""
+    lens = np.array([len(t.times) for _, t in tracks], dtype=np.int64)
+    base = np.concatenate([[0], np.cumsum(lens)[:-1]]).astype(np.int64)
     keys = np.concatenate([t.times for _, t in tracks] + [np.zeros(1)])
     vals = np.concatenate([*values, values[-1][-1:]])  # one spare row: i + 1 stays in range
-    index, seg, before, after, first, last, when = [], [], [], [], [], [], []
-    base = 0
-    for (k, track), v in zip(tracks, values):
-        t = rows.times[k]
-        n = len(track.times)
-        i = np.clip(np.searchsorted(track.times, t, side="right") - 1, 0, max(n - 2, 0))
-        b = t <= track.times[0] if n > 1 else np.ones(len(t), dtype=bool)
-        index.append(np.arange(rows.offsets[k], rows.offsets[k + 1]))
-        seg.append(i + base)
-        before.append(b)
-        after.append(~b & (t >= track.times[-1]))
-        first.append(np.full(len(t), base))
-        last.append(np.full(len(t), base + n - 1))
-        when.append(t)
-        base += n
-    at, i = np.concatenate(index), np.concatenate(seg)
-    t = np.concatenate(when)
+    at, which = rows.of_nodes(np.array([k for k, _ in tracks], dtype=np.int64))
+    t = rows.all[at]
+    distinct, rank = np.unique(np.concatenate([keys[:-1], t]), return_inverse=True)
+    span = len(distinct)
+    owner = np.repeat(np.arange(len(tracks), dtype=np.int64), lens)
+    combined = owner * span + rank[:len(owner)]
+    n = lens[which]
+    first = base[which]
+    i = np.searchsorted(combined, which * span + rank[len(owner):], side="right") - 1
+    i = np.clip(i - first, 0, np.maximum(n - 2, 0)) + first
     dt = keys[i + 1] - keys[i]
     with np.errstate(divide="ignore", invalid="ignore"):
         u = np.where(dt > 0, (t - keys[i]) / dt, 0.0)
@@ -119,9 +127,10 @@ def _interpolate(tracks: list[tuple[int, am.Track]], rows: _Rows, values: list[n
         out = am.slerp(vals[i], vals[i + 1], u)
     else:
         out = vals[i] + u[:, None] * (vals[i + 1] - vals[i])
-    b, a = np.concatenate(before), np.concatenate(after)
-    out[b] = vals[np.concatenate(first)[b]]
-    out[a] = vals[np.concatenate(last)[a]]
+    b = (t <= keys[first]) | (n <= 1)
+    a = ~b & (t >= keys[first + n - 1])
+    out[b] = vals[first[b]]
+    out[a] = vals[(first + n - 1)[a]]
     return at, out
 
 
@@ -129,77 +138,102 @@ def _linear(track: am.Track) -> bool:
     return track.interp in ("sample", "linear")
 
 
+class Evaluated:
+    """The tracks of many nodes evaluated at their nodes' rows, once: what a local matrix
+    takes from the tracks, whatever NODE_TM pose fills the untracked parts
+    (:func:`local_matrices` composes them; the animation plugin composes joints twice, on
+    the written and on the source pose)."""
+
+    def __init__(self, nodes: Sequence[Node], times: Sequence[np.ndarray]) -> None:
+        rows = self.rows = _Rows(times)
+        self.owner = np.repeat(np.arange(len(nodes)), np.diff(rows.offsets))
+        tracks = [n.extras.get("animation.tracks", {}) for n in nodes]
+        self.pos_tracks = [(k, t["pos"]) for k, t in enumerate(tracks) if "pos" in t]
+        self.rot_tracks = [(k, t["rot"]) for k, t in enumerate(tracks) if "rot" in t]
+        self.scl_tracks = [(k, t["scale"]) for k, t in enumerate(tracks) if "scale" in t]
+
+        # Positions: values are absolute; sampled/linear tracks together, others one by one.
+        self.pos_at, self.pos = _vectors(self.pos_tracks, rows)
+
+        # Rotations: orientations as quaternions, continuous per track.
+        self.rot_q: dict[int, np.ndarray] = {}
+        self.rot_at = np.zeros(0, dtype=np.int64)
+        self.quats = np.zeros((0, 4))
+        if self.rot_tracks:
+            counts = [len(t.values) for _, t in self.rot_tracks]
+            allq = am.quat_from_matrix(np.concatenate([t.values for _, t in self.rot_tracks]),
+                                       _starts(counts))
+            self.rot_q = dict(zip([k for k, _ in self.rot_tracks],
+                                  np.split(allq, np.cumsum(counts)[:-1])))
+            quats = np.empty((rows.n, 4))
+            fast = [(k, t) for k, t in self.rot_tracks if _linear(t) or len(t.times) < 3]
+            if fast:
+                at, v = _interpolate(fast, rows, [self.rot_q[k] for k, _ in fast],
+                                     quaternions=True)
+                quats[at] = v
+            for k, t in self.rot_tracks:
+                if not (_linear(t) or len(t.times) < 3):
+                    quats[rows.of(k)] = am.eval_rotation(t, self.rot_q[k], rows.times[k])
+            self.rot_at = rows.of_nodes(np.array([k for k, _ in self.rot_tracks]))[0]
+            self.quats = quats[self.rot_at]
+
+        # Scales: factors by the track's interpolation, axes always linearly; the stretch
+        # matrices without the pose's mirror sign.
+        self.scl_at = np.zeros(0, dtype=np.int64)
+        self.stretch = np.zeros((0, 3, 3))
+        if self.scl_tracks:
+            at_f, factors = _vectors(self.scl_tracks, rows)
+            counts = [len(t.axes) for _, t in self.scl_tracks]
+            axq = am.quat_from_matrix(np.concatenate([t.axes for _, t in self.scl_tracks]),
+                                      _starts(counts))
+            at, v = _interpolate(self.scl_tracks, rows, np.split(axq, np.cumsum(counts)[:-1]),
+                                 quaternions=True)
+            axes = np.empty((rows.n, 4))
+            axes[at] = v
+            full = np.empty((rows.n, 3))
+            full[at_f] = factors
+            self.scl_at = at
+            self.stretch = am.scale_matrix(full[at], am.matrix_from_quat(axes[at]))
+
+
 def local_matrices(nodes: Sequence[Node], times: Sequence[np.ndarray], start: float,
-                   static: np.ndarray | None = None) -> np.ndarray:
+                   static: np.ndarray | None = None,
+                   evaluated: Evaluated | None = None) -> np.ndarray:
     """Max parent-relative matrices of every node at its ``times`` (ticks), stacked in
     node order: (sum of len(times), 4, 4). ``static``: the NODE_TM poses (N, 4, 4) that
-    untracked parts keep (default: each node's ``local_max()``)."""
-    rows = _Rows(times)
-    owner = np.repeat(np.arange(len(nodes)), np.diff(rows.offsets))
+    untracked parts keep (default: each node's ``local_max()``); ``evaluated``: the
+    tracks already evaluated at these rows (:class:`Evaluated`)."""
+    ev = evaluated if evaluated is not None else Evaluated(nodes, times)
+    rows, owner = ev.rows, ev.owner
     if static is None:
         static = np.stack([n.local_max() for n in nodes])
     p_static, q_static, pos_static, sign = _static_parts(static)
-    tracks = [n.extras.get("animation.tracks", {}) for n in nodes]
     pos = pos_static[owner]
+    pos[ev.pos_at] = ev.pos
     stretch = p_static[owner]
+    stretch[ev.scl_at] = sign[owner[ev.scl_at], None, None] * ev.stretch
     rot = q_static[owner]
-    quats = np.empty((rows.n, 4))  # the rows of nodes with a rotation track
-
-    # Positions: values are absolute; sampled/linear tracks together, others one by one.
-    pos_tracks = [(k, t["pos"]) for k, t in enumerate(tracks) if "pos" in t]
-    _vectors(pos_tracks, rows, pos)
-
-    # Rotations: orientations as quaternions, continuous per track.
-    rot_tracks = [(k, t["rot"]) for k, t in enumerate(tracks) if "rot" in t]
-    rot_q = {}
-    if rot_tracks:
-        counts = [len(t.values) for _, t in rot_tracks]
-        allq = am.quat_from_matrix(np.concatenate([t.values for _, t in rot_tracks]),
-                                   _starts(counts))
-        rot_q = dict(zip([k for k, _ in rot_tracks], np.split(allq, np.cumsum(counts)[:-1])))
-        fast = [(k, t) for k, t in rot_tracks if _linear(t) or len(t.times) < 3]
-        if fast:
-            at, v = _interpolate(fast, rows, [rot_q[k] for k, _ in fast], quaternions=True)
-            quats[at] = v
-        for k, t in rot_tracks:
-            if not (_linear(t) or len(t.times) < 3):
-                quats[rows.of(k)] = am.eval_rotation(t, rot_q[k], rows.times[k])
-
-    # Scales: factors by the track's interpolation, axes always linearly.
-    scl_tracks = [(k, t["scale"]) for k, t in enumerate(tracks) if "scale" in t]
-    if scl_tracks:
-        factors = np.empty((rows.n, 3))
-        axes = np.empty((rows.n, 4))
-        _vectors(scl_tracks, rows, factors)
-        counts = [len(t.axes) for _, t in scl_tracks]
-        axq = am.quat_from_matrix(np.concatenate([t.axes for _, t in scl_tracks]),
-                                  _starts(counts))
-        at, v = _interpolate(scl_tracks, rows, np.split(axq, np.cumsum(counts)[:-1]),
-                             quaternions=True)
-        axes[at] = v
-        sel = np.concatenate([np.arange(rows.offsets[k], rows.offsets[k + 1])
-                              for k, _ in scl_tracks])
-        stretch[sel] = sign[owner[sel], None, None] * am.scale_matrix(
-            factors[sel], am.matrix_from_quat(axes[sel]))
+    quats = np.empty((rows.n, 4))
+    quats[ev.rot_at] = ev.quats
 
     # Before a late first key, each channel blends from the NODE_TM pose to that key.
-    q_pose = am.quat_from_matrix(q_static, np.arange(len(nodes)))
-    for k, t in pos_tracks:
-        _blend(t, rows, k, start, pos, lambda a, k=k, t=t: pos_static[k] + a[:, None] * (
+    late = _late(ev, start)
+    for k, t, a in late["pos"]:
+        _blend(rows, k, a, pos, lambda a, k=k, t=t: pos_static[k] + a[:, None] * (
             t.values[0] - pos_static[k]))
-    for k, t in rot_tracks:
-        _blend(t, rows, k, start, quats, lambda a, k=k: am.slerp(
-            np.broadcast_to(q_pose[k], (len(a), 4)), np.broadcast_to(rot_q[k][0], (len(a), 4)),
-            a))
-    for k, t in scl_tracks:
+    if late["rot"]:
+        q_pose = am.quat_from_matrix(q_static, np.arange(len(nodes)))
+        for k, t, a in late["rot"]:
+            _blend(rows, k, a, quats, lambda a, k=k: am.slerp(
+                np.broadcast_to(q_pose[k], (len(a), 4)),
+                np.broadcast_to(ev.rot_q[k][0], (len(a), 4)), a))
+    for k, t, a in late["scale"]:
         first = sign[k] * am.scale_matrix(t.values[0], t.axes[0])
-        _blend(t, rows, k, start, stretch, lambda a, k=k, first=first: p_static[k] + a[
+        _blend(rows, k, a, stretch, lambda a, k=k, first=first: p_static[k] + a[
             :, None, None] * (first - p_static[k]))
 
-    if rot_tracks:
-        sel = np.concatenate([np.arange(rows.offsets[k], rows.offsets[k + 1])
-                              for k, _ in rot_tracks])
-        rot[sel] = am.matrix_from_quat(quats[sel])
+    if len(ev.rot_at):
+        rot[ev.rot_at] = am.matrix_from_quat(quats[ev.rot_at])
     out = np.zeros((rows.n, 4, 4))
     out[:, :3, :3] = stretch @ rot
     out[:, 3, :3] = pos
@@ -207,24 +241,35 @@ def local_matrices(nodes: Sequence[Node], times: Sequence[np.ndarray], start: fl
     return out
 
 
-def _vectors(tracks: list[tuple[int, am.Track]], rows: _Rows, target: np.ndarray) -> None:
-    """Positions or scale factors of ``tracks`` at their nodes' rows, into ``target``:
-    sampled and linear tracks together, the others one by one."""
+def _late(ev: Evaluated, start: float) -> dict[str, list[tuple[int, am.Track, np.ndarray]]]:
+    """The blend weights of the tracks whose first key comes after ``start``."""
+    return {name: [(k, t, a) for k, t in tracks
+                   if t.times[0] > start and (a := _lead(t, ev.rows.times[k], start)) is not None]
+            for name, tracks in (("pos", ev.pos_tracks), ("rot", ev.rot_tracks),
+                                 ("scale", ev.scl_tracks))}
+
+
+def _vectors(tracks: list[tuple[int, am.Track]], rows: _Rows) -> tuple[np.ndarray, np.ndarray]:
+    """Positions or scale factors of ``tracks`` at their nodes' rows: the row indices and
+    the values there; sampled and linear tracks together, the others one by one."""
     fast = [(k, t) for k, t in tracks if _linear(t)]
+    slow = [(k, t) for k, t in tracks if not _linear(t)]
+    at, values = [], []
     if fast:
-        at, v = _interpolate(fast, rows, [t.values for _, t in fast], quaternions=False)
-        target[at] = v
-    for k, t in tracks:
-        if not _linear(t):
-            target[rows.of(k)] = am.eval_vector(t, t.values, rows.times[k])
+        a, v = _interpolate(fast, rows, [t.values for _, t in fast], quaternions=False)
+        at.append(a)
+        values.append(v)
+    for k, t in slow:
+        at.append(np.arange(rows.offsets[k], rows.offsets[k + 1]))
+        values.append(am.eval_vector(t, t.values, rows.times[k]))
+    if not at:
+        return np.zeros(0, dtype=np.int64), np.zeros((0, 3))
+    return np.concatenate(at), np.concatenate(values)
 
 
-def _blend(track: am.Track, rows: _Rows, k: int, start: float, target: np.ndarray,
-           value) -> None:  # type: ignore[no-untyped-def]
-    """Overwrite node ``k``'s rows before the track's late first key with ``value(a)``."""
-    a = _lead(track, rows.times[k], start)
-    if a is None:
-        return
+def _blend(rows: _Rows, k: int, a: np.ndarray, target: np.ndarray, value) -> None:  # type: ignore[no-untyped-def]
+    """Overwrite node ``k``'s rows before the track's late first key with ``value(a)``
+    (``a``: :func:`_lead`'s weights)."""
     early = ~np.isnan(a)
     if early.any():
         idx = np.arange(rows.offsets[k], rows.offsets[k + 1])[early]
