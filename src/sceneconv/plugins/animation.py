@@ -86,8 +86,7 @@ _SHEAR_MOVE = 1e-6
 class Curve:
     name: str
     node_type: str
-    frames: np.ndarray
-    values: np.ndarray
+    keys: np.ndarray  # (K, 2): frame, value
     plug: str
     stepped: bool = False
 
@@ -388,22 +387,36 @@ def _changing(values: np.ndarray, rest: np.ndarray, offsets: np.ndarray) -> np.n
     return ~still
 
 
-def _node_curves(k: int, node: Node, ch: Channels, ctx: ConvertContext) -> list[Curve]:
-    a, b = ch.offsets[k], ch.offsets[k + 1]
-    frames = ch.times[k] / ch.tpf
+def _key_tables(ch: Channels) -> tuple[np.ndarray, np.ndarray | None]:
+    """Every row's (frame, value) pair of every channel, (rows, 9, 2), and of the shear
+    components when one is written (rows, 3, 2): each curve's keys are a slice."""
+    frames = np.concatenate(ch.times) / ch.tpf
+    keys = np.empty((len(frames), len(CHANNELS), 2))
+    keys[:, :, 0] = frames[:, None]
+    keys[:, :, 1] = ch.values
+    shear = None
+    if ch.shearing.any():
+        shear = np.empty((len(frames), 3, 2))
+        shear[:, :, 0] = frames[:, None]
+        shear[:, :, 1] = ch.shear
+    return keys, shear
+
+
+def _node_curves(k: int, node: Node, ch: Channels, keys: np.ndarray, shear: np.ndarray | None,
+                 ctx: ConvertContext) -> list[Curve]:
+    a, b = int(ch.offsets[k]), int(ch.offsets[k + 1])
     curves = []
-    for j, (long, short, ctype) in enumerate(CHANNELS):
-        if not ch.changing[k, j]:
-            continue
+    for j in np.flatnonzero(ch.changing[k]).tolist():
+        long, short, ctype = CHANNELS[j]
         name = ctx.names.claim(f"{node.maya_name}_{long}")
-        curves.append(Curve(name, ctype, frames, ch.values[a:b, j], f"{node.maya_name}.{short}"))
+        curves.append(Curve(name, ctype, keys[a:b, j], f"{node.maya_name}.{short}"))
         node.driven.add(short)
     # A stretch along a rotated scale axis: Maya's shear reproduces it exactly.
-    for j, (long, short) in enumerate(SHEAR_CHANNELS):
-        if ch.shearing[k, j]:
+    if shear is not None:
+        for j in np.flatnonzero(ch.shearing[k]).tolist():
+            long, short = SHEAR_CHANNELS[j]
             name = ctx.names.claim(f"{node.maya_name}_{long}")
-            curves.append(Curve(name, "animCurveTU", frames, ch.shear[a:b, j],
-                                f"{node.maya_name}.{short}"))
+            curves.append(Curve(name, "animCurveTU", shear[a:b, j], f"{node.maya_name}.{short}"))
             node.driven.add(short)
     return curves
 
@@ -414,8 +427,8 @@ def _visibility_curve(node: Node, ctx: ConvertContext) -> Curve | None:
         return None
     values = (keys[:, 1] > 0).astype(np.float64)
     name = ctx.names.claim(f"{node.maya_name}_visibility")
-    return Curve(name, "animCurveTU", keys[:, 0] / float(ctx.scene.info.ticks_per_frame or 160),
-                 values, f"{node.maya_name}.v", stepped=True)
+    table = np.stack([keys[:, 0] / float(ctx.scene.info.ticks_per_frame or 160), values], 1)
+    return Curve(name, "animCurveTU", table, f"{node.maya_name}.v", stepped=True)
 
 
 @hookimpl
@@ -440,11 +453,13 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
             animated, times = aj.joint_times(animated, times, scene.nodes)
         channels = _channels(animated, times, ctx, exact)
     index = {id(node): k for k, node in enumerate(animated)}
+    if channels is not None:
+        keys, shear = _key_tables(channels)
     curves: list[Curve] = []
     for node in scene.nodes:  # names claimed in node order, as before
         k = index.get(id(node))
         if k is not None:
-            curves.extend(_node_curves(k, node, channels, ctx))  # type: ignore[arg-type]
+            curves.extend(_node_curves(k, node, channels, keys, shear, ctx))  # type: ignore[arg-type]
             if node.extras.get("animation.tracks"):
                 ctx.report.count("animated nodes")
         vis = _visibility_curve(node, ctx)
@@ -455,17 +470,20 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
 
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
-    for curve in ctx.state.get("animation", ()):
+    curves = ctx.state.get("animation", ())
+    for curve in curves:
         block = writer.create_node(curve.node_type, curve.name)
-        block.set(".tan", 5 if curve.stepped else 2)
-        block.set(".wgt", False)
-        keys = np.empty((len(curve.frames), 2))
-        keys[:, 0] = curve.frames
-        keys[:, 1] = curve.values
-        block.set_array(".ktv", keys)
         if curve.stepped:
-            codes = np.full(len(curve.frames), 5)
+            block.set(".tan", 5)
+            block.set(".wgt", False)
+            block.set_array(".ktv", curve.keys)
+            codes = np.full(len(curve.keys), 5)
             block.set_array(".kit", codes, integer=True)
             block.set_array(".kot", codes, integer=True)
+        else:
+            block.set(".tan", 2)
+            block.set(".wgt", False)
+            block.set_array(".ktv", curve.keys)
         writer.connect(f"{curve.name}.o", curve.plug)
-        ctx.report.count("animation curves")
+    if curves:
+        ctx.report.count("animation curves", len(curves))
