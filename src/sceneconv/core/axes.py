@@ -64,13 +64,23 @@ class Axes:
     def local_many(self, max_local: np.ndarray, native: np.ndarray,
                    parent_native: np.ndarray) -> np.ndarray:
         """:meth:`local` for K nodes at once: ``native`` (K,) bool; ``parent_native`` (K,)
-        int, -1 for a scene root, else 0/1 (the parent's ``native_axes``)."""
-        frames = np.where(np.asarray(native, bool)[:, None, None], np.eye(4), self.change_inv)
+        int, -1 for a scene root, else 0/1 (the parent's ``native_axes``).
+
+        The rows are taken a kind at a time (own frame, parent's frame: at most six
+        kinds, mostly one), each kind's two 4x4 factors broadcast over its rows."""
+        native = np.asarray(native, bool)
         pn = np.asarray(parent_native)
         # inverse(frame(parent)): identity for native parents, C for converted ones.
-        right = np.where((pn == 1)[:, None, None], np.eye(4), self.change)
-        right = np.where((pn == -1)[:, None, None], self.change, right)
-        return frames @ max_local @ right
+        right_of = {-1: self.change, 0: self.change, 1: np.eye(4)}
+        out = np.empty(np.shape(max_local))
+        for own in (False, True):
+            for parent in (-1, 0, 1):
+                rows = (native == own) & (pn == parent)
+                if rows.all():
+                    return self.frame(own) @ max_local @ right_of[parent]
+                if rows.any():
+                    out[rows] = self.frame(own) @ max_local[rows] @ right_of[parent]
+        return out
 
     def points(self, max_points: np.ndarray) -> np.ndarray:
         """Max world points (N, 3) -> Maya world points."""
