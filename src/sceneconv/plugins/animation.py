@@ -277,17 +277,36 @@ def hold_gaps(tracks: list[am.Track], step: float, start: float) -> None:
     gap = np.diff(times) > step * (1 + 1e-9)
     gap[ends[:-1] - 1] = False  # between two tracks
     first = times[ends - np.array([len(t.times) for t in tracks])]
-    changed = np.unique(np.searchsorted(ends, np.flatnonzero(gap), side="right"))
-    for k in changed.tolist():
-        track = tracks[k]
-        gaps = np.flatnonzero(np.diff(track.times) > step * (1 + 1e-9))
-        at = gaps + 1
-        track.times = np.insert(track.times, at, track.times[at] - step)
-        track.values = np.insert(track.values, at, track.values[gaps], axis=0)
-        if track.axes is not None:
-            track.axes = np.insert(track.axes, at, track.axes[gaps], axis=0)
+    changed = np.unique(np.searchsorted(ends, np.flatnonzero(gap), side="right")).tolist()
+    for channel in ("pos", "rot", "scale"):  # (values of one shape together)
+        group = [tracks[k] for k in changed if tracks[k].channel == channel]
+        if group:
+            _insert_holds(group, step)
     for k in np.flatnonzero(first - step > start).tolist():
         tracks[k].extra["lead_from"] = float(first[k] - step)
+
+
+def _insert_holds(tracks: list[am.Track], step: float) -> None:
+    """:func:`hold_gaps`' hold keys for tracks of one channel, inserted in one pass over
+    their keys put end to end."""
+    lens = np.array([len(t.times) for t in tracks])
+    ends = np.cumsum(lens)
+    times = np.concatenate([t.times for t in tracks])
+    gap = np.diff(times) > step * (1 + 1e-9)
+    gap[ends[:-1] - 1] = False
+    gaps = np.flatnonzero(gap)
+    at = gaps + 1
+    cut = np.cumsum(lens + np.bincount(np.searchsorted(ends, gaps, side="right"),
+                                       minlength=len(tracks)))[:-1]
+    new_times = np.split(np.insert(times, at, times[at] - step), cut)
+    values = np.concatenate([t.values for t in tracks])
+    new_values = np.split(np.insert(values, at, values[gaps], axis=0), cut)
+    new_axes: list[np.ndarray | None] = [None] * len(tracks)
+    if tracks[0].axes is not None:
+        axes = np.concatenate([t.axes for t in tracks])  # type: ignore[misc]
+        new_axes = np.split(np.insert(axes, at, axes[gaps], axis=0), cut)
+    for track, t, v, a in zip(tracks, new_times, new_values, new_axes):
+        track.times, track.values, track.axes = t, v, a
 
 
 @dataclass(slots=True)

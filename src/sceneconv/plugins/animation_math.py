@@ -63,10 +63,12 @@ def accumulate(increments: np.ndarray, starts: np.ndarray | None = None) -> np.n
     k = np.arange(n)
     step = 1
     while step < n:
-        reach = np.flatnonzero(k[step:] - step >= first[step:]) + step
-        if not len(reach):
+        reach = k[step:] - step >= first[step:]
+        if not reach.any():
             break
-        out[reach] = out[reach - step] @ out[reach]
+        # one product over the whole stack (cheaper than gathering the rows that reach)
+        product = out[:-step] @ out[step:]
+        out[step:][reach] = product[reach]
         step *= 2
     return out
 
