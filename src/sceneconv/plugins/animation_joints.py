@@ -134,8 +134,11 @@ def exact_translates(nodes: Sequence[Node], offsets: np.ndarray, times: Sequence
     w_src = np.empty_like(source)
     w_out = np.empty_like(source)
     lin = scale[:, :, None] * _shear_matrix(shear) @ rot
-    for d in range(int(depth.max()) + 1 if len(nodes) else 0):
-        rows = np.flatnonzero(depth[owner] == d)
+    by_depth = np.argsort(depth[owner], kind="stable")  # each level's rows, in row order
+    levels = np.searchsorted(depth[owner][by_depth], np.arange(int(depth.max()) + 2)) \
+        if len(nodes) else np.zeros(1, dtype=np.int64)
+    for d in range(len(levels) - 1):
+        rows = by_depth[levels[d]:levels[d + 1]]
         keyed = prow[rows] >= 0
         p_src = np.where(keyed[:, None, None], w_src[np.maximum(prow[rows], 0)],
                          static_src[owner[rows]])
