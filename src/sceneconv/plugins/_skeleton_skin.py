@@ -24,6 +24,7 @@ tweak -> groupParts -> skinCluster -> the visible shape.
 from __future__ import annotations
 
 import re
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -46,7 +47,7 @@ class SkinSource:
     vertex: np.ndarray  # (E,) int64
     slot: np.ndarray  # (E,) int64, index into bones
     weight: np.ndarray  # (E,) float64
-    where: list[Position]  # per entry
+    where: Sequence[Position]  # per entry
     declared_vertices: int | None = None
     node: Node | None = None
 
@@ -121,7 +122,7 @@ def _mesh_weights(block: Block, ctx: ConvertContext) -> None:
         lines = [i for i, t in enumerate(vlist.raw.split("\n"))  # type: ignore[union-attr]
                  if t.strip()]
         rows = np.repeat(np.arange(len(fast[3])), fast[3])
-        where = ([Position(vlist.raw_line + lines[r], 1) for r in rows.tolist()]  # type: ignore[union-attr]
+        where = (_RowPositions(vlist.raw_line, lines, rows)  # type: ignore[union-attr,assignment]
                  if len(lines) == len(fast[3]) else [Position(vlist.raw_line, 1)] * len(vertex))  # type: ignore[union-attr]
     elif vlist is not None and vlist.raw is not None:
         for i, text in enumerate(vlist.raw.split("\n")):
@@ -156,6 +157,22 @@ def _mesh_weights(block: Block, ctx: ConvertContext) -> None:
                         np.asarray(weight, dtype=np.float64), where,
                         block.get_int("MESH_NUMVERTEX"), node)
     _add(source, ctx)
+
+
+class _RowPositions(Sequence[Position]):
+    """The position of each weight entry of a block read in whole-array steps, made
+    only for the entry a problem names (a 50 000-vertex skin has ~100 000 entries)."""
+
+    def __init__(self, first_line: int, lines: list[int], rows: np.ndarray) -> None:
+        self.first_line, self.lines, self.rows = first_line, lines, rows
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def __getitem__(self, i):  # type: ignore[no-untyped-def,override]
+        if isinstance(i, slice):
+            return [self[k] for k in range(*i.indices(len(self)))]
+        return Position(self.first_line + self.lines[int(self.rows[i])], 1)
 
 
 def _fixed_rows(raw: str, slots: dict[int, int]):  # type: ignore[no-untyped-def]
