@@ -176,6 +176,7 @@ class Evaluated:
                     quats[rows.of(k)] = am.eval_rotation(t, self.rot_q[k], rows.times[k])
             self.rot_at = rows.of_nodes(np.array([k for k, _ in self.rot_tracks]))[0]
             self.quats = quats[self.rot_at]
+        self.rot_mats = am.matrix_from_quat(self.quats)  # the rows' rotations (no blend)
 
         # Scales: factors by the track's interpolation, axes always linearly; the stretch
         # matrices without the pose's mirror sign.
@@ -213,8 +214,7 @@ def local_matrices(nodes: Sequence[Node], times: Sequence[np.ndarray], start: fl
     stretch = p_static[owner]
     stretch[ev.scl_at] = sign[owner[ev.scl_at], None, None] * ev.stretch
     rot = q_static[owner]
-    quats = np.empty((rows.n, 4))
-    quats[ev.rot_at] = ev.quats
+    rot[ev.rot_at] = ev.rot_mats
 
     # Before a late first key, each channel blends from the NODE_TM pose to that key.
     late = _late(ev, start)
@@ -224,16 +224,14 @@ def local_matrices(nodes: Sequence[Node], times: Sequence[np.ndarray], start: fl
     if late["rot"]:
         q_pose = am.quat_from_matrix(q_static, np.arange(len(nodes)))
         for k, t, a in late["rot"]:
-            _blend(rows, k, a, quats, lambda a, k=k: am.slerp(
+            _blend(rows, k, a, rot, lambda a, k=k: am.matrix_from_quat(am.slerp(
                 np.broadcast_to(q_pose[k], (len(a), 4)),
-                np.broadcast_to(ev.rot_q[k][0], (len(a), 4)), a))
+                np.broadcast_to(ev.rot_q[k][0], (len(a), 4)), a)))
     for k, t, a in late["scale"]:
         first = sign[k] * am.scale_matrix(t.values[0], t.axes[0])
         _blend(rows, k, a, stretch, lambda a, k=k, first=first: p_static[k] + a[
             :, None, None] * (first - p_static[k]))
 
-    if len(ev.rot_at):
-        rot[ev.rot_at] = am.matrix_from_quat(quats[ev.rot_at])
     out = np.zeros((rows.n, 4, 4))
     out[:, :3, :3] = stretch @ rot
     out[:, 3, :3] = pos

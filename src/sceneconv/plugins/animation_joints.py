@@ -139,17 +139,21 @@ def exact_translates(nodes: Sequence[Node], offsets: np.ndarray, times: Sequence
         if len(nodes) else np.zeros(1, dtype=np.int64)
     for d in range(len(levels) - 1):
         rows = by_depth[levels[d]:levels[d + 1]]
-        keyed = prow[rows] >= 0
-        p_src = np.where(keyed[:, None, None], w_src[np.maximum(prow[rows], 0)],
-                         static_src[owner[rows]])
-        p_out = np.where(keyed[:, None, None], w_out[np.maximum(prow[rows], 0)],
-                         static_out[owner[rows]])
+        up = prow[rows]
+        keyed = np.flatnonzero(up >= 0)
+        p_src = static_src[owner[rows]]
+        p_src[keyed] = w_src[up[keyed]]
+        p_out = static_out[owner[rows]]
+        p_out[keyed] = w_out[up[keyed]]
         w_src[rows] = source[rows] @ p_src
         j = joint[rows]
         if j.any():
             want = ctx.axes.points(w_src[rows[j], 3, :3])
-            t[rows[j]] = np.einsum("ki,kij->kj", want - p_out[j, 3, :3],
-                                   np.linalg.inv(p_out[j, :3, :3]))
+            # each parent frame inverted once, however many joint children it has
+            frame = np.where(up[j] >= 0, up[j], len(source) + owner[rows[j]])
+            _, first, back = np.unique(frame, return_index=True, return_inverse=True)
+            inverse = np.linalg.inv(p_out[j][first, :3, :3])[back.ravel()]
+            t[rows[j]] = np.einsum("ki,kij->kj", want - p_out[j, 3, :3], inverse)
         local = np.zeros((len(rows), 4, 4))
         local[:, :3, :3] = lin[rows]
         local[:, 3, :3] = t[rows]
