@@ -34,6 +34,7 @@ joints of a keyed tree keyed at the tree's key times (:mod:`.animation_joints`).
 from __future__ import annotations
 
 import argparse
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -123,11 +124,14 @@ def _rows(block: Block, row_kw: str, width: int, bulk: bool, ctx: ConvertContext
 def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
     channel, interp, row_kw, width, bulk = CONTROLLERS[block.keyword]
     rows = _rows(block, row_kw, width, bulk, ctx)
-    if not np.isfinite(rows).all():
+    # (one reduction: a finite sum means every value is finite; an overflow only costs
+    # the exact test)
+    if not math.isfinite(rows.sum()):
         rows = rows[np.isfinite(rows).all(axis=1)]
     if not len(rows):
         return None
-    if not (rows[1:, 0] > rows[:-1, 0]).all():  # the exporter's order needs no sort
+    times = rows[:, 0]
+    if len(rows) > 1 and not np.greater(times[1:], times[:-1]).all():  # the exporter's order needs no sort
         order = np.argsort(rows[:, 0], kind="stable")
         if (np.diff(order) < 0).any():
             ctx.problem(f"*{block.keyword} keys are not in time order; sorted", block,
@@ -136,7 +140,7 @@ def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
         # A repeated tick: the later row wins (times must increase strictly).
         keep = np.append(rows[1:, 0] != rows[:-1, 0], True)
         rows = rows[keep]
-    times = rows[:, 0]
+        times = rows[:, 0]
     track = am.Track(channel, interp, times, rows[:, 1:4], line=block.line)
     if channel == "rot":  # values: finish_tracks, for all tracks at once
         track.pending = rows[:, 1:5]

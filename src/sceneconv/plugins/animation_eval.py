@@ -97,7 +97,8 @@ class _Rows:
             lo[which], which
 
 
-def _interpolate(tracks: list[tuple[int, am.Track]], rows: _Rows, values: list[np.ndarray],
+def _interpolate(tracks: list[tuple[int, am.Track]], rows: _Rows,
+                 values: list[np.ndarray] | np.ndarray,
                  quaternions: bool) -> tuple[np.ndarray, np.ndarray]:
     """Linear interpolation (slerp for ``quaternions``) of many tracks, each at its node's
     rows: returns the row indices and the values there. Before the first key a track holds
@@ -109,7 +110,9 @@ def _interpolate(tracks: list[tuple[int, am.Track]], rows: _Rows, values: list[n
     lens = np.array([len(t.times) for _, t in tracks], dtype=np.int64)
     base = np.concatenate([[0], np.cumsum(lens)[:-1]]).astype(np.int64)
     keys = np.concatenate([t.times for _, t in tracks] + [np.zeros(1)])
-    vals = np.concatenate([*values, values[-1][-1:]])  # one spare row: i + 1 stays in range
+    # one spare row: i + 1 stays in range (``values``: per track, or already end to end)
+    vals = np.concatenate([*values, values[-1][-1:]] if isinstance(values, list) else
+                          [values, values[-1:]])
     at, which = rows.of_nodes(np.array([k for k, _ in tracks], dtype=np.int64))
     t = rows.all[at]
     distinct, rank = np.unique(np.concatenate([keys[:-1], t]), return_inverse=True)
@@ -168,8 +171,8 @@ class Evaluated:
             quats = np.empty((rows.n, 4))
             fast = [(k, t) for k, t in self.rot_tracks if _linear(t) or len(t.times) < 3]
             if fast:
-                at, v = _interpolate(fast, rows, [self.rot_q[k] for k, _ in fast],
-                                     quaternions=True)
+                at, v = _interpolate(fast, rows, allq if len(fast) == len(self.rot_tracks)
+                                     else [self.rot_q[k] for k, _ in fast], quaternions=True)
                 quats[at] = v
             for k, t in self.rot_tracks:
                 if not (_linear(t) or len(t.times) < 3):
@@ -187,8 +190,7 @@ class Evaluated:
             counts = [len(t.axes) for _, t in self.scl_tracks]
             axq = am.quat_from_matrix(np.concatenate([t.axes for _, t in self.scl_tracks]),
                                       _starts(counts))
-            at, v = _interpolate(self.scl_tracks, rows, np.split(axq, np.cumsum(counts)[:-1]),
-                                 quaternions=True)
+            at, v = _interpolate(self.scl_tracks, rows, axq, quaternions=True)
             axes = np.empty((rows.n, 4))
             axes[at] = v
             full = np.empty((rows.n, 3))
