@@ -186,27 +186,32 @@ def _without_shear(lin: list[list[float]]) -> tuple[list[list[float]], float] | 
     """``S @ R`` of a row-vector 3x3 ``lin = S @ SH @ R`` (Maya's shear matrix
     ``[[1,0,0],[xy,1,0],[xz,yz,1]]``) and the largest shear magnitude; None for a
     singular matrix. (A mirror changes the signs of ``S`` and ``R``, not their product.)"""
-    (a0, a1, a2), (b0, b1, b2), (c0, c1, c2) = lin
-    n0 = math.sqrt(a0 * a0 + a1 * a1 + a2 * a2)
-    if not n0 > 1e-300:
-        return None
-    u0, u1, u2 = a0 / n0, a1 / n0, a2 / n0
-    d = b0 * u0 + b1 * u1 + b2 * u2
-    b0, b1, b2 = b0 - d * u0, b1 - d * u1, b2 - d * u2
-    n1 = math.sqrt(b0 * b0 + b1 * b1 + b2 * b2)
-    if not n1 > 1e-300:
-        return None
-    v0, v1, v2 = b0 / n1, b1 / n1, b2 / n1
-    e = c0 * u0 + c1 * u1 + c2 * u2
-    c0, c1, c2 = c0 - e * u0, c1 - e * u1, c2 - e * u2
-    f = c0 * v0 + c1 * v1 + c2 * v2
-    c0, c1, c2 = c0 - f * v0, c1 - f * v1, c2 - f * v2
-    n2 = math.sqrt(c0 * c0 + c1 * c1 + c2 * c2)
-    if not n2 > 1e-300:
+    a, b, c = (tuple(r) for r in lin)
+    u, n0 = _unit(a)
+    b, d = _minus_along(b, u)
+    v, n1 = _unit(b)
+    c, e = _minus_along(c, u)
+    c, f = _minus_along(c, v)
+    _, n2 = _unit(c)
+    if not (n0 > 1e-300 and n1 > 1e-300 and n2 > 1e-300):  # (NaN included)
         return None
     # shear xy = L10 / L11, xz = L20 / L22, yz = L21 / L22 (up to the mirror's sign)
     dropped = max(abs(d) / n1, abs(e) / n2, abs(f) / n2)
-    return [[a0, a1, a2], [b0, b1, b2], [c0, c1, c2]], dropped
+    return [list(a), list(b), list(c)], dropped
+
+
+def _unit(r: tuple[float, ...]) -> tuple[tuple[float, ...], float]:
+    """``r`` scaled to length 1 (left as it is when it has none), and its length."""
+    n = math.sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2])
+    if not n > 1e-300:
+        return r, n
+    return (r[0] / n, r[1] / n, r[2] / n), n
+
+
+def _minus_along(r: tuple[float, ...], u: tuple[float, ...]) -> tuple[tuple[float, ...], float]:
+    """``r`` without its part along the unit vector ``u``, and that part's length."""
+    d = r[0] * u[0] + r[1] * u[1] + r[2] * u[2]
+    return (r[0] - d * u[0], r[1] - d * u[1], r[2] - d * u[2]), d
 
 
 def bone_mesh(node: Node, ctx: ConvertContext, linked: bool = False) -> None:
