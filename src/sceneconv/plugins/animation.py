@@ -34,6 +34,7 @@ joints of a keyed tree keyed at the tree's key times (:mod:`.animation_joints`).
 from __future__ import annotations
 
 import argparse
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -43,7 +44,7 @@ from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegi
                               hookimpl, parse_rows)
 from sceneconv.plugins import animation_joints as aj
 from sceneconv.plugins import animation_math as am
-from sceneconv.plugins.animation_eval import finish_tracks, local_matrices
+from sceneconv.plugins.animation_eval import Evaluated, finish_tracks, local_matrices
 
 # controller block -> (channel, interpolation, row keyword, numbers per row, bulk?)
 CONTROLLERS: dict[str, tuple[str, str, str, int, bool]] = {
@@ -86,8 +87,7 @@ _SHEAR_MOVE = 1e-6
 class Curve:
     name: str
     node_type: str
-    frames: np.ndarray
-    values: np.ndarray
+    keys: np.ndarray  # (K, 2): frame, value
     plug: str
     stepped: bool = False
 
@@ -124,11 +124,14 @@ def _rows(block: Block, row_kw: str, width: int, bulk: bool, ctx: ConvertContext
 def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
     channel, interp, row_kw, width, bulk = CONTROLLERS[block.keyword]
     rows = _rows(block, row_kw, width, bulk, ctx)
-    if not np.isfinite(rows).all():
+    # (one reduction: a finite sum means every value is finite; an overflow only costs
+    # the exact test)
+    if not math.isfinite(rows.sum()):
         rows = rows[np.isfinite(rows).all(axis=1)]
     if not len(rows):
         return None
-    if not (rows[1:, 0] > rows[:-1, 0]).all():  # the exporter's order needs no sort
+    times = rows[:, 0]
+    if len(rows) > 1 and not np.greater(times[1:], times[:-1]).all():  # the exporter's order needs no sort
         order = np.argsort(rows[:, 0], kind="stable")
         if (np.diff(order) < 0).any():
             ctx.problem(f"*{block.keyword} keys are not in time order; sorted", block,
@@ -137,7 +140,7 @@ def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
         # A repeated tick: the later row wins (times must increase strictly).
         keep = np.append(rows[1:, 0] != rows[:-1, 0], True)
         rows = rows[keep]
-    times = rows[:, 0]
+        times = rows[:, 0]
     track = am.Track(channel, interp, times, rows[:, 1:4], line=block.line)
     if channel == "rot":  # values: finish_tracks, for all tracks at once
         track.pending = rows[:, 1:5]
@@ -207,55 +210,107 @@ def _visibility(block: Block, ctx: ConvertContext) -> None:
 
 
 # -- evaluation ---------------------------------------------------------------------------
-def _eval_times(tracks: dict[str, am.Track], start: float, end: float, tpf: float,
-                bake: bool) -> np.ndarray:
-    first = min(float(t.times[0]) for t in tracks.values())
-    last = max(float(t.times[-1]) for t in tracks.values())
-    if bake:
-        lo, hi = np.floor(min(start, first) / tpf), np.ceil(max(end, last) / tpf)
-        return np.arange(lo, hi + 1) * tpf
-    out = [np.array([start])] if first > start else []
-    for t in tracks.values():
-        out.append(t.times)
-        if t.dense:
-            lo, hi = np.ceil(t.times[0] / tpf), np.floor(t.times[-1] / tpf)
-            out.append(np.arange(lo, hi + 1) * tpf)
-        # A stepped Bezier segment holds until one tick before the next key.
-        held = [t.times[i + 1] - 1 for i in range(len(t.times) - 1) if am.is_step(t.flags, i)]
-        if held:
-            out.append(np.array(held))
-        if t.times[0] > start:
-            out.append(np.array([start, t.extra.get("lead_from", start)]))
-    return np.unique(np.concatenate(out))
+def _eval_times(nodes: list[Node], start: float, end: float, tpf: float,
+                bake: bool) -> list[np.ndarray]:
+    """Each animated node's evaluation ticks: its tracks' keys, every frame of a dense
+    track's range, a stepped Bezier segment's last tick, and the scene start and blend
+    start before a late first key (``--bake-animation``: every frame of the scene range
+    and the keys' range). All nodes' ticks are sorted and deduplicated together."""
+    pieces: list[np.ndarray] = []
+    owners: list[int] = []
+    for k, node in enumerate(nodes):
+        tracks = node.extras["animation.tracks"].values()
+        if bake:
+            first = min(float(t.times[0]) for t in tracks)
+            last = max(float(t.times[-1]) for t in tracks)
+            lo, hi = np.floor(min(start, first) / tpf), np.ceil(max(end, last) / tpf)
+            pieces.append(np.arange(lo, hi + 1) * tpf)
+            owners.append(k)
+            continue
+        for t in tracks:
+            pieces.append(t.times)
+            owners.append(k)
+            if t.dense:
+                lo, hi = np.ceil(t.times[0] / tpf), np.floor(t.times[-1] / tpf)
+                pieces.append(np.arange(lo, hi + 1) * tpf)
+                owners.append(k)
+            if t.flags is not None:  # a stepped Bezier segment holds until one tick before
+                held = [t.times[i + 1] - 1 for i in range(len(t.times) - 1)
+                        if am.is_step(t.flags, i)]
+                if held:
+                    pieces.append(np.array(held))
+                    owners.append(k)
+            if t.times[0] > start:  # (so the scene start is there when every track is late)
+                pieces.append(np.array([start, t.extra.get("lead_from", start)]))
+                owners.append(k)
+    ticks = np.concatenate(pieces)
+    owner = np.repeat(np.array(owners, dtype=np.int64), [len(p) for p in pieces])
+    order = np.lexsort((ticks, owner))
+    ticks, owner = ticks[order], owner[order]
+    keep = np.ones(len(ticks), dtype=bool)
+    keep[1:] = (ticks[1:] != ticks[:-1]) | (owner[1:] != owner[:-1])
+    counts = np.bincount(owner[keep], minlength=len(nodes))
+    return np.split(ticks[keep], np.cumsum(counts)[:-1])
 
 
-def sample_step(scene: Scene) -> float | None:
+def _sampled(scene: Scene) -> list[am.Track]:
+    return [t for node in scene.nodes for t in node.extras.get("animation.tracks", {}).values()
+            if t.interp == "sample"]
+
+
+def sample_step(tracks: list[am.Track]) -> float | None:
     """The exporter's sample spacing: the smallest key spacing of any sampled track."""
-    best = None
-    for node in scene.nodes:
-        for track in node.extras.get("animation.tracks", {}).values():
-            if track.interp == "sample" and len(track.times) > 1:
-                d = float(np.diff(track.times).min())
-                best = d if best is None else min(best, d)
-    return best
+    if not tracks:
+        return None
+    times = np.concatenate([t.times for t in tracks])
+    inner = np.ones(len(times) - 1, dtype=bool)  # spacings within a track
+    inner[np.cumsum([len(t.times) for t in tracks])[:-1] - 1] = False
+    spacing = np.diff(times)[inner]
+    return float(spacing.min()) if len(spacing) else None
 
 
-def hold_gaps(track: am.Track, step: float, start: float) -> None:
+def hold_gaps(tracks: list[am.Track], step: float, start: float) -> None:
     """Sampled tracks skip a sample that equals the previous one (EXP updates ``prevQ`` /
     ``prevFac`` before the skip), so across a gap the value *held* until one step before
-    the next key: add that hold key, and start a late first key's blend one step early."""
-    if track.interp != "sample":
+    the next key: add that hold key, and start a late first key's blend one step early.
+    (The gaps of all tracks are found in one pass; only tracks with one are changed.)"""
+    if not tracks:
         return
-    times = track.times
-    gaps = np.flatnonzero(np.diff(times) > step * (1 + 1e-9))
-    if len(gaps):
-        at = gaps + 1
-        track.times = np.insert(times, at, times[at] - step)
-        track.values = np.insert(track.values, at, track.values[gaps], axis=0)
-        if track.axes is not None:
-            track.axes = np.insert(track.axes, at, track.axes[gaps], axis=0)
-    if track.times[0] - step > start:
-        track.extra["lead_from"] = float(track.times[0] - step)
+    times = np.concatenate([t.times for t in tracks])
+    ends = np.cumsum([len(t.times) for t in tracks])
+    gap = np.diff(times) > step * (1 + 1e-9)
+    gap[ends[:-1] - 1] = False  # between two tracks
+    first = times[ends - np.array([len(t.times) for t in tracks])]
+    changed = np.unique(np.searchsorted(ends, np.flatnonzero(gap), side="right")).tolist()
+    for channel in ("pos", "rot", "scale"):  # (values of one shape together)
+        group = [tracks[k] for k in changed if tracks[k].channel == channel]
+        if group:
+            _insert_holds(group, step)
+    for k in np.flatnonzero(first - step > start).tolist():
+        tracks[k].extra["lead_from"] = float(first[k] - step)
+
+
+def _insert_holds(tracks: list[am.Track], step: float) -> None:
+    """:func:`hold_gaps`' hold keys for tracks of one channel, inserted in one pass over
+    their keys put end to end."""
+    lens = np.array([len(t.times) for t in tracks])
+    ends = np.cumsum(lens)
+    times = np.concatenate([t.times for t in tracks])
+    gap = np.diff(times) > step * (1 + 1e-9)
+    gap[ends[:-1] - 1] = False
+    gaps = np.flatnonzero(gap)
+    at = gaps + 1
+    cut = np.cumsum(lens + np.bincount(np.searchsorted(ends, gaps, side="right"),
+                                       minlength=len(tracks)))[:-1]
+    new_times = np.split(np.insert(times, at, times[at] - step), cut)
+    values = np.concatenate([t.values for t in tracks])
+    new_values = np.split(np.insert(values, at, values[gaps], axis=0), cut)
+    new_axes: list[np.ndarray | None] = [None] * len(tracks)
+    if tracks[0].axes is not None:
+        axes = np.concatenate([t.axes for t in tracks])  # type: ignore[misc]
+        new_axes = np.split(np.insert(axes, at, axes[gaps], axis=0), cut)
+    for track, t, v, a in zip(tracks, new_times, new_values, new_axes):
+        track.times, track.values, track.axes = t, v, a
 
 
 @dataclass(slots=True)
@@ -287,7 +342,8 @@ def _channels(nodes: list[Node], times: list[np.ndarray], ctx: ConvertContext,
     native = np.array([n.native_axes for n in nodes])
     parent_native = np.array([-1 if n.parent is None else int(n.parent.native_axes)
                               for n in nodes])
-    local = ctx.axes.local_many(local_matrices(nodes, times, start),
+    evaluated = Evaluated(nodes, times)  # the tracks at every row, for both poses below
+    local = ctx.axes.local_many(local_matrices(nodes, times, start, evaluated=evaluated),
                                 np.repeat(native, counts), np.repeat(parent_native, counts))
     static = ctx.axes.local_many(np.stack([n.local_max() for n in nodes]), native, parent_native)
     st_t, st_r, st_s, st_sh = decompose_arrays(static)
@@ -302,7 +358,7 @@ def _channels(nodes: list[Node], times: list[np.ndarray], ctx: ConvertContext,
         written[rows] = 0.0
         if exact_joints:
             source = local_matrices(nodes, times, start,
-                                    np.stack([aj.source_local(n) for n in nodes]))
+                                    np.stack([aj.source_local(n) for n in nodes]), evaluated)
             aj.exact_translates(nodes, offsets, times, source, t, rot, scale, written, ctx)
         st_r = _relative_to_orient(joint, counts, static, rot, st_r)
     euler = euler_xyz(rot)
@@ -354,22 +410,36 @@ def _changing(values: np.ndarray, rest: np.ndarray, offsets: np.ndarray) -> np.n
     return ~still
 
 
-def _node_curves(k: int, node: Node, ch: Channels, ctx: ConvertContext) -> list[Curve]:
-    a, b = ch.offsets[k], ch.offsets[k + 1]
-    frames = ch.times[k] / ch.tpf
+def _key_tables(ch: Channels) -> tuple[np.ndarray, np.ndarray | None]:
+    """Every row's (frame, value) pair of every channel, (rows, 9, 2), and of the shear
+    components when one is written (rows, 3, 2): each curve's keys are a slice."""
+    frames = np.concatenate(ch.times) / ch.tpf
+    keys = np.empty((len(frames), len(CHANNELS), 2))
+    keys[:, :, 0] = frames[:, None]
+    keys[:, :, 1] = ch.values
+    shear = None
+    if ch.shearing.any():
+        shear = np.empty((len(frames), 3, 2))
+        shear[:, :, 0] = frames[:, None]
+        shear[:, :, 1] = ch.shear
+    return keys, shear
+
+
+def _node_curves(k: int, node: Node, ch: Channels, keys: np.ndarray, shear: np.ndarray | None,
+                 ctx: ConvertContext) -> list[Curve]:
+    a, b = int(ch.offsets[k]), int(ch.offsets[k + 1])
     curves = []
-    for j, (long, short, ctype) in enumerate(CHANNELS):
-        if not ch.changing[k, j]:
-            continue
+    for j in np.flatnonzero(ch.changing[k]).tolist():
+        long, short, ctype = CHANNELS[j]
         name = ctx.names.claim(f"{node.maya_name}_{long}")
-        curves.append(Curve(name, ctype, frames, ch.values[a:b, j], f"{node.maya_name}.{short}"))
+        curves.append(Curve(name, ctype, keys[a:b, j], f"{node.maya_name}.{short}"))
         node.driven.add(short)
     # A stretch along a rotated scale axis: Maya's shear reproduces it exactly.
-    for j, (long, short) in enumerate(SHEAR_CHANNELS):
-        if ch.shearing[k, j]:
+    if shear is not None:
+        for j in np.flatnonzero(ch.shearing[k]).tolist():
+            long, short = SHEAR_CHANNELS[j]
             name = ctx.names.claim(f"{node.maya_name}_{long}")
-            curves.append(Curve(name, "animCurveTU", frames, ch.shear[a:b, j],
-                                f"{node.maya_name}.{short}"))
+            curves.append(Curve(name, "animCurveTU", shear[a:b, j], f"{node.maya_name}.{short}"))
             node.driven.add(short)
     return curves
 
@@ -380,8 +450,8 @@ def _visibility_curve(node: Node, ctx: ConvertContext) -> Curve | None:
         return None
     values = (keys[:, 1] > 0).astype(np.float64)
     name = ctx.names.claim(f"{node.maya_name}_visibility")
-    return Curve(name, "animCurveTU", keys[:, 0] / float(ctx.scene.info.ticks_per_frame or 160),
-                 values, f"{node.maya_name}.v", stepped=True)
+    table = np.stack([keys[:, 0] / float(ctx.scene.info.ticks_per_frame or 160), values], 1)
+    return Curve(name, "animCurveTU", table, f"{node.maya_name}.v", stepped=True)
 
 
 @hookimpl
@@ -389,19 +459,16 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     bake = bool(ctx.options.get("bake_animation", False))
     finish_tracks([t for node in scene.nodes
                    for t in node.extras.get("animation.tracks", {}).values()])
-    step = sample_step(scene)
+    sampled = _sampled(scene)
+    step = sample_step(sampled)
     if step is not None:
-        start = scene.info.first_frame * float(scene.info.ticks_per_frame or 160)
-        for node in scene.nodes:
-            for track in node.extras.get("animation.tracks", {}).values():
-                hold_gaps(track, step, start)
+        hold_gaps(sampled, step, scene.info.first_frame * float(scene.info.ticks_per_frame or 160))
     animated = [node for node in scene.nodes if node.extras.get("animation.tracks")]
     channels = None
     if animated:
         tpf = float(scene.info.ticks_per_frame or 160)
         start, end = scene.info.first_frame * tpf, scene.info.last_frame * tpf
-        times = [_eval_times(n.extras["animation.tracks"], start, end, tpf, bake)
-                 for n in animated]
+        times = _eval_times(animated, start, end, tpf, bake)
         # the skeleton plugin's --joint-translate: exact joint positions need every joint of
         # a keyed tree keyed at the tree's key times
         exact = ctx.options.get("joint_translate", "exact") == "exact"
@@ -409,11 +476,13 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
             animated, times = aj.joint_times(animated, times, scene.nodes)
         channels = _channels(animated, times, ctx, exact)
     index = {id(node): k for k, node in enumerate(animated)}
+    if channels is not None:
+        keys, shear = _key_tables(channels)
     curves: list[Curve] = []
     for node in scene.nodes:  # names claimed in node order, as before
         k = index.get(id(node))
         if k is not None:
-            curves.extend(_node_curves(k, node, channels, ctx))  # type: ignore[arg-type]
+            curves.extend(_node_curves(k, node, channels, keys, shear, ctx))  # type: ignore[arg-type]
             if node.extras.get("animation.tracks"):
                 ctx.report.count("animated nodes")
         vis = _visibility_curve(node, ctx)
@@ -424,17 +493,20 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
 
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
-    for curve in ctx.state.get("animation", ()):
+    curves = ctx.state.get("animation", ())
+    for curve in curves:
         block = writer.create_node(curve.node_type, curve.name)
-        block.set(".tan", 5 if curve.stepped else 2)
-        block.set(".wgt", False)
-        keys = np.empty((len(curve.frames), 2))
-        keys[:, 0] = curve.frames
-        keys[:, 1] = curve.values
-        block.set_array(".ktv", keys)
         if curve.stepped:
-            codes = np.full(len(curve.frames), 5)
+            block.set(".tan", 5)
+            block.set(".wgt", False)
+            block.set_array(".ktv", curve.keys)
+            codes = np.full(len(curve.keys), 5)
             block.set_array(".kit", codes, integer=True)
             block.set_array(".kot", codes, integer=True)
+        else:
+            block.set(".tan", 2)
+            block.set(".wgt", False)
+            block.set_array(".ktv", curve.keys)
         writer.connect(f"{curve.name}.o", curve.plug)
-        ctx.report.count("animation curves")
+    if curves:
+        ctx.report.count("animation curves", len(curves))
