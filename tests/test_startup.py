@@ -17,6 +17,7 @@ GOOD = Path(__file__).parent / "data" / "golden" / "group.ase"
 
 _PROBE = """
 import sys
+start = set(sys.modules)  # what the interpreter's own start (site, .pth files) loaded
 import sceneconv
 from sceneconv.cli import main
 before = sorted(sys.modules)
@@ -24,7 +25,8 @@ code = main(sys.argv[1:])
 after = sorted(sys.modules)
 import json
 sys.stdout.flush()
-print("\\n" + json.dumps({"code": code, "before": before, "after": after}))
+print("\\n" + json.dumps({"code": code, "before": [m for m in before if m not in start],
+                          "after": [m for m in after if m not in start]}))
 """
 
 
@@ -186,7 +188,7 @@ def test_a_big_file_loads_the_read_ahead_process(tmp_path):
     assert big.stat().st_size >= tuning.READ_AHEAD_MIN_BYTES
     code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "grid.ma"))
     assert code == 0 and f"{faces} faces" in err
-    assert {"multiprocessing", "threading"} <= after
+    assert "multiprocessing" in after  # (threading too, unless the interpreter's start had it)
     code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "one.ma"),
                                "--one-process")
     assert code == 0 and f"{faces} faces" in err
@@ -269,3 +271,29 @@ def test_the_hook_search_shortcut_finds_what_pluggy_finds():
     assert not found & {"helper", "partial", "Holder", "marked_instance", "number", "np"}
     assert sum(1 for name in dir(pm.get_plugin("geometry"))
                if pm.parse_hookimpl_opts(pm.get_plugin("geometry"), name)) >= 2
+
+
+def test_animated_and_multi_material_files_do_not_import_numpy_ma(tmp_path):
+    """numpy 2.4's np.unique imports numpy.ma on its first call (15-40 ms); the plugins use
+    sceneconv.plugin.distinct, so neither animation nor sub-materials pay it."""
+    data = Path(__file__).parent / "data"
+    for src in (data / "animation" / "tcb.ase", data / "animation" / "linear.ase",
+                data / "materials" / "face_materials.ase"):
+        code, _, after, err = _run("convert", str(src), "-o", str(tmp_path / "out.ma"))
+        assert code == 0, err
+        assert "sceneconv.plugins.animation" in after
+        assert "numpy.ma" not in after, src.name
+
+
+def test_distinct_is_np_unique_without_nan():
+    import numpy as np
+
+    from sceneconv.plugin import distinct
+
+    rng = np.random.default_rng(7)
+    for values in (rng.integers(-5, 5, 40), rng.integers(0, 3, (6, 7)),
+                   np.round(rng.normal(size=50), 1), np.array([], dtype=np.int64),
+                   np.array([4.0]), np.array([-0.0, 0.0, 2.0])):
+        got = distinct(values)
+        assert got.dtype == values.dtype
+        assert np.array_equal(got, np.unique(values))

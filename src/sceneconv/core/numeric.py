@@ -297,7 +297,7 @@ def by_index(
     present = np.zeros(size, dtype=bool)
     # Rows are nearly always 0..n-1 in order; only otherwise pay for a sort.
     in_order = bool(len(idx) == size and (idx == np.arange(size)).all())
-    if not in_order and len(np.unique(idx)) != len(idx):
+    if not in_order and len(distinct(idx)) != len(idx):
         problem(coded(f"duplicate {what} indices in *{block.keyword}; the last row wins",
                       "list.duplicate-index"), block)
     out[idx] = vals
@@ -306,6 +306,23 @@ def by_index(
         problem(coded(f"{int((~present).sum())} {what} index(es) missing in *{block.keyword}",
                       "list.index-missing"), block)
     return out, present
+
+
+def distinct(values: np.ndarray) -> np.ndarray:
+    """The sorted distinct values of ``values`` (flattened), as ``np.unique(values)`` gives
+    them for arrays without NaN.
+
+    Why not ``np.unique``: numpy 2.4's ``np.unique`` without ``return_index``/``_inverse``/
+    ``_counts`` imports ``numpy.ma`` on its first call (15-40 ms), which every small
+    animated or multi-material conversion would pay at start-up.
+    """
+    flat = np.sort(np.asarray(values).ravel())
+    if len(flat) < 2:
+        return flat
+    keep = np.empty(len(flat), dtype=bool)
+    keep[0] = True
+    np.not_equal(flat[1:], flat[:-1], out=keep[1:])
+    return flat[keep]
 
 
 _COUNTING = np.arange(1 << 12, dtype=np.float64)

@@ -41,7 +41,7 @@ import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Node, Scene, decompose_arrays, decompose_stack, euler_xyz,
-                              hookimpl, parse_rows)
+                              distinct, hookimpl, parse_rows)
 from sceneconv.plugins import animation_joints as aj
 from sceneconv.plugins import animation_math as am
 from sceneconv.plugins.animation_eval import Evaluated, finish_tracks, local_matrices
@@ -281,7 +281,7 @@ def hold_gaps(tracks: list[am.Track], step: float, start: float) -> None:
     gap = np.diff(times) > step * (1 + 1e-9)
     gap[ends[:-1] - 1] = False  # between two tracks
     first = times[ends - np.array([len(t.times) for t in tracks])]
-    changed = np.unique(np.searchsorted(ends, np.flatnonzero(gap), side="right")).tolist()
+    changed = distinct(np.searchsorted(ends, np.flatnonzero(gap), side="right")).tolist()
     for channel in ("pos", "rot", "scale"):  # (values of one shape together)
         group = [tracks[k] for k in changed if tracks[k].channel == channel]
         if group:

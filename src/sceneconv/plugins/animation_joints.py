@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from sceneconv.plugin import ConvertContext, Node
+from sceneconv.plugin import ConvertContext, Node, distinct
 
 
 def source_world(node: Node) -> np.ndarray:
@@ -78,7 +78,7 @@ def joint_times(animated: list[Node], times: list[np.ndarray], scene_nodes: Sequ
         members.setdefault(find(k), []).append(k)
     for ks in members.values():  # every member of a group is keyed at the group's times
         if len(ks) > 1:
-            union = np.unique(np.concatenate([times[k] for k in ks]))
+            union = distinct(np.concatenate([times[k] for k in ks]))
             for k in ks:
                 times[k] = union
     return nodes, times

@@ -48,7 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, Position, Scene,
-                             Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError)
+                             Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError, distinct)
 from sceneconv.plugins._material_ase import Material, TexMap, block_index, parse_material
 
 STATE = "material"
@@ -202,7 +202,7 @@ def _assign(node: Node, scene: Scene, ac3d: bool, ctx: ConvertContext) -> list[G
         k = mat.num_subs if mat.num_subs else max(mat.subs) + 1
         sub = np.mod(ids, k)  # Max wraps MTLIDs: "the standard approach is a modulus"
         out: list[Group] = []
-        used = np.unique(sub[valid])
+        used = distinct(sub[valid])
         for s in used.tolist():
             leaf = mat.subs.get(s)
             if leaf is None:
@@ -215,8 +215,8 @@ def _assign(node: Node, scene: Scene, ac3d: bool, ctx: ConvertContext) -> list[G
         return out or [(mat.path, mat, None, None)]
     if ac3d:
         vids = ids[valid]
-        if len(vids) and all(int(i) in scene.materials for i in np.unique(vids).tolist()):
-            used = np.unique(vids).tolist()
+        if len(vids) and all(int(i) in scene.materials for i in distinct(vids).tolist()):
+            used = distinct(vids).tolist()
             out = []
             for i in used:
                 leaf = _ac3d_textured(scene.materials[i], mat, scene)

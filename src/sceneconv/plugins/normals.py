@@ -33,7 +33,7 @@ import argparse
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_tagged_rows,
-                             by_index)
+                             by_index, distinct)
 
 KINDS = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
 _LAYOUT = np.array([0, 1, 1, 1], dtype=np.int8)
@@ -230,7 +230,7 @@ def corner_normals(kind: np.ndarray, values: np.ndarray, faces: np.ndarray,
         ctx.problem(f"{int((~ok).sum())} *MESH_FACENORMAL of {name!r} name no face;"
                        " ignored", where, code="normals.face-missing")
     starts, fidx = starts[ok], fidx_f[ok].astype(np.int64)
-    if len(np.unique(fidx)) != len(fidx):
+    if len(distinct(fidx)) != len(fidx):
         ctx.problem(f"duplicate *MESH_FACENORMAL indices in {name!r}; the last wins", where,
                     code="normals.duplicate-index")
     rows = starts[:, None] + np.arange(1, 4)  # (G, 3) rows of the vertex normals
