@@ -267,7 +267,10 @@ def test_the_hook_search_shortcut_finds_what_pluggy_finds():
             assert pm.parse_hookimpl_opts(plugin, name) == \
                 pluggy.PluginManager.parse_hookimpl_opts(pm, plugin, name), (plugin, name)
     found = {name for name in dir(odd) if pm.parse_hookimpl_opts(odd, name) is not None}
-    assert {"renamed", "sceneconv_scene_built"} <= found
+    # (whether a staticmethod's marker is seen depends on pluggy's version: 1.5 no, 1.6 yes)
+    assert "renamed" in found and found == {
+        name for name in dir(odd)
+        if pluggy.PluginManager.parse_hookimpl_opts(pm, odd, name) is not None}
     assert not found & {"helper", "partial", "Holder", "marked_instance", "number", "np"}
     assert sum(1 for name in dir(pm.get_plugin("geometry"))
                if pm.parse_hookimpl_opts(pm.get_plugin("geometry"), name)) >= 2
