@@ -37,6 +37,9 @@ SHARED_FORMAT_PIECE_VALUES = 150_000
 #: ``MaWriter.fill_each``: below this much work in all (in the caller's unit; the
 #: geometry plugin counts faces) the blocks are filled in this process.
 SHARED_FILL_MIN_WORK = 20_000
+#: ``MaWriter.fill_each`` on two cores: blocks are filled and formatted in chunks of up to
+#: this many (a chunk's small tables formatted together, not one call per table).
+FILL_CHUNK_BLOCKS = 16
 
 #: The geometry plugin writes meshes in batches of about this many faces, each spilled out
 #: of memory before the next is built, when a scene has more than one batch.

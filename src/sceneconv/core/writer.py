@@ -62,6 +62,11 @@ def _constant_text(attr: str, typed_values: tuple[tuple[int | bool, type], ...],
     return f'\tsetAttr "{mel.check_attr(attr)}"{typed} {_values(v for v, _ in typed_values)};'
 
 
+#: (attr, value, its type, type flag) -> the line, for :meth:`NodeBlock.set` of one value.
+_ONE_CONSTANT: dict[tuple[str, int | bool, type, str | None], str] = {}
+_ONE_CONSTANT_MAX = 4096
+
+
 @functools.lru_cache(maxsize=256)
 def _check_type(node_type: str) -> str:
     if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", node_type):
@@ -91,6 +96,19 @@ class NodeBlock:
     def set(self, attr: str, *values: Value, type: str | None = None,
             size: int | None = None, keyable: bool | None = None) -> NodeBlock:
         """``setAttr [-k on|off] [-s N] "attr" [-type "t"] values;``"""
+        if keyable is None and size is None and len(values) == 1:
+            # The commonest call of all (one integer or boolean): one dict look-up.
+            v = values[0]
+            cls = v.__class__
+            if cls is int or cls is bool:
+                key = (attr, v, cls, type)
+                line = _ONE_CONSTANT.get(key)
+                if line is None:
+                    if len(_ONE_CONSTANT) >= _ONE_CONSTANT_MAX:
+                        _ONE_CONSTANT.clear()
+                    line = _ONE_CONSTANT[key] = _constant_line(attr, values, type)
+                self.lines.append(line)
+                return self
         if keyable is None and size is None and values and all(
                 v.__class__ is int or v.__class__ is bool for v in values):
             # The same few constant lines (".tan" 2, ".wgt" no, ".v" ...) on thousands of
@@ -288,6 +306,9 @@ def _format_small(tables: list[_Table]) -> None:
             at += n
 
 
+_FILL_CHUNKS = 64
+
+
 class MaWriter:
     """Collects MA fragments from plugins and renders them in Maya's section order."""
 
@@ -434,18 +455,32 @@ class MaWriter:
                 fill(block, item)
             return
 
-        def detached(pair: tuple[NodeBlock, T]) -> tuple[list[str | _Table], list[str]]:
-            block, item = pair
-            problems: list[str] = []
-            copy = NodeBlock(block.head, block.name, block.type, block.parent)
-            copy._problem = lambda message, at=None: problems.append(message)
-            fill(copy, item)
-            return copy.lines, problems
+        Filled = list[tuple[list[str | _Table], list[str]]]
 
-        done = forking.map_shared(
-            detached, list(zip(blocks, items)),
-            finish=lambda r: ([str(line) for line in r[0]], r[1]))  # formatted on both sides
-        for block, (lines, problems) in zip(blocks, done):
+        def detached(chunk: list[tuple[NodeBlock, T]]) -> Filled:
+            out: Filled = []
+            for block, item in chunk:
+                problems: list[str] = []
+                copy = NodeBlock(block.head, block.name, block.type, block.parent)
+                copy._problem = lambda message, at=None, _p=problems: _p.append(message)
+                fill(copy, item)
+                out.append((copy.lines, problems))
+            return out
+
+        def formatted(filled: Filled) -> Filled:
+            # Formatted on both sides, the chunk's small tables together (_format_small).
+            _format_small([line for lines, _ in filled for line in lines
+                           if type(line) is _Table])
+            return [([str(line) for line in lines], problems) for lines, problems in filled]
+
+        # Chunks of a few blocks, not single blocks: a scene of thousands of small meshes
+        # then formats a chunk's tables in a few calls rather than one call per table.
+        # Never fewer than _FILL_CHUNKS chunks, so the two cores still share few big ones.
+        pairs = list(zip(blocks, items))
+        step = max(1, min(tuning.FILL_CHUNK_BLOCKS, len(pairs) // _FILL_CHUNKS))
+        chunks = [pairs[i:i + step] for i in range(0, len(pairs), step)]
+        done = forking.map_shared(detached, chunks, finish=formatted)
+        for block, (lines, problems) in zip(blocks, (r for chunk in done for r in chunk)):
             block.lines.extend(lines)
             for message in problems:
                 block._report(message)
