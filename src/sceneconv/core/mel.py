@@ -172,57 +172,10 @@ def table(values: np.ndarray, integer: bool = False, row_sep: str = "\n\t\t") ->
         flat = flat + 0.0  # -0.0 -> 0.0
         cell = "%.10g"
         cells = _decimal_cells(flat)
-    after = [" "] * (width - 1) + [row_sep]
     if cells is not None:
-        return joined_cells(cells, width, after)[: -len(row_sep)]
-    if not integer and width > 1 and n >= _COLUMN_MIN_ROWS and not ("%" in row_sep or "\x00" in row_sep):
-        columns = flat.reshape(n, width)
-        found = [_column_cells(columns[:, c]) for c in range(width)]
-        if any(f is not None for f in found):
-            return _mixed_rows(columns, found, after)[: -len(row_sep)]
+        return joined_cells(cells, width, [" "] * (width - 1) + [row_sep])[: -len(row_sep)]
     row = " ".join([cell] * width)
     return ((row + row_sep) * n % tuple(flat.tolist()))[: -len(row_sep)]
-
-
-#: Tables of fewer rows are formatted in one call: looking at each column costs more.
-_COLUMN_MIN_ROWS = 256
-
-
-def _column_cells(column: np.ndarray) -> Cells | None:
-    """One column of a float table (``-0.0`` already made ``0.0``) as :class:`Cells`: its
-    few-decimal texts (:func:`_decimal_cells`), or, when every value is an integer in the
-    integer table's range (animation keys' frame times), ``%d`` texts, which are what
-    ``%.10g`` writes for them."""
-    found = _decimal_cells(column)
-    if found is not None:
-        return found
-    lo, hi = column.min(), column.max()
-    if not (-_INT_SPAN <= lo and hi < _INT_SPAN):
-        return None
-    as_int = column.astype(np.int64)
-    if not (as_int == column).all():
-        return None
-    return integer_cells(as_int)
-
-
-def _mixed_rows(columns: np.ndarray, found: list[Cells | None], after: list[str]) -> str:
-    """An (N, width) float table's rows, each column from its :class:`Cells` where it has
-    them, else formatted with ``%.10g`` (one call for the column), cell ``c`` followed by
-    ``after[c]``: the text of formatting every value, for less of the formatting."""
-    n, width = columns.shape
-    out = np.empty((n, width), dtype=object)
-    for c in range(width):
-        cells = found[c]
-        if cells is None:
-            out[:, c] = (("%.10g" + after[c] + "\x00") * n % tuple(columns[:, c].tolist())
-                         ).split("\x00")[:-1]
-            continue
-        suffixed = _with_suffix(cells, after[c])
-        if suffixed is not None:
-            out[:, c] = suffixed[cells.index]
-        else:
-            out[:, c] = [t + after[c] for t in cells.texts[cells.index].tolist()]
-    return "".join(out.ravel().tolist())
 
 
 class Cells:
