@@ -243,9 +243,8 @@ def _decimal_cells(flat: np.ndarray) -> Cells | None:
         return None
     # A look at a few values first: transformed points are seldom 4-decimal numbers, and
     # the whole-array test below costs tens of microseconds per mesh.
-    for v in flat[:4].tolist():
-        if round(v * _SCALE) / _SCALE != v:
-            return None
+    if not looks_decimal(flat):
+        return None
     keys = np.rint(flat * _SCALE)
     if not (keys / _SCALE == flat).all():
         return None
@@ -258,6 +257,16 @@ def _decimal_cells(flat: np.ndarray) -> Cells | None:
     if (hi - lo + 1) * 4 <= flat.size:
         return Cells((keys - lo).astype(np.intp), _lut(lo, hi), None)
     return None
+
+
+def looks_decimal(values: np.ndarray) -> bool:
+    """Whether the first few values are few-decimal numbers (``k / 10**4``), a glance that
+    tells normals and UVs (which :func:`table` formats from a look-up table) from
+    transformed points (formatted value by value), so they are not stacked together."""
+    for v in values.ravel()[:4].tolist():
+        if round(v * _SCALE) / _SCALE != v:
+            return False
+    return True
 
 
 def _lut(lo: int, hi: int) -> np.ndarray:

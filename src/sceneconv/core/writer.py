@@ -288,13 +288,18 @@ def _format_small(tables: list[_Table]) -> None:
     """Format the small tables (animation keys, small meshes) together: those of one kind
     and width are stacked into one array, formatted in one call and cut back into their
     rows (one call per table cost more than the formatting itself in a scene of
-    thousands of objects). Each row's text depends only on its own values: the same text."""
-    groups: dict[tuple[bool, int], list[_Table]] = {}
+    thousands of objects). Each row's text depends only on its own values: the same text.
+    Float tables whose first values are few-decimal numbers (normals, UVs) are stacked
+    apart from the others (points): one point among them would make the whole stack lose
+    the look-up table that formats such numbers several times faster
+    (:func:`mel.looks_decimal`)."""
+    groups: dict[tuple[bool, int, bool], list[_Table]] = {}
     for t in tables:
         n = len(t.values)
         if t.text is None and n and t.values.size <= tuning.BATCH_FORMAT_MAX_VALUES:
-            groups.setdefault((t.integer, t.values.size // n), []).append(t)
-    for (integer, width), group in groups.items():
+            decimal = not t.integer and mel.looks_decimal(t.values)
+            groups.setdefault((t.integer, t.values.size // n, decimal), []).append(t)
+    for (integer, width, _), group in groups.items():
         if len(group) < 2:
             continue
         rows = mel.table(np.concatenate([t.values.reshape(len(t.values), width) for t in group]),
