@@ -194,6 +194,65 @@ def edge_table(tris: np.ndarray, nverts: int,
     return edges, signed, soft
 
 
+EdgeTable = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def edge_tables(meshes: list[tuple[np.ndarray, int, np.ndarray]]) -> list[EdgeTable]:
+    """:func:`edge_table` of many meshes ``(tris, nverts, smoothing)`` in one pass: the
+    same arrays, for a fraction of the per-call cost that dominates small meshes.
+
+    Each mesh's vertices are numbered after the previous meshes' (one key space), so the
+    one stable sort orders the corners mesh by mesh, and within a mesh exactly as
+    :func:`edge_table` does; each mesh's edges and edge numbers are then cut out and
+    renumbered from 0."""
+    if len(meshes) < 2:
+        return [edge_table(*m) for m in meshes]
+    nverts = np.array([m[1] for m in meshes], dtype=np.int64)
+    nfaces = np.array([len(m[0]) for m in meshes], dtype=np.int64)
+    vstart = np.zeros(len(meshes) + 1, dtype=np.int64)
+    np.cumsum(nverts, out=vstart[1:])
+    width = max(int(vstart[-1]), 1)
+    face_mesh = np.repeat(np.arange(len(meshes)), nfaces)
+    a = np.concatenate([m[0] for m in meshes]).astype(np.int64) + vstart[face_mesh][:, None]
+    smoothing = np.concatenate([m[2] for m in meshes])
+    b = a[:, _NEXT_CORNER]
+    keys = (np.minimum(a, b) * width + np.maximum(a, b)).ravel()
+    n = len(keys)
+    order = keys.argsort(kind="stable")
+    sorted_keys = keys[order]
+    first = np.empty(n, dtype=bool)
+    first[:1] = True
+    np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=first[1:])
+    starts = np.flatnonzero(first)
+    uniq = sorted_keys[starts]
+    inverse = np.empty(n, dtype=np.int64)
+    inverse[order] = np.cumsum(first) - 1
+    inverse = inverse.reshape(a.shape)
+    lo = uniq // width
+    # The first edge of each mesh: its keys start at (its first vertex) * width.
+    estart = np.searchsorted(uniq, vstart * width)
+    local = inverse - estart[face_mesh][:, None]
+    signed = np.where(a == lo[inverse], local, -local - 1)
+    soft = np.zeros(len(uniq), dtype=np.int64)
+    if n:
+        common = np.bitwise_and.reduceat(np.repeat(smoothing, 3)[order], starts)
+        counts = np.empty(len(starts), dtype=np.int64)
+        counts[:-1] = starts[1:] - starts[:-1]
+        counts[-1] = n - starts[-1]
+        soft[(common != 0) & (counts >= 2)] = 1
+    edges = np.empty((len(uniq), 2), dtype=np.int64)
+    edges[:, 0] = lo
+    edges[:, 1] = uniq - lo * width
+    out: list[EdgeTable] = []
+    fstart = np.zeros(len(meshes) + 1, dtype=np.int64)
+    np.cumsum(nfaces, out=fstart[1:])
+    for k, (e0, e1, f0, f1, v0) in enumerate(zip(estart[:-1].tolist(), estart[1:].tolist(),
+                                                fstart[:-1].tolist(), fstart[1:].tolist(),
+                                                vstart[:-1].tolist())):
+        out.append((edges[e0:e1] - v0, signed[f0:f1], soft[e0:e1]))
+    return out
+
+
 _NEXT_CORNER = np.array([1, 2, 0])
 _SWAPPED = np.array([0, 2, 1])  # corners A, C, B: the winding of a mirrored node
 
@@ -286,11 +345,16 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
 def _emit_meshes(nodes: list[Node], work: int, spill: bool, writer: MaWriter,
                  ctx: ConvertContext, shading: bool = True) -> None:
     shapes = [_data_shape(node, writer) for node in nodes]
-    # A shape's attributes depend on nothing but its own node: filled for the whole batch
-    # first (the writer may share that between two cores), then the shading, in node order
-    # (or, for a batch written while the file is read, in sceneconv_emit).
-    writer.fill_each(shapes, lambda shape, node: _fill_shape(shape, node, ctx.axes), nodes,
-                     work=work)
+    # The edges of the whole batch in one pass (per-mesh calls cost more than the work on
+    # small meshes); then a shape's attributes depend on nothing but its own node and
+    # edges: filled for the whole batch (the writer may share that between two cores),
+    # then the shading, in node order (or, for a batch written while the file is read, in
+    # sceneconv_emit).
+    placed = [_placement(node, ctx.axes) for node in nodes]
+    edges = edge_tables([(p.tris, len(n.mesh.points), p.smoothing)  # type: ignore[union-attr]
+                         for n, p in zip(nodes, placed)])
+    writer.fill_each(shapes, lambda shape, item: _fill_shape(shape, *item, ctx.axes),
+                     list(zip(nodes, placed, edges)), work=work)
     for node, shape in zip(nodes, shapes) if shading else ():
         mesh = node.mesh
         assert mesh is not None
@@ -316,24 +380,46 @@ def _data_shape(node: Node, writer: MaWriter) -> NodeBlock:
     return writer.create_node("mesh", orig, node.maya_name).set(".io", True)
 
 
-def _fill_shape(shape: NodeBlock, node: Node, axes: Axes) -> None:
-    """The mesh shape's attribute lines (points, edges, normals, UVs, colours, faces).
-    A pure function of the node, as :meth:`MaWriter.fill_each` wants."""
+class _Placement:
+    """How a mesh goes to its node's local space: the matrix, the kept triangles (corners
+    in output order) and their smoothing groups; ``per_face`` does the same to any
+    per-face array."""
+
+    __slots__ = ("to_local", "valid", "every", "swap", "tris", "smoothing")
+
+    def __init__(self, to_local: np.ndarray, valid: np.ndarray, swap: bool,
+                 faces: np.ndarray, smoothing: np.ndarray) -> None:
+        self.to_local = to_local
+        self.valid = valid
+        self.every = bool(valid.all())
+        self.swap = swap
+        self.tris = self.per_face(faces)
+        self.smoothing = smoothing if self.every else smoothing[valid]
+
+    def per_face(self, a: np.ndarray) -> np.ndarray:
+        """Kept faces, corners in output order (an identity is skipped: no copy)."""
+        a = a if self.every else a[self.valid]
+        return a[:, _SWAPPED] if self.swap else a
+
+
+def _placement(node: Node, axes: Axes) -> _Placement:
     mesh = node.mesh
     assert mesh is not None
     to_local = np.linalg.inv(node.world) @ axes.frame_inv(node.native_axes)
-    points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
     swap = bool(np.linalg.det(to_local[:3, :3]) < 0)  # node.mirrored, from the inverse
-    every = bool(mesh.face_valid.all())
+    return _Placement(to_local, mesh.face_valid, swap, mesh.faces, mesh.smoothing)
 
-    def per_face(a: np.ndarray) -> np.ndarray:
-        """Kept faces, corners in output order (an identity is skipped: no copy)."""
-        a = a if every else a[mesh.face_valid]
-        return a[:, _SWAPPED] if swap else a
 
-    tris = per_face(mesh.faces)
-    edges, signed, soft = edge_table(tris, len(points), mesh.smoothing if every
-                                     else mesh.smoothing[mesh.face_valid])
+def _fill_shape(shape: NodeBlock, node: Node, placed: _Placement, edge_info: EdgeTable,
+                axes: Axes) -> None:
+    """The mesh shape's attribute lines (points, edges, normals, UVs, colours, faces).
+    A pure function of its arguments, as :meth:`MaWriter.fill_each` wants: the node, its
+    mesh placed in local space (:func:`_placement`) and its :func:`edge_table`."""
+    mesh = node.mesh
+    assert mesh is not None
+    to_local, tris, per_face = placed.to_local, placed.tris, placed.per_face
+    points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
+    edges, signed, soft = edge_info
 
     shape.set(".v", keyable=False)
     uv_faces: list[tuple[int, np.ndarray]] = []
