@@ -126,3 +126,55 @@ def test_set_each_reports_non_finite_values_like_set() -> None:
     assert blocks[0].lines == ['\tsetAttr ".t" -type "double3" 1 0 2;']
     assert blocks[1].lines == ['\tsetAttr ".t" -type "double3" 0.5 0.5 0.5;']
     assert len(problems) == 1 and "a.t" in problems[0]
+
+
+def _small_tables(seed: int, count: int) -> list[list[tuple[str, np.ndarray, bool]]]:
+    """Per shape: points (any floats), normals and UVs (4-decimal), edges (integers); a
+    NaN in one shape's points."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(count):
+        n = int(rng.integers(1, 30))
+        points = rng.normal(size=(n, 3)) * 100
+        if i == count // 3:
+            points[0, 1] = np.nan
+        out.append([(".vt", points, False),
+                    (".n", np.round(rng.uniform(-1, 1, size=(2 * n, 3)), 4), False),
+                    (".uvst[0].uvsp", np.round(rng.uniform(0, 3, size=(n, 2)), 4), False),
+                    (".ed", rng.integers(0, 5000, size=(n, 3)), True)])
+    return out
+
+
+@pytest.mark.parametrize("parallel", [False, True])
+def test_fill_each_writes_every_table_as_formatting_it_alone_would(
+        parallel: bool, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Hundreds of small shapes (filled in chunks on two cores when allowed, their small
+    tables stacked for formatting, few-decimal ones apart from the others): each table's
+    text is what formatting it alone gives, and the NaN is reported once, for its shape."""
+    from sceneconv.core import tuning
+
+    monkeypatch.setattr(tuning, "SHARED_FILL_MIN_WORK", 0)
+    shapes = _small_tables(5, 300)
+    problems: list[str] = []
+    w = MaWriter("many", problem=lambda message, at=None: problems.append(str(message)),
+                 parallel=parallel)
+    w.create_node("transform", "t", dag=True)
+    blocks = [w.create_node("mesh", f"s{i}", parent="t") for i in range(len(shapes))]
+
+    def fill(block: NodeBlock, tables: list[tuple[str, np.ndarray, bool]]) -> None:
+        for attr, values, integer in tables:
+            block.set_array(attr, values, integer=integer)
+
+    w.fill_each(blocks, fill, shapes, work=10**9)
+    text = w.render()
+    assert len(problems) == 1 and f"s{len(shapes) // 3}.vt" in problems[0]
+    bodies = text.split("createNode mesh -n ")[1:]
+    assert len(bodies) == len(shapes)
+    for i, (tables, body) in enumerate(zip(shapes, bodies)):
+        expected = [f'"s{i}" -p "t";']
+        for attr, values, integer in tables:
+            clean = np.where(np.isfinite(values), values, 0.0) if not integer else values
+            n = len(values)
+            expected.append(f'\tsetAttr -s {n} "{attr}[0:{n - 1}]"\n\t\t'
+                            f"{mel.table(clean, integer=integer)};")
+        assert body.split("\n// End")[0].rstrip("\n") == "\n".join(expected), i

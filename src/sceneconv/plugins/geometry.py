@@ -163,35 +163,7 @@ def edge_table(tris: np.ndarray, nverts: int,
     1-D sort (what ``np.unique(..., return_inverse=True)`` does, without its per-call
     overhead, which dominates on the small meshes of a big scene).
     """
-    a = tris
-    b = tris[:, _NEXT_CORNER]  # corner i runs a[:, i] -> b[:, i]
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    width = max(nverts, 1)
-    keys = (lo.astype(np.int64) * width + hi).ravel()
-    n = len(keys)
-    order = keys.argsort(kind="stable")
-    sorted_keys = keys[order]
-    first = np.empty(n, dtype=bool)
-    first[:1] = True
-    np.not_equal(sorted_keys[1:], sorted_keys[:-1], out=first[1:])
-    starts = np.flatnonzero(first)
-    uniq = sorted_keys[starts]
-    inverse = np.empty(n, dtype=np.int64)
-    inverse[order] = np.cumsum(first) - 1
-    inverse = inverse.reshape(tris.shape)
-    edges = np.empty((len(uniq), 2), dtype=np.int64)
-    np.floor_divide(uniq, width, out=edges[:, 0])
-    np.remainder(uniq, width, out=edges[:, 1])
-    signed = np.where(a == edges[inverse, 0], inverse, -inverse - 1)
-    soft = np.zeros(len(uniq), dtype=np.int64)
-    if n:
-        # Corners in key order: each edge's uses are one run starting at ``starts``.
-        common = np.bitwise_and.reduceat(np.repeat(smoothing, 3)[order], starts)
-        counts = np.empty(len(starts), dtype=np.int64)
-        counts[:-1] = starts[1:] - starts[:-1]
-        counts[-1] = n - starts[-1]
-        soft[(common != 0) & (counts >= 2)] = 1
-    return edges, signed, soft
+    return edge_tables([(tris, nverts, smoothing)])[0]
 
 
 EdgeTable = tuple[np.ndarray, np.ndarray, np.ndarray]
@@ -205,8 +177,8 @@ def edge_tables(meshes: list[tuple[np.ndarray, int, np.ndarray]]) -> list[EdgeTa
     one stable sort orders the corners mesh by mesh, and within a mesh exactly as
     :func:`edge_table` does; each mesh's edges and edge numbers are then cut out and
     renumbered from 0."""
-    if len(meshes) < 2:
-        return [edge_table(*m) for m in meshes]
+    if not meshes:
+        return []
     nverts = np.array([m[1] for m in meshes], dtype=np.int64)
     nfaces = np.array([len(m[0]) for m in meshes], dtype=np.int64)
     vstart = np.zeros(len(meshes) + 1, dtype=np.int64)
@@ -246,9 +218,9 @@ def edge_tables(meshes: list[tuple[np.ndarray, int, np.ndarray]]) -> list[EdgeTa
     out: list[EdgeTable] = []
     fstart = np.zeros(len(meshes) + 1, dtype=np.int64)
     np.cumsum(nfaces, out=fstart[1:])
-    for k, (e0, e1, f0, f1, v0) in enumerate(zip(estart[:-1].tolist(), estart[1:].tolist(),
-                                                fstart[:-1].tolist(), fstart[1:].tolist(),
-                                                vstart[:-1].tolist())):
+    for e0, e1, f0, f1, v0 in zip(estart[:-1].tolist(), estart[1:].tolist(),
+                                  fstart[:-1].tolist(), fstart[1:].tolist(),
+                                  vstart[:-1].tolist()):
         out.append((edges[e0:e1] - v0, signed[f0:f1], soft[e0:e1]))
     return out
 
