@@ -225,6 +225,10 @@ def edge_tables(meshes: list[tuple[np.ndarray, int, np.ndarray]]) -> list[EdgeTa
     return out
 
 
+#: Meshes of at most this many faces get their edge tables in one pass for the whole batch
+#: (their per-call cost is most of the work); bigger ones in their own fill, one at a time,
+#: so a batch of big meshes never holds all their edge arrays at once.
+_BATCH_EDGE_FACES = 4096
 _NEXT_CORNER = np.array([1, 2, 0])
 _SWAPPED = np.array([0, 2, 1])  # corners A, C, B: the winding of a mirrored node
 
@@ -323,8 +327,12 @@ def _emit_meshes(nodes: list[Node], work: int, spill: bool, writer: MaWriter,
     # then the shading, in node order (or, for a batch written while the file is read, in
     # sceneconv_emit).
     placed = [_placement(node, ctx.axes) for node in nodes]
-    edges = edge_tables([(p.tris, len(n.mesh.points), p.smoothing)  # type: ignore[union-attr]
-                         for n, p in zip(nodes, placed)])
+    small = [i for i, p in enumerate(placed) if len(p.tris) <= _BATCH_EDGE_FACES]
+    edges: list[EdgeTable | None] = [None] * len(nodes)  # None: computed in the fill
+    for i, table in zip(small, edge_tables([
+            (placed[i].tris, len(nodes[i].mesh.points), placed[i].smoothing)  # type: ignore[union-attr]
+            for i in small])):
+        edges[i] = table
     writer.fill_each(shapes, lambda shape, item: _fill_shape(shape, *item, ctx.axes),
                      list(zip(nodes, placed, edges)), work=work)
     for node, shape in zip(nodes, shapes) if shading else ():
@@ -382,16 +390,17 @@ def _placement(node: Node, axes: Axes) -> _Placement:
     return _Placement(to_local, mesh.face_valid, swap, mesh.faces, mesh.smoothing)
 
 
-def _fill_shape(shape: NodeBlock, node: Node, placed: _Placement, edge_info: EdgeTable,
-                axes: Axes) -> None:
+def _fill_shape(shape: NodeBlock, node: Node, placed: _Placement,
+                edge_info: EdgeTable | None, axes: Axes) -> None:
     """The mesh shape's attribute lines (points, edges, normals, UVs, colours, faces).
     A pure function of its arguments, as :meth:`MaWriter.fill_each` wants: the node, its
-    mesh placed in local space (:func:`_placement`) and its :func:`edge_table`."""
+    mesh placed in local space (:func:`_placement`) and its :func:`edge_table` (None:
+    computed here)."""
     mesh = node.mesh
     assert mesh is not None
     to_local, tris, per_face = placed.to_local, placed.tris, placed.per_face
     points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
-    edges, signed, soft = edge_info
+    edges, signed, soft = edge_info or edge_table(tris, len(points), placed.smoothing)
 
     shape.set(".v", keyable=False)
     uv_faces: list[tuple[int, np.ndarray]] = []
