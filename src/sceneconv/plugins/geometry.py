@@ -421,7 +421,10 @@ def _fill_shape(shape: NodeBlock, node: Node, placed: _Placement,
         shape.set_string(".ccls", mesh.color_sets[0].name)
         shape.set(".dcol", True)
     shape.set_array(".vt", points)
-    shape.set_array(".ed", np.column_stack([edges, soft]), integer=True)
+    ed = np.empty((len(edges), 3), dtype=np.int64)  # (np.column_stack costs more, per mesh)
+    ed[:, :2] = edges
+    ed[:, 2] = soft
+    shape.set_array(".ed", ed, integer=True)
     if mesh.normals is not None:
         normals = axes.vectors_to_local(per_face(mesh.normals).reshape(-1, 3),
                                         node.native_axes)
@@ -431,8 +434,9 @@ def _fill_shape(shape: NodeBlock, node: Node, placed: _Placement,
         # Unit length to the file's precision: written as the file has them (exact file
         # values, and a few thousand distinct numbers that format fast); others scaled.
         unit = ok & (np.abs(length - 1.0) <= 1e-3)
-        normals = np.where(unit, normals,
-                           np.where(ok, normals / np.where(ok, length, 1), 1e20))
+        if not unit.all():  # (nearly always they all are: then they stay as they are)
+            normals = np.where(unit, normals,
+                               np.where(ok, normals / np.where(ok, length, 1), 1e20))
         shape.set_array(".n", normals, type="float3")
     if len(tris):
         shape.set_data(f".fc[0:{len(tris) - 1}]", "polyFaces",
