@@ -163,11 +163,32 @@ def edge_table(tris: np.ndarray, nverts: int,
     1-D sort (what ``np.unique(..., return_inverse=True)`` does, without its per-call
     overhead, which dominates on the small meshes of a big scene).
     """
-    a = tris
-    b = tris[:, _NEXT_CORNER]  # corner i runs a[:, i] -> b[:, i]
-    lo, hi = np.minimum(a, b), np.maximum(a, b)
-    width = max(nverts, 1)
-    keys = (lo.astype(np.int64) * width + hi).ravel()
+    return edge_tables([(tris, nverts, smoothing)])[0]
+
+
+EdgeTable = tuple[np.ndarray, np.ndarray, np.ndarray]
+
+
+def edge_tables(meshes: list[tuple[np.ndarray, int, np.ndarray]]) -> list[EdgeTable]:
+    """:func:`edge_table` of many meshes ``(tris, nverts, smoothing)`` in one pass: the
+    same arrays, for a fraction of the per-call cost that dominates small meshes.
+
+    Each mesh's vertices are numbered after the previous meshes' (one key space), so the
+    one stable sort orders the corners mesh by mesh, and within a mesh exactly as
+    :func:`edge_table` does; each mesh's edges and edge numbers are then cut out and
+    renumbered from 0."""
+    if not meshes:
+        return []
+    nverts = np.array([m[1] for m in meshes], dtype=np.int64)
+    nfaces = np.array([len(m[0]) for m in meshes], dtype=np.int64)
+    vstart = np.zeros(len(meshes) + 1, dtype=np.int64)
+    np.cumsum(nverts, out=vstart[1:])
+    width = max(int(vstart[-1]), 1)
+    face_mesh = np.repeat(np.arange(len(meshes)), nfaces)
+    a = np.concatenate([m[0] for m in meshes]).astype(np.int64) + vstart[face_mesh][:, None]
+    smoothing = np.concatenate([m[2] for m in meshes])
+    b = a[:, _NEXT_CORNER]
+    keys = (np.minimum(a, b) * width + np.maximum(a, b)).ravel()
     n = len(keys)
     order = keys.argsort(kind="stable")
     sorted_keys = keys[order]
@@ -178,22 +199,36 @@ def edge_table(tris: np.ndarray, nverts: int,
     uniq = sorted_keys[starts]
     inverse = np.empty(n, dtype=np.int64)
     inverse[order] = np.cumsum(first) - 1
-    inverse = inverse.reshape(tris.shape)
-    edges = np.empty((len(uniq), 2), dtype=np.int64)
-    np.floor_divide(uniq, width, out=edges[:, 0])
-    np.remainder(uniq, width, out=edges[:, 1])
-    signed = np.where(a == edges[inverse, 0], inverse, -inverse - 1)
+    inverse = inverse.reshape(a.shape)
+    lo = uniq // width
+    # The first edge of each mesh: its keys start at (its first vertex) * width.
+    estart = np.searchsorted(uniq, vstart * width)
+    local = inverse - estart[face_mesh][:, None]
+    signed = np.where(a == lo[inverse], local, -local - 1)
     soft = np.zeros(len(uniq), dtype=np.int64)
     if n:
-        # Corners in key order: each edge's uses are one run starting at ``starts``.
         common = np.bitwise_and.reduceat(np.repeat(smoothing, 3)[order], starts)
         counts = np.empty(len(starts), dtype=np.int64)
         counts[:-1] = starts[1:] - starts[:-1]
         counts[-1] = n - starts[-1]
         soft[(common != 0) & (counts >= 2)] = 1
-    return edges, signed, soft
+    edges = np.empty((len(uniq), 2), dtype=np.int64)
+    edges[:, 0] = lo
+    edges[:, 1] = uniq - lo * width
+    out: list[EdgeTable] = []
+    fstart = np.zeros(len(meshes) + 1, dtype=np.int64)
+    np.cumsum(nfaces, out=fstart[1:])
+    for e0, e1, f0, f1, v0 in zip(estart[:-1].tolist(), estart[1:].tolist(),
+                                  fstart[:-1].tolist(), fstart[1:].tolist(),
+                                  vstart[:-1].tolist()):
+        out.append((edges[e0:e1] - v0, signed[f0:f1], soft[e0:e1]))
+    return out
 
 
+#: Meshes of at most this many faces get their edge tables in one pass for the whole batch
+#: (their per-call cost is most of the work); bigger ones in their own fill, one at a time,
+#: so a batch of big meshes never holds all their edge arrays at once.
+_BATCH_EDGE_FACES = 4096
 _NEXT_CORNER = np.array([1, 2, 0])
 _SWAPPED = np.array([0, 2, 1])  # corners A, C, B: the winding of a mirrored node
 
@@ -286,11 +321,20 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
 def _emit_meshes(nodes: list[Node], work: int, spill: bool, writer: MaWriter,
                  ctx: ConvertContext, shading: bool = True) -> None:
     shapes = [_data_shape(node, writer) for node in nodes]
-    # A shape's attributes depend on nothing but its own node: filled for the whole batch
-    # first (the writer may share that between two cores), then the shading, in node order
-    # (or, for a batch written while the file is read, in sceneconv_emit).
-    writer.fill_each(shapes, lambda shape, node: _fill_shape(shape, node, ctx.axes), nodes,
-                     work=work)
+    # The edges of the whole batch in one pass (per-mesh calls cost more than the work on
+    # small meshes); then a shape's attributes depend on nothing but its own node and
+    # edges: filled for the whole batch (the writer may share that between two cores),
+    # then the shading, in node order (or, for a batch written while the file is read, in
+    # sceneconv_emit).
+    placed = [_placement(node, ctx.axes) for node in nodes]
+    small = [i for i, p in enumerate(placed) if len(p.tris) <= _BATCH_EDGE_FACES]
+    edges: list[EdgeTable | None] = [None] * len(nodes)  # None: computed in the fill
+    for i, table in zip(small, edge_tables([
+            (placed[i].tris, len(nodes[i].mesh.points), placed[i].smoothing)  # type: ignore[union-attr]
+            for i in small])):
+        edges[i] = table
+    writer.fill_each(shapes, lambda shape, item: _fill_shape(shape, *item, ctx.axes),
+                     list(zip(nodes, placed, edges)), work=work)
     for node, shape in zip(nodes, shapes) if shading else ():
         mesh = node.mesh
         assert mesh is not None
@@ -316,24 +360,47 @@ def _data_shape(node: Node, writer: MaWriter) -> NodeBlock:
     return writer.create_node("mesh", orig, node.maya_name).set(".io", True)
 
 
-def _fill_shape(shape: NodeBlock, node: Node, axes: Axes) -> None:
-    """The mesh shape's attribute lines (points, edges, normals, UVs, colours, faces).
-    A pure function of the node, as :meth:`MaWriter.fill_each` wants."""
+class _Placement:
+    """How a mesh goes to its node's local space: the matrix, the kept triangles (corners
+    in output order) and their smoothing groups; ``per_face`` does the same to any
+    per-face array."""
+
+    __slots__ = ("to_local", "valid", "every", "swap", "tris", "smoothing")
+
+    def __init__(self, to_local: np.ndarray, valid: np.ndarray, swap: bool,
+                 faces: np.ndarray, smoothing: np.ndarray) -> None:
+        self.to_local = to_local
+        self.valid = valid
+        self.every = bool(valid.all())
+        self.swap = swap
+        self.tris = self.per_face(faces)
+        self.smoothing = smoothing if self.every else smoothing[valid]
+
+    def per_face(self, a: np.ndarray) -> np.ndarray:
+        """Kept faces, corners in output order (an identity is skipped: no copy)."""
+        a = a if self.every else a[self.valid]
+        return a[:, _SWAPPED] if self.swap else a
+
+
+def _placement(node: Node, axes: Axes) -> _Placement:
     mesh = node.mesh
     assert mesh is not None
     to_local = np.linalg.inv(node.world) @ axes.frame_inv(node.native_axes)
-    points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
     swap = bool(np.linalg.det(to_local[:3, :3]) < 0)  # node.mirrored, from the inverse
-    every = bool(mesh.face_valid.all())
+    return _Placement(to_local, mesh.face_valid, swap, mesh.faces, mesh.smoothing)
 
-    def per_face(a: np.ndarray) -> np.ndarray:
-        """Kept faces, corners in output order (an identity is skipped: no copy)."""
-        a = a if every else a[mesh.face_valid]
-        return a[:, _SWAPPED] if swap else a
 
-    tris = per_face(mesh.faces)
-    edges, signed, soft = edge_table(tris, len(points), mesh.smoothing if every
-                                     else mesh.smoothing[mesh.face_valid])
+def _fill_shape(shape: NodeBlock, node: Node, placed: _Placement,
+                edge_info: EdgeTable | None, axes: Axes) -> None:
+    """The mesh shape's attribute lines (points, edges, normals, UVs, colours, faces).
+    A pure function of its arguments, as :meth:`MaWriter.fill_each` wants: the node, its
+    mesh placed in local space (:func:`_placement`) and its :func:`edge_table` (None:
+    computed here)."""
+    mesh = node.mesh
+    assert mesh is not None
+    to_local, tris, per_face = placed.to_local, placed.tris, placed.per_face
+    points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
+    edges, signed, soft = edge_info or edge_table(tris, len(points), placed.smoothing)
 
     shape.set(".v", keyable=False)
     uv_faces: list[tuple[int, np.ndarray]] = []
@@ -354,7 +421,10 @@ def _fill_shape(shape: NodeBlock, node: Node, axes: Axes) -> None:
         shape.set_string(".ccls", mesh.color_sets[0].name)
         shape.set(".dcol", True)
     shape.set_array(".vt", points)
-    shape.set_array(".ed", np.column_stack([edges, soft]), integer=True)
+    ed = np.empty((len(edges), 3), dtype=np.int64)  # (np.column_stack costs more, per mesh)
+    ed[:, :2] = edges
+    ed[:, 2] = soft
+    shape.set_array(".ed", ed, integer=True)
     if mesh.normals is not None:
         normals = axes.vectors_to_local(per_face(mesh.normals).reshape(-1, 3),
                                         node.native_axes)
@@ -364,8 +434,9 @@ def _fill_shape(shape: NodeBlock, node: Node, axes: Axes) -> None:
         # Unit length to the file's precision: written as the file has them (exact file
         # values, and a few thousand distinct numbers that format fast); others scaled.
         unit = ok & (np.abs(length - 1.0) <= 1e-3)
-        normals = np.where(unit, normals,
-                           np.where(ok, normals / np.where(ok, length, 1), 1e20))
+        if not unit.all():  # (nearly always they all are: then they stay as they are)
+            normals = np.where(unit, normals,
+                               np.where(ok, normals / np.where(ok, length, 1), 1e20))
         shape.set_array(".n", normals, type="float3")
     if len(tris):
         shape.set_data(f".fc[0:{len(tris) - 1}]", "polyFaces",
