@@ -117,6 +117,22 @@ def test_set_each_writes_what_set_writes_row_by_row(rows: list[list[float]]) -> 
     assert [b.lines for b in many] == [b.lines for b in one]
 
 
+@pytest.mark.parametrize("values", [
+    [0.0, -0.0, 1.0, -5, 123456789.0, 9999999999.0, 7],  # integers plain, -0 as 0
+    [0.1, -2.5e-7, 1e-320, 3.14159265358979, -1e9 - 0.5, np.float64(-0.0)],
+    [1.5e10, 12345678901.0, -2.0**40, 1e14, 0.25, -1e15, 10**30],  # beyond the one-call range
+    [True, 0.5, 1],  # a boolean is written yes/no
+    [-0.0, 0.1] * 40 + [3],  # a skin's weight list: the numpy-checked path
+    [0.1] * 80 + [1e12],
+])
+def test_set_of_many_numbers_writes_what_formatting_each_value_writes(values: list) -> None:
+    w = MaWriter("x")
+    block = w.create_node("skinCluster", "sc")
+    block.set(".wl[0:9].w", *values)
+    expected = " ".join(mel.boolean(v) if isinstance(v, bool) else mel.number(v) for v in values)
+    assert block.lines == [f'\tsetAttr ".wl[0:9].w" {expected};']
+
+
 def test_set_each_reports_non_finite_values_like_set() -> None:
     problems: list[str] = []
     w = MaWriter("x", problem=lambda message, at=None: problems.append(message))

@@ -44,6 +44,34 @@ def _values(values: Iterable[Value]) -> str:
     return " ".join(out)
 
 
+#: The value types :func:`_plain_numbers` formats in one call (no bool: it is written yes/no).
+_PLAIN = frozenset((float, int, np.float64))
+#: Below this many values, Python's own min/max/sum check them faster than numpy.
+_NUMPY_CHECK_MIN = 64
+
+
+def _plain_numbers(values: Sequence[Value]) -> str | None:
+    """``_values(values)``, formatted in one call, when every value is a float or an int,
+    finite and below 1e10 in magnitude: there ``%.10g`` of ``v + 0.0`` is what
+    :func:`mel.number` writes (integers plain, -0 as 0). None otherwise (booleans, text,
+    NaN, big values): the caller formats value by value, as before."""
+    if not set(map(type, values)) <= _PLAIN:
+        return None
+    if len(values) >= _NUMPY_CHECK_MIN:
+        arr = np.array(values, dtype=np.float64)
+        if not (np.isfinite(arr).all() and np.abs(arr).max() < 1e10):
+            return None
+        return mel.numbers(arr)
+    # A NaN or infinity makes the sum non-finite; so may finite values, which then take
+    # the slow path (the same text).
+    try:
+        if not (math.isfinite(sum(values)) and -1e10 < min(values) and max(values) < 1e10):
+            return None
+    except OverflowError:  # (an int too big for a float)
+        return None
+    return ("%.10g " * len(values) % tuple([v + 0.0 for v in values]))[:-1]
+
+
 @functools.lru_cache(maxsize=256)  # "double3", "float3", ... on every node
 def _typed(type_name: str) -> str:
     return f" -type {mel.quote(type_name)}"
@@ -123,6 +151,10 @@ class NodeBlock:
         typed = _typed(type) if type else ""
         if not values:
             self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed};')
+            return self
+        text = _plain_numbers(values)
+        if text is not None:
+            self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed} {text};')
             return self
         try:
             text = _values(values)
