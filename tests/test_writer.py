@@ -133,6 +133,44 @@ def test_set_of_many_numbers_writes_what_formatting_each_value_writes(values: li
     assert block.lines == [f'\tsetAttr ".wl[0:9].w" {expected};']
 
 
+def test_bulk_curve_calls_write_what_one_call_per_curve_writes() -> None:
+    """create_each + set_array_each + connect_each: the text of create_node, set_array and
+    connect for each node, in the same order (tables of several key counts and widths, a
+    -0, an empty one, one too big to batch, a repeated connection)."""
+    rng = np.random.default_rng(3)
+    tables = [np.stack([np.arange(n) * 2.0, rng.normal(size=n) * 100], 1) for n in (3, 1, 7, 3)]
+    tables[0][1, 1] = -0.0
+    tables += [np.zeros((0, 2)), rng.normal(size=(3000, 2)), np.arange(9.0).reshape(3, 3)]
+    types = ["animCurveTL", "animCurveTA", "animCurveTU"] * 2 + ["animCurveTL"]
+    names = [f"c{i}" for i in range(len(tables))]
+    plugs = [f"n{i // 2}.tx" for i in range(len(tables))]
+    one, many = MaWriter("x"), MaWriter("x")
+    for t, name, table, plug in zip(types, names, tables, plugs):
+        one.create_node(t, name).set(".tan", 2).set_array(".ktv", table)
+        one.connect(f"{name}.o", plug)
+    one.connect("c0.o", "n0.tx")
+    blocks = many.create_each(types, names)
+    for block in blocks:
+        block.set(".tan", 2)
+    NodeBlock.set_array_each(blocks, ".ktv", tables)
+    many.connect_each([f"{n}.o" for n in names] + ["c0.o"], plugs + ["n0.tx"])
+    with pytest.raises(ValueError):
+        many.create_each(["animCurveTL"], ["c1"])  # created twice
+    with pytest.raises(ValueError):
+        many.create_each(["animCurveTL"], ['x";system("y'])
+    assert many.render() == one.render()
+
+
+def test_set_array_each_reports_non_finite_values_like_set_array() -> None:
+    problems: list[str] = []
+    w = MaWriter("x", problem=lambda message, at=None: problems.append(message))
+    blocks = w.create_each(["animCurveTL"] * 2, ["a", "b"])
+    NodeBlock.set_array_each(blocks, ".ktv", [np.array([[0.0, np.inf]]), np.array([[1.0, 2.0]])])
+    assert [str(line) for b in blocks for line in b.lines] == [
+        '\tsetAttr -s 1 ".ktv[0:0]"\n\t\t0 0;', '\tsetAttr -s 1 ".ktv[0:0]"\n\t\t1 2;']
+    assert len(problems) == 1 and "a.ktv" in problems[0]
+
+
 def test_set_each_reports_non_finite_values_like_set() -> None:
     problems: list[str] = []
     w = MaWriter("x", problem=lambda message, at=None: problems.append(message))

@@ -182,6 +182,47 @@ class NodeBlock:
         for block, text in zip(blocks, mel.number_rows(arr)):
             block.lines.append(f"{head}{text};")
 
+    @staticmethod
+    def set_array_each(blocks: Sequence[NodeBlock], attr: str, tables: Sequence[np.ndarray],
+                       integer: bool = False) -> None:
+        """``blocks[i].set_array(attr, tables[i], integer=integer)`` for every i, the small
+        tables formatted together now, in one call per row width (thousands of animation
+        curves' keys): the same text. Big tables, and every table when one holds NaN or
+        infinity (reported as usual), take the ``set_array`` path."""
+        base = mel.check_attr(attr)
+        small: dict[int, list[tuple[NodeBlock, np.ndarray]]] = {}
+        for block, table in zip(blocks, tables):
+            arr = np.asarray(table)
+            n = len(arr)
+            if not n:
+                continue
+            if arr.size > tuning.BATCH_FORMAT_MAX_VALUES or arr.ndim != 2:
+                block.set_array(attr, arr, integer=integer)
+                continue
+            small.setdefault(arr.shape[1], []).append((block, arr))
+        cell = "%d" if integer else "%.10g"
+        for width, group in small.items():
+            stacked = np.concatenate([arr for _, arr in group])
+            if not integer and not np.isfinite(stacked).all():
+                for block, arr in group:
+                    block.set_array(attr, arr, integer=integer)
+                continue
+            # One format string for every line of the group (each whole line's pattern
+            # made once per key count), filled in one call and cut at the \x00s.
+            row = " ".join([cell] * width)
+            patterns: dict[int, str] = {}
+            for _, arr in group:
+                n = len(arr)
+                if n not in patterns:
+                    patterns[n] = (f'\tsetAttr -s {n} "{base}[0:{n - 1}]"\n\t\t'
+                                   + "\n\t\t".join([row] * n) + ";")
+            flat = stacked.astype(np.int64 if integer else np.float64).ravel()
+            if not integer:
+                flat = flat + 0.0  # -0.0 -> 0.0
+            text = "\x00".join([patterns[len(arr)] for _, arr in group]) % tuple(flat.tolist())
+            for (block, _), line in zip(group, text.split("\x00")):
+                block.lines.append(line)
+
     def set_string(self, attr: str, text: str) -> NodeBlock:
         """``setAttr "attr" -type "string" "text";`` with ``text`` quoted for MEL."""
         self.lines.append(f'\tsetAttr "{mel.check_attr(attr)}" -type "string" {mel.quote(text)};')
@@ -413,6 +454,24 @@ class MaWriter:
         (self._dag if is_dag else self._dg)[name] = block
         return block
 
+    def create_each(self, node_types: Sequence[str], names: Sequence[str]) -> list[NodeBlock]:
+        """``create_node(node_types[i], names[i])`` for every i: many dependency nodes
+        (animation curves) in one call, checked the same way, in order."""
+        if len(node_types) != len(names):
+            raise ValueError("create_each needs one node type per name")
+        dg, dag, problem = self._dg, self._dag, self._problem
+        blocks = []
+        for node_type, name in zip(node_types, names):
+            _check_type(node_type)
+            mel.check_name(name)
+            if name in dg or name in dag:
+                raise ValueError(f"node {name!r} created twice")
+            block = dg[name] = NodeBlock(f'createNode {node_type} -n "{name}";', name,
+                                         node_type, None)
+            block._problem = problem
+            blocks.append(block)
+        return blocks
+
     def node(self, name: str) -> NodeBlock:
         """The block of a node created earlier (to add attributes from another plugin)."""
         block = self._dag.get(name) or self._dg.get(name)
@@ -531,6 +590,18 @@ class MaWriter:
         na = " -na" if next_available else ""
         self._connections.append(
             f'connectAttr "{mel.check_plug(src)}" "{mel.check_plug(dst)}"{na};')
+
+    def connect_each(self, sources: Sequence[str], destinations: Sequence[str]) -> None:
+        """``connect(sources[i], destinations[i])`` for every i, in order."""
+        if len(sources) != len(destinations):
+            raise ValueError("connect_each needs one destination per source")
+        connected, lines = self._connected, self._connections
+        for src, dst in zip(sources, destinations):
+            key = (src, dst)
+            if key in connected:
+                continue
+            connected.add(key)
+            lines.append(f'connectAttr "{mel.check_plug(src)}" "{mel.check_plug(dst)}";')
 
     def relationship(self, kind: str, node: str, *plugs: str) -> None:
         """``relationship "link" "node" "plug"...;`` (light linking)."""

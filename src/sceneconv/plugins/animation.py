@@ -40,7 +40,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
-                              Node, Scene, decompose_arrays, decompose_stack, euler_xyz,
+                              Node, NodeBlock, Scene, decompose_arrays, decompose_stack, euler_xyz,
                               distinct, hookimpl, parse_rows)
 from sceneconv.plugins import animation_joints as aj
 from sceneconv.plugins import animation_math as am
@@ -494,19 +494,18 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     curves = ctx.state.get("animation", ())
-    for curve in curves:
-        block = writer.create_node(curve.node_type, curve.name)
+    # In bulk (a scene of thousands of animated objects has tens of thousands of curves);
+    # the lines and their order are those of one create_node/set/set_array/connect each.
+    blocks = writer.create_each([c.node_type for c in curves], [c.name for c in curves])
+    for block, curve in zip(blocks, curves):
+        block.set(".tan", 5 if curve.stepped else 2)
+        block.set(".wgt", False)
+    NodeBlock.set_array_each(blocks, ".ktv", [c.keys for c in curves])
+    for block, curve in zip(blocks, curves):
         if curve.stepped:
-            block.set(".tan", 5)
-            block.set(".wgt", False)
-            block.set_array(".ktv", curve.keys)
             codes = np.full(len(curve.keys), 5)
             block.set_array(".kit", codes, integer=True)
             block.set_array(".kot", codes, integer=True)
-        else:
-            block.set(".tan", 2)
-            block.set(".wgt", False)
-            block.set_array(".ktv", curve.keys)
-        writer.connect(f"{curve.name}.o", curve.plug)
+    writer.connect_each([f"{c.name}.o" for c in curves], [c.plug for c in curves])
     if curves:
         ctx.report.count("animation curves", len(curves))
