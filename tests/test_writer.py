@@ -140,8 +140,11 @@ def test_bulk_curve_calls_write_what_one_call_per_curve_writes() -> None:
     rng = np.random.default_rng(3)
     tables = [np.stack([np.arange(n) * 2.0, rng.normal(size=n) * 100], 1) for n in (3, 1, 7, 3)]
     tables[0][1, 1] = -0.0
+    whole = np.stack([np.arange(80) - 40.0, rng.normal(size=80)], 1)  # frames: looked up
+    whole[40, 0] = -0.0
+    tables.append(whole)
     tables += [np.zeros((0, 2)), rng.normal(size=(3000, 2)), np.arange(9.0).reshape(3, 3)]
-    types = ["animCurveTL", "animCurveTA", "animCurveTU"] * 2 + ["animCurveTL"]
+    types = ["animCurveTL", "animCurveTA", "animCurveTU"] * 2 + ["animCurveTL"] * 2
     names = [f"c{i}" for i in range(len(tables))]
     plugs = [f"n{i // 2}.tx" for i in range(len(tables))]
     one, many = MaWriter("x"), MaWriter("x")

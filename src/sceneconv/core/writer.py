@@ -102,6 +102,29 @@ def _check_type(node_type: str) -> str:
     return node_type
 
 
+def _column_texts(table: np.ndarray, integer: bool) -> tuple[list[np.ndarray | None], list]:
+    """The values of an (N, width) table, row by row, for one ``%`` call: a float column
+    of small whole numbers (animation keys' frames) as their looked-up texts (``str(k)``,
+    what ``%.10g`` writes for them), the others as numbers. Per column, the texts or
+    None (a column formatted by ``%``)."""
+    if integer:
+        return [None] * table.shape[1], table.astype(np.int64).ravel().tolist()
+    flat = table.astype(np.float64) + 0.0  # -0.0 -> 0.0
+    texts: list[np.ndarray | None] = []
+    for c in range(flat.shape[1]):
+        col = flat[:, c]
+        found = None
+        if len(col) >= 64 and (col == np.rint(col)).all() and np.abs(col).max() < 1 << 15:
+            found = mel.integer_cells(col.astype(np.int64))
+        texts.append(None if found is None else found.texts[found.index])
+    if all(t is None for t in texts):
+        return texts, flat.ravel().tolist()
+    out = np.empty(flat.shape, dtype=object)
+    for c, t in enumerate(texts):
+        out[:, c] = flat[:, c].tolist() if t is None else t
+    return texts, out.ravel().tolist()
+
+
 class NodeBlock:
     """The ``createNode`` (or ``select -ne``) statement of one node and its attribute lines.
 
@@ -209,17 +232,15 @@ class NodeBlock:
                 continue
             # One format string for every line of the group (each whole line's pattern
             # made once per key count), filled in one call and cut at the \x00s.
-            row = " ".join([cell] * width)
+            cells, values = _column_texts(stacked, integer)
+            row = " ".join(cell if c is None else "%s" for c in cells)
             patterns: dict[int, str] = {}
             for _, arr in group:
                 n = len(arr)
                 if n not in patterns:
                     patterns[n] = (f'\tsetAttr -s {n} "{base}[0:{n - 1}]"\n\t\t'
                                    + "\n\t\t".join([row] * n) + ";")
-            flat = stacked.astype(np.int64 if integer else np.float64).ravel()
-            if not integer:
-                flat = flat + 0.0  # -0.0 -> 0.0
-            text = "\x00".join([patterns[len(arr)] for _, arr in group]) % tuple(flat.tolist())
+            text = "\x00".join([patterns[len(arr)] for _, arr in group]) % tuple(values)
             for (block, _), line in zip(group, text.split("\x00")):
                 block.lines.append(line)
 
