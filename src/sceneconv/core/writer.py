@@ -44,6 +44,34 @@ def _values(values: Iterable[Value]) -> str:
     return " ".join(out)
 
 
+#: The value types :func:`_plain_numbers` formats in one call (no bool: it is written yes/no).
+_PLAIN = frozenset((float, int, np.float64))
+#: Below this many values, Python's own min/max/sum check them faster than numpy.
+_NUMPY_CHECK_MIN = 64
+
+
+def _plain_numbers(values: Sequence[Value]) -> str | None:
+    """``_values(values)``, formatted in one call, when every value is a float or an int,
+    finite and below 1e10 in magnitude: there ``%.10g`` of ``v + 0.0`` is what
+    :func:`mel.number` writes (integers plain, -0 as 0). None otherwise (booleans, text,
+    NaN, big values): the caller formats value by value, as before."""
+    if not set(map(type, values)) <= _PLAIN:
+        return None
+    if len(values) >= _NUMPY_CHECK_MIN:
+        arr = np.array(values, dtype=np.float64)
+        if not (np.isfinite(arr).all() and np.abs(arr).max() < 1e10):
+            return None
+        return mel.numbers(arr)
+    # A NaN or infinity makes the sum non-finite; so may finite values, which then take
+    # the slow path (the same text).
+    try:
+        if not (math.isfinite(sum(values)) and -1e10 < min(values) and max(values) < 1e10):
+            return None
+    except OverflowError:  # (an int too big for a float)
+        return None
+    return ("%.10g " * len(values) % tuple([v + 0.0 for v in values]))[:-1]
+
+
 @functools.lru_cache(maxsize=256)  # "double3", "float3", ... on every node
 def _typed(type_name: str) -> str:
     return f" -type {mel.quote(type_name)}"
@@ -72,6 +100,29 @@ def _check_type(node_type: str) -> str:
     if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", node_type):
         raise ValueError(f"illegal node type {node_type!r}")
     return node_type
+
+
+def _column_texts(table: np.ndarray, integer: bool) -> tuple[list[np.ndarray | None], list]:
+    """The values of an (N, width) table, row by row, for one ``%`` call: a float column
+    of small whole numbers (animation keys' frames) as their looked-up texts (``str(k)``,
+    what ``%.10g`` writes for them), the others as numbers. Per column, the texts or
+    None (a column formatted by ``%``)."""
+    if integer:
+        return [None] * table.shape[1], table.astype(np.int64).ravel().tolist()
+    flat = table.astype(np.float64) + 0.0  # -0.0 -> 0.0
+    texts: list[np.ndarray | None] = []
+    for c in range(flat.shape[1]):
+        col = flat[:, c]
+        found = None
+        if len(col) >= 64 and (col == np.rint(col)).all() and np.abs(col).max() < 1 << 15:
+            found = mel.integer_cells(col.astype(np.int64))
+        texts.append(None if found is None else found.texts[found.index])
+    if all(t is None for t in texts):
+        return texts, flat.ravel().tolist()
+    out = np.empty(flat.shape, dtype=object)
+    for c, t in enumerate(texts):
+        out[:, c] = flat[:, c].tolist() if t is None else t
+    return texts, out.ravel().tolist()
 
 
 class NodeBlock:
@@ -124,6 +175,10 @@ class NodeBlock:
         if not values:
             self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed};')
             return self
+        text = _plain_numbers(values)
+        if text is not None:
+            self.lines.append(f'\tsetAttr{flags} "{mel.check_attr(attr)}"{typed} {text};')
+            return self
         try:
             text = _values(values)
         except mel.NonFiniteError:
@@ -149,6 +204,45 @@ class NodeBlock:
         head = f'\tsetAttr "{mel.check_attr(attr)}"{_typed(type) if type else ""} '
         for block, text in zip(blocks, mel.number_rows(arr)):
             block.lines.append(f"{head}{text};")
+
+    @staticmethod
+    def set_array_each(blocks: Sequence[NodeBlock], attr: str, tables: Sequence[np.ndarray],
+                       integer: bool = False) -> None:
+        """``blocks[i].set_array(attr, tables[i], integer=integer)`` for every i, the small
+        tables formatted together now, in one call per row width (thousands of animation
+        curves' keys): the same text. Big tables, and every table when one holds NaN or
+        infinity (reported as usual), take the ``set_array`` path."""
+        base = mel.check_attr(attr)
+        small: dict[int, list[tuple[NodeBlock, np.ndarray]]] = {}
+        for block, table in zip(blocks, tables):
+            arr = np.asarray(table)
+            n = len(arr)
+            if not n:
+                continue
+            if arr.size > tuning.BATCH_FORMAT_MAX_VALUES or arr.ndim != 2:
+                block.set_array(attr, arr, integer=integer)
+                continue
+            small.setdefault(arr.shape[1], []).append((block, arr))
+        cell = "%d" if integer else "%.10g"
+        for width, group in small.items():
+            stacked = np.concatenate([arr for _, arr in group])
+            if not integer and not np.isfinite(stacked).all():
+                for block, arr in group:
+                    block.set_array(attr, arr, integer=integer)
+                continue
+            # One format string for every line of the group (each whole line's pattern
+            # made once per key count), filled in one call and cut at the \x00s.
+            cells, values = _column_texts(stacked, integer)
+            row = " ".join(cell if c is None else "%s" for c in cells)
+            patterns: dict[int, str] = {}
+            for _, arr in group:
+                n = len(arr)
+                if n not in patterns:
+                    patterns[n] = (f'\tsetAttr -s {n} "{base}[0:{n - 1}]"\n\t\t'
+                                   + "\n\t\t".join([row] * n) + ";")
+            text = "\x00".join([patterns[len(arr)] for _, arr in group]) % tuple(values)
+            for (block, _), line in zip(group, text.split("\x00")):
+                block.lines.append(line)
 
     def set_string(self, attr: str, text: str) -> NodeBlock:
         """``setAttr "attr" -type "string" "text";`` with ``text`` quoted for MEL."""
@@ -394,6 +488,24 @@ class MaWriter:
         (self._dag if is_dag else self._dg)[name] = block
         return block
 
+    def create_each(self, node_types: Sequence[str], names: Sequence[str]) -> list[NodeBlock]:
+        """``create_node(node_types[i], names[i])`` for every i: many dependency nodes
+        (animation curves) in one call, checked the same way, in order."""
+        if len(node_types) != len(names):
+            raise ValueError("create_each needs one node type per name")
+        dg, dag, problem = self._dg, self._dag, self._problem
+        blocks = []
+        for node_type, name in zip(node_types, names):
+            _check_type(node_type)
+            mel.check_name(name)
+            if name in dg or name in dag:
+                raise ValueError(f"node {name!r} created twice")
+            block = dg[name] = NodeBlock(f'createNode {node_type} -n "{name}";', name,
+                                         node_type, None)
+            block._problem = problem
+            blocks.append(block)
+        return blocks
+
     def node(self, name: str) -> NodeBlock:
         """The block of a node created earlier (to add attributes from another plugin)."""
         block = self._dag.get(name) or self._dg.get(name)
@@ -512,6 +624,18 @@ class MaWriter:
         na = " -na" if next_available else ""
         self._connections.append(
             f'connectAttr "{mel.check_plug(src)}" "{mel.check_plug(dst)}"{na};')
+
+    def connect_each(self, sources: Sequence[str], destinations: Sequence[str]) -> None:
+        """``connect(sources[i], destinations[i])`` for every i, in order."""
+        if len(sources) != len(destinations):
+            raise ValueError("connect_each needs one destination per source")
+        connected, lines = self._connected, self._connections
+        for src, dst in zip(sources, destinations):
+            key = (src, dst)
+            if key in connected:
+                continue
+            connected.add(key)
+            lines.append(f'connectAttr "{mel.check_plug(src)}" "{mel.check_plug(dst)}";')
 
     def relationship(self, kind: str, node: str, *plugs: str) -> None:
         """``relationship "link" "node" "plug"...;`` (light linking)."""
