@@ -36,15 +36,23 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Node, Scene, decompose_arrays, decompose_stack, euler_xyz,
                               distinct, hookimpl, parse_rows)
-from sceneconv.plugins import animation_joints as aj
-from sceneconv.plugins import animation_math as am
-from sceneconv.plugins.animation_eval import Evaluated, finish_tracks, local_matrices
+from sceneconv.plugins._lazy import lazy
+
+if TYPE_CHECKING:
+    from sceneconv.plugins import animation_eval as ae
+    from sceneconv.plugins import animation_joints as aj
+    from sceneconv.plugins import animation_math as am
+else:  # imported when a scene has animation (a static file's conversion needs none of them)
+    ae = lazy("sceneconv.plugins.animation_eval", __name__, "ae")
+    aj = lazy("sceneconv.plugins.animation_joints", __name__, "aj")
+    am = lazy("sceneconv.plugins.animation_math", __name__, "am")
 
 # controller block -> (channel, interpolation, row keyword, numbers per row, bulk?)
 CONTROLLERS: dict[str, tuple[str, str, str, int, bool]] = {
@@ -342,8 +350,8 @@ def _channels(nodes: list[Node], times: list[np.ndarray], ctx: ConvertContext,
     native = np.array([n.native_axes for n in nodes])
     parent_native = np.array([-1 if n.parent is None else int(n.parent.native_axes)
                               for n in nodes])
-    evaluated = Evaluated(nodes, times)  # the tracks at every row, for both poses below
-    local = ctx.axes.local_many(local_matrices(nodes, times, start, evaluated=evaluated),
+    evaluated = ae.Evaluated(nodes, times)  # the tracks at every row, for both poses below
+    local = ctx.axes.local_many(ae.local_matrices(nodes, times, start, evaluated=evaluated),
                                 np.repeat(native, counts), np.repeat(parent_native, counts))
     static = ctx.axes.local_many(np.stack([n.local_max() for n in nodes]), native, parent_native)
     st_t, st_r, st_s, st_sh = decompose_arrays(static)
@@ -357,8 +365,8 @@ def _channels(nodes: list[Node], times: list[np.ndarray], ctx: ConvertContext,
                            np.repeat(st_sh, counts, axis=0))
         written[rows] = 0.0
         if exact_joints:
-            source = local_matrices(nodes, times, start,
-                                    np.stack([aj.source_local(n) for n in nodes]), evaluated)
+            source = ae.local_matrices(nodes, times, start,
+                                       np.stack([aj.source_local(n) for n in nodes]), evaluated)
             aj.exact_translates(nodes, offsets, times, source, t, rot, scale, written, ctx)
         st_r = _relative_to_orient(joint, counts, static, rot, st_r)
     euler = euler_xyz(rot)
@@ -457,8 +465,9 @@ def _visibility_curve(node: Node, ctx: ConvertContext) -> Curve | None:
 @hookimpl
 def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     bake = bool(ctx.options.get("bake_animation", False))
-    finish_tracks([t for node in scene.nodes
-                   for t in node.extras.get("animation.tracks", {}).values()])
+    tracks = [t for node in scene.nodes for t in node.extras.get("animation.tracks", {}).values()]
+    if tracks:
+        ae.finish_tracks(tracks)
     sampled = _sampled(scene)
     step = sample_step(sampled)
     if step is not None:

@@ -23,12 +23,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sceneconv.plugin import hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node, MaWriter
-from sceneconv.plugins._lightcam import (aim_drives_rotation, animated, changes, emit_aim,
-                                         emit_curve, store_settings)
+from sceneconv.plugins._lazy import lazy
+
+if TYPE_CHECKING:
+    from sceneconv.plugins import _lightcam as lc
+else:  # imported when a scene has a camera or a light
+    lc = lazy("sceneconv.plugins._lightcam", __name__, "lc")
 
 #: Film aperture written on every camera: 36 x 24 mm (Maya's default 35mm full aperture,
 #: and Max's default aperture width of 36 mm), in inches.
@@ -105,7 +110,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
                            code="camera.bad-fov")
             fov = clamped
         s = replace(s, fov=fov)
-    elif not animated(ctx):
+    elif not lc.animated(ctx):
         ctx.problem(f"camera {node.name!r} has no CAMERA_FOV; using 45 degrees", block,
                     code="camera.no-fov")
     for key, kw in (("tdist", "CAMERA_TDIST"), ("hither", "CAMERA_HITHER"), ("yon", "CAMERA_YON")):
@@ -119,7 +124,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
         ctx.problem(f"camera {node.name!r}: CAMERA_YON is not beyond CAMERA_HITHER;"
                        " clip planes ignored", block, code="camera.bad-clip-planes")
         s = replace(s, hither=None, yon=None)
-    store_settings(node, "camera", s, block, ctx)
+    lc.store_settings(node, "camera", s, block, ctx)
 
 
 @hookimpl
@@ -161,10 +166,10 @@ def _emit_camera(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     shape.set_string(".hc", "viewSet -p %camera")
     _emit_keys(node, writer, ctx)
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
-    if node.target is not None and aim_drives_rotation(node):
+    if node.target is not None and lc.aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
         node.extras["camera.aim_constraint"] = constraint
-        emit_aim(node, constraint, writer, ctx)
+        lc.emit_aim(node, constraint, writer, ctx)
     ctx.report.count("cameras_written")
 
 
@@ -189,7 +194,7 @@ def _emit_keys(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
         channels.append(("animCurveTL", "farClipPlane", ".fcp",
                          np.array([k.yon for k in keys], dtype=np.float64)))
     for curve_type, long_name, attr, values in channels:
-        if changes(values):
+        if lc.changes(values):
             name = ctx.names.claim(f"{node.shape_name}_{long_name}")
-            emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
+            lc.emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
             ctx.report.count("camera_curves")

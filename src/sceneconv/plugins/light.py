@@ -33,12 +33,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sceneconv.plugin import hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node, MaWriter
-from sceneconv.plugins._lightcam import (aim_drives_rotation, changes, emit_aim, emit_curve,
-                                         store_settings)
+from sceneconv.plugins._lazy import lazy
+
+if TYPE_CHECKING:
+    from sceneconv.plugins import _lightcam as lc
+else:  # imported when a scene has a camera or a light
+    lc = lazy("sceneconv.plugins._lightcam", __name__, "lc")
 
 MAYA_TYPES = {"Omni": "pointLight", "Target": "spotLight", "Free": "spotLight",
               "Directional": "directionalLight"}
@@ -140,7 +145,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
             c = block.child(kw)
             if c is not None:
                 ctx.unhandled(c)
-    store_settings(node, "light", s, block, ctx)
+    lc.store_settings(node, "light", s, block, ctx)
 
 
 def _maya_type(node: Node, s: LightSettings, ctx: ConvertContext) -> str:
@@ -232,10 +237,10 @@ def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     writer.connect(f"{node.shape_name}.ltd", ":lightList1.l", next_available=True)
     writer.connect(f"{node.maya_name}.iog", ":defaultLightSet.dsm", next_available=True)
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
-    if node.target is not None and aim_drives_rotation(node):
+    if node.target is not None and lc.aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
         node.extras["light.aim_constraint"] = constraint
-        emit_aim(node, constraint, writer, ctx)
+        lc.emit_aim(node, constraint, writer, ctx)
     ctx.report.count("lights_written")
 
 
@@ -260,7 +265,7 @@ def _emit_keys(node: Node, maya: str, writer: MaWriter, ctx: ConvertContext) -> 
         channels += [("animCurveTA", "coneAngle", ".ca", cones[:, 0]),
                      ("animCurveTA", "penumbraAngle", ".pa", cones[:, 1])]
     for curve_type, long_name, attr, values in channels:
-        if changes(values):
+        if lc.changes(values):
             name = ctx.names.claim(f"{node.shape_name}_{long_name}")
-            emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
+            lc.emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
             ctx.report.count("light_curves")

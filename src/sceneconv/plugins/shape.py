@@ -18,13 +18,20 @@ animation plugins' work, as for any object: this plugin only adds the curve shap
 from __future__ import annotations
 
 import argparse
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Scene, by_index, finite_or_zero, hookimpl, mel)
 from sceneconv.plugins._counts import declared_count
-from sceneconv.plugins._cubic import Curve, cubic_through, polyline
+from sceneconv.plugins._lazy import lazy
+
+if TYPE_CHECKING:
+    from sceneconv.plugins import _cubic as fit
+    from sceneconv.plugins._cubic import Curve
+else:  # the curve fitter: imported when a scene has a spline
+    fit = lazy("sceneconv.plugins._cubic", __name__, "fit")
 
 _ROWS = ("SHAPE_VERTEX_KNOT", "SHAPE_VERTEX_INTERP")
 
@@ -128,9 +135,9 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
             points = line.points @ to_local[:3, :3] + to_local[3, :3]
             curve = None
             if cubic:
-                curve = cubic_through(points[line.knots], line.closed)
+                curve = fit.cubic_through(points[line.knots], line.closed)
             if curve is None:  # linear, or too few knots for a cubic: every point
-                curve = polyline(points, line.closed)
+                curve = fit.polyline(points, line.closed)
             shape = writer.create_node("nurbsCurve", name, node.maya_name)
             shape.set(".v", keyable=False)
             shape.set_data(".cc", "nurbsCurve", _curve_data(curve))
