@@ -113,9 +113,11 @@ cli.run()
 
 #: What converting one small file needs none of: the batch's worker pool and the Dask farm,
 #: the read-ahead helper process (multiprocessing, and threading for its check), the
-#: .ma reader of --check, the renderer of --preview, rich (nothing to style or draw).
+#: .ma reader of --check, the renderer of --preview, rich (nothing to style or draw), the
+#: read-ahead module.
 NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "threading", "dask", "distributed",
                         "sceneconv.batch.farm", "sceneconv.batch.manifest", "sceneconv.maya",
+                        "sceneconv.core.readahead",
                         "sceneconv.preview", "PIL", "rich")
 
 
@@ -189,6 +191,7 @@ def test_a_big_file_loads_the_read_ahead_process(tmp_path):
     code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "grid.ma"))
     assert code == 0 and f"{faces} faces" in err
     assert "multiprocessing" in after  # (threading too, unless the interpreter's start had it)
+    assert "sceneconv.core.readahead" in after
     code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "one.ma"),
                                "--one-process")
     assert code == 0 and f"{faces} faces" in err

@@ -54,6 +54,8 @@ class Item:
 
 @dataclass(slots=True)
 class Batch:
+    """A batch's items and its totals."""
+
     items: list[Item]
     seconds: float = 0.0
     stopped: int = 0  # the signal that stopped it, 0 if none

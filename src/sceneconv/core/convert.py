@@ -14,7 +14,7 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
-from sceneconv.core import forking, readahead
+from sceneconv.core import forking, tuning
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext, Options
 from sceneconv.core.dispatch import dispatch
@@ -98,6 +98,14 @@ def _raised_in(exc: BaseException, impls: Iterable[Any]) -> str:
     return "?"
 
 
+def _worth_reading_ahead(path: str | Path) -> bool:
+    """Whether ``path`` is big enough for reading it ahead in a child to pay."""
+    try:
+        return os.path.getsize(path) >= tuning.READ_AHEAD_MIN_BYTES
+    except OSError:
+        return False  # the reader reports it
+
+
 def read_scene(
     path: str | Path,
     pm: SceneconvPluginManager | None = None,
@@ -123,8 +131,10 @@ def read_scene(
     blocks: Iterable[Block]
     # (The file's size first: a small file's conversion never asks forking.available(),
     # whose answer costs an import of threading.)
-    if opts.parallel is not False and (opts.parallel or readahead.worth_it(path)) and (
+    if opts.parallel is not False and (opts.parallel or _worth_reading_ahead(path)) and (
             forking.available()):
+        from sceneconv.core import readahead  # (a small file's conversion needs none of it)
+
         blocks = ctx._ahead = readahead.ReadAhead(path, ctx.problem, registry.grammar,
                                                   registry.parses, position)
     else:

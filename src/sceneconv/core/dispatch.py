@@ -14,19 +14,23 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
 from sceneconv.core.errors import SceneconvError
-from sceneconv.core.readahead import Parses
 from sceneconv.core.reader import Grammar
+
+if TYPE_CHECKING:  # (the read-ahead module is imported only for a big file)
+    from sceneconv.core.readahead import Parses
 
 HandlerFunc = Callable[[Block, ConvertContext], None]
 
 
 @dataclass(frozen=True, slots=True)
 class Handler:
+    """One registered handler of a keyword path."""
+
     path: str
     func: HandlerFunc
     consumes: frozenset[str]

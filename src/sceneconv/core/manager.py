@@ -47,6 +47,8 @@ _ABSENT = object()
 
 @dataclass(slots=True)
 class PluginInfo:
+    """One plugin as ``sceneconv plugins`` lists it."""
+
     name: str
     source: str  # "built-in", the distribution's name, "-p" or "--plugins-dir DIR"
     version: str

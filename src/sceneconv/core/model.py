@@ -19,6 +19,8 @@ import numpy as np
 
 @dataclass(slots=True)
 class SceneInfo:
+    """The ``*SCENE`` block: frame range and speed, ticks per frame, file name, colours."""
+
     first_frame: int = 0
     last_frame: int = 100
     frame_speed: int = 30
@@ -40,6 +42,8 @@ class UVSet:
 
 @dataclass(slots=True)
 class ColorSet:
+    """One vertex-colour set: colours (N, 3) or (N, 4) and per-face corner indices (F, 3)."""
+
     name: str
     colors: np.ndarray  # (N, 3) or (N, 4)
     faces: np.ndarray  # (F, 3) indices into colors (-1 = none)
@@ -55,6 +59,8 @@ class FaceGroup:
 
 @dataclass(slots=True, eq=False)
 class Mesh:
+    """One ``*MESH``: arrays in Max world space and file order, as the plugins read them."""
+
     points: np.ndarray  # (V, 3) Max WORLD space, as the file gives them
     faces: np.ndarray  # (F, 3) vertex indices, file corner order
     face_valid: np.ndarray  # (F,) bool
@@ -130,6 +136,8 @@ class Node:
 
 @dataclass(slots=True, eq=False)
 class Scene:
+    """What the read built: the scene info, the nodes in file order, the materials."""
+
     info: SceneInfo = field(default_factory=SceneInfo)
     nodes: list[Node] = field(default_factory=list)  # file order
     materials: dict[int, Any] = field(default_factory=dict)  # MATERIAL index -> plugin data

@@ -45,14 +45,6 @@ Parse = Callable[..., Any]
 Parses = dict[str, list[tuple[Parse, tuple[Any, ...]]]]
 
 
-def worth_it(path: str | Path) -> bool:
-    """Whether ``path`` is big enough for reading it ahead in a child to pay."""
-    try:
-        return os.path.getsize(path) >= tuning.READ_AHEAD_MIN_BYTES
-    except OSError:
-        return False  # the reader reports it
-
-
 def parse_key(parse: Parse) -> str:
     """A parse's name in ``Block.memo`` (the same in parent and child)."""
     return f"{parse.__module__}.{parse.__qualname__}"

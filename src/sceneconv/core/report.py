@@ -54,6 +54,8 @@ def code_of(message: str) -> str | None:
 
 @dataclass(slots=True)
 class Problem:
+    """One warning or error, with where in the input it is."""
+
     message: str
     path: str
     line: int = 0
@@ -75,6 +77,8 @@ class Problem:
 
 @dataclass(slots=True)
 class Unhandled:
+    """A keyword path no plugin handled: how often, and where first."""
+
     path: str  # keyword path, e.g. "GEOMOBJECT/MESH/MESH_CVERTLIST"
     count: int
     first_line: int
@@ -82,6 +86,8 @@ class Unhandled:
 
 @dataclass(slots=True)
 class ConversionReport:
+    """What one conversion did: output, problems, unhandled keywords, counts, time."""
+
     input: str
     output: str | None = None
     ok: bool = False

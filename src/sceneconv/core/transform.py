@@ -16,6 +16,8 @@ import numpy as np
 
 @dataclass(frozen=True, slots=True)
 class TRS:
+    """A decomposed transform: translate, rotate (degrees, xyz), scale, shear."""
+
     translate: tuple[float, float, float]
     rotate: tuple[float, float, float]  # degrees, rotate order xyz
     scale: tuple[float, float, float]

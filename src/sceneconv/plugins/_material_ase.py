@@ -36,6 +36,8 @@ MAP_KEYS = frozenset({
 
 @dataclass(slots=True)
 class TexMap:
+    """One ``*MAP_*`` block of a material."""
+
     slot: str
     name: str = ""
     cls: str = ""
@@ -64,6 +66,8 @@ class TexMap:
 
 @dataclass(slots=True, eq=False)
 class Material:
+    """One ``*MATERIAL`` or ``*SUBMATERIAL`` as read."""
+
     path: str  # "3" or "3/1" (sub-material 1 of material 3)
     name: str = ""
     cls: str = "Standard"

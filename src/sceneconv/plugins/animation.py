@@ -93,6 +93,8 @@ _SHEAR_MOVE = 1e-6
 
 @dataclass(slots=True)
 class Curve:
+    """One animCurve to write: its node type, keys and the plug it drives."""
+
     name: str
     node_type: str
     keys: np.ndarray  # (K, 2): frame, value
