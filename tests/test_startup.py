@@ -313,6 +313,7 @@ SCENE_HELPERS = {
     "sceneconv.plugins.animation_math": "animation", "sceneconv.plugins.animation_eval":
     "animation", "sceneconv.plugins.animation_joints": "animation",
     "sceneconv.plugins._cubic": "shapes", "sceneconv.plugins._lightcam": "lights_cameras",
+    "sceneconv.plugins._skeleton_skin": "skeleton", "sceneconv.plugins._skeleton_ik": "skeleton",
 }
 
 
@@ -320,7 +321,8 @@ def test_a_static_mesh_imports_no_animation_spline_or_light_helper(tmp_path):
     for src in (GOOD, Path(__file__).parent / "data" / "materials" / "face_materials.ase"):
         code, _, after, err = _run("convert", str(src), "-o", str(tmp_path / "out.ma"))
         assert code == 0, err
-        assert "sceneconv.plugins.animation" in after and "sceneconv.plugins.shape" in after
+        assert {"sceneconv.plugins.animation", "sceneconv.plugins.shape",
+                "sceneconv.plugins.skeleton", "sceneconv.plugins._skeleton_pick"} <= after
         assert sorted(set(SCENE_HELPERS) & after) == [], src.name
 
 
@@ -330,7 +332,9 @@ def test_a_scene_that_needs_a_helper_imports_it(tmp_path):
     data = Path(__file__).parent / "data"
     needs = {"animation/tcb.ase": {"sceneconv.plugins.animation_math",
                                    "sceneconv.plugins.animation_eval"},
-             "skeleton/skinned_chain.ase": {"sceneconv.plugins.animation_joints"},
+             "skeleton/skinned_chain.ase": {"sceneconv.plugins.animation_joints",
+                                            "sceneconv.plugins._skeleton_skin",
+                                            "sceneconv.plugins._skeleton_ik"},
              "shapes/shapes.ase": {"sceneconv.plugins._cubic"},
              "lights_cameras/cameras.ase": {"sceneconv.plugins._lightcam"},
              "lights_cameras/lights.ase": {"sceneconv.plugins._lightcam"}}

@@ -28,10 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sceneconv.plugin import AseSyntaxError, Block, ConvertContext, HandlerRegistry, Node, NodeBlock
-
-FLAGS = {"IK_TERMINATOR": ("maxIkTerminator", "mikt"), "IK_POS_PINNED": ("maxIkPosPinned", "mikp"),
-         "IK_ROT_PINNED": ("maxIkRotPinned", "mikr")}
+from sceneconv.plugin import AseSyntaxError, Block, ConvertContext, Node, NodeBlock
+from sceneconv.plugins.skeleton import IK_FLAGS as FLAGS
 _AXES = "XYZ"
 
 
@@ -45,20 +43,6 @@ class Joint:
     low: list[float] = field(default_factory=lambda: [0.0] * 3)
     high: list[float] = field(default_factory=lambda: [0.0] * 3)
     damping: list[float] = field(default_factory=lambda: [0.0] * 3)
-
-
-def register_handlers(register: HandlerRegistry) -> None:
-    for obj in ("GEOMOBJECT", "HELPEROBJECT"):
-        for flag in FLAGS:
-            register(f"{obj}/{flag}", _flag)
-        register(f"{obj}/IK_JOINT", _joint, consumes=(
-            "IK_TYPE", "IK_DOF", "IK_XACTIVE", "IK_YACTIVE", "IK_ZACTIVE", "IK_XLIMITED",
-            "IK_YLIMITED", "IK_ZLIMITED", "IK_XEASE", "IK_YEASE", "IK_ZEASE", "IK_LIMITEXACT",
-            "IK_JOINTINFO"))
-
-
-def _flag(block: Block, ctx: ConvertContext) -> None:
-    ctx.node.extras.setdefault("skeleton.ik_flags", set()).add(block.keyword)
 
 
 def _bit(block: Block, keyword: str, ctx: ConvertContext) -> bool | None:
@@ -76,7 +60,8 @@ def _bit(block: Block, keyword: str, ctx: ConvertContext) -> bool | None:
     return value != 0
 
 
-def _joint(block: Block, ctx: ConvertContext) -> None:
+def read_joint(block: Block, ctx: ConvertContext) -> None:
+    """An ``*IK_JOINT`` block (the skeleton plugin's handler hands it over)."""
     kind = (block.get_text("IK_TYPE") or "").strip()
     if kind not in ("Position", "Rotation"):
         ctx.problem(f"*IK_TYPE {kind!r} is not Position or Rotation; the *IK_JOINT is ignored",

@@ -29,8 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Position,
-                              Scene)
+from sceneconv.plugin import Block, ConvertContext, MaWriter, Node, Position, Scene
 from sceneconv.plugins._skeleton_pick import make_joint, picking
 
 _SOFT_TOKEN = re.compile(r'"([^"\n]*)"|(\S+)')
@@ -62,15 +61,6 @@ class Skin:
     names: dict[str, str] = field(default_factory=dict)
 
 
-def register_handlers(register: HandlerRegistry) -> None:
-    register.bulk_list("MESH_BONE_VERTEX_LIST")
-    register.bulk_list("MESH_SOFTSKINVERTS")
-    register("GEOMOBJECT/MESH/MESH_WEIGHTS", _mesh_weights,
-             consumes=("MESH_NUMVERTEX", "MESH_NUMBONE", "MESH_BONE_LIST",
-                       "MESH_BONE_VERTEX_LIST"))
-    register("MESH_SOFTSKINVERTS", _soft_skin)
-
-
 def _sources(ctx: ConvertContext) -> list[SkinSource]:
     return ctx.state.setdefault("skeleton.skins", [])
 
@@ -85,7 +75,8 @@ def _want_bones(names: list[str], ctx: ConvertContext) -> None:
             make_joint(node, "skin", ctx)
 
 
-def _mesh_weights(block: Block, ctx: ConvertContext) -> None:
+def mesh_weights(block: Block, ctx: ConvertContext) -> None:
+    """A ``*MESH_WEIGHTS`` block (the skeleton plugin's handler hands it over)."""
     node = ctx.node
     bones: list[str] = []
     bone_at: list[Position] = []
@@ -216,7 +207,8 @@ def _quoted(args: str) -> str | None:
     return m.group(1) if m else None
 
 
-def _soft_skin(block: Block, ctx: ConvertContext) -> None:
+def soft_skin(block: Block, ctx: ConvertContext) -> None:
+    """The top-level ``*MESH_SOFTSKINVERTS`` block (handed over by the skeleton plugin)."""
     raw = block.raw or ""
     tokens: list[tuple[str, Position]] = []
     for i, text in enumerate(raw.split("\n")):

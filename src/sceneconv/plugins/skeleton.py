@@ -16,14 +16,26 @@ from __future__ import annotations
 
 import argparse
 import re
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Scene,
                               decompose_arrays, hookimpl)
-from sceneconv.plugins import _skeleton_ik as ik
-from sceneconv.plugins import _skeleton_skin as skin
+from sceneconv.plugins._lazy import lazy
 from sceneconv.plugins._skeleton_pick import bone_mesh, inherit_flags, make_joint, picking, reason
+
+if TYPE_CHECKING:
+    from sceneconv.plugins import _skeleton_ik as ik
+    from sceneconv.plugins import _skeleton_skin as skin
+else:  # imported when a file has skin weights, IK blocks or joints
+    ik = lazy("sceneconv.plugins._skeleton_ik", __name__, "ik")
+    skin = lazy("sceneconv.plugins._skeleton_skin", __name__, "skin")
+
+#: The IK flags (no arguments) -> the boolean custom attribute each becomes (long, short).
+IK_FLAGS = {"IK_TERMINATOR": ("maxIkTerminator", "mikt"),
+            "IK_POS_PINNED": ("maxIkPosPinned", "mikp"),
+            "IK_ROT_PINNED": ("maxIkRotPinned", "mikr")}
 
 
 @hookimpl
@@ -57,8 +69,36 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # plugin names the mesh's shape (its after-handler has order 0).
     for keyword in ("GEOMOBJECT", "HELPEROBJECT"):
         register(keyword, _object_done, after=True, order=-10)
-    skin.register_handlers(register)
-    ik.register_handlers(register)
+    # Skin weights and IK blocks: these handlers hand a block to its reader, imported then.
+    register.bulk_list("MESH_BONE_VERTEX_LIST")
+    register.bulk_list("MESH_SOFTSKINVERTS")
+    register("GEOMOBJECT/MESH/MESH_WEIGHTS", _mesh_weights,
+             consumes=("MESH_NUMVERTEX", "MESH_NUMBONE", "MESH_BONE_LIST",
+                       "MESH_BONE_VERTEX_LIST"))
+    register("MESH_SOFTSKINVERTS", _soft_skin)
+    for obj in ("GEOMOBJECT", "HELPEROBJECT"):
+        for flag in IK_FLAGS:
+            register(f"{obj}/{flag}", _ik_flag)
+        register(f"{obj}/IK_JOINT", _ik_joint, consumes=(
+            "IK_TYPE", "IK_DOF", "IK_XACTIVE", "IK_YACTIVE", "IK_ZACTIVE", "IK_XLIMITED",
+            "IK_YLIMITED", "IK_ZLIMITED", "IK_XEASE", "IK_YEASE", "IK_ZEASE", "IK_LIMITEXACT",
+            "IK_JOINTINFO"))
+
+
+def _mesh_weights(block: Block, ctx: ConvertContext) -> None:
+    skin.mesh_weights(block, ctx)
+
+
+def _soft_skin(block: Block, ctx: ConvertContext) -> None:
+    skin.soft_skin(block, ctx)
+
+
+def _ik_flag(block: Block, ctx: ConvertContext) -> None:
+    ctx.node.extras.setdefault("skeleton.ik_flags", set()).add(block.keyword)
+
+
+def _ik_joint(block: Block, ctx: ConvertContext) -> None:
+    ik.read_joint(block, ctx)
 
 
 def _object_done(block: Block, ctx: ConvertContext) -> None:
