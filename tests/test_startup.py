@@ -114,10 +114,11 @@ cli.run()
 #: What converting one small file needs none of: the batch's worker pool and the Dask farm,
 #: the read-ahead helper process (multiprocessing, and threading for its check), the
 #: .ma reader of --check, the renderer of --preview, rich (nothing to style or draw), the
-#: read-ahead module.
+#: read-ahead module, tempfile (the output's temporary file is made by
+#: sceneconv.core.temporary) and the shutil that argparse's help formatter imports.
 NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "threading", "dask", "distributed",
                         "sceneconv.batch.farm", "sceneconv.batch.manifest", "sceneconv.maya",
-                        "sceneconv.core.readahead",
+                        "sceneconv.core.readahead", "tempfile", "shutil", "random",
                         "sceneconv.preview", "PIL", "rich")
 
 
@@ -154,7 +155,8 @@ def test_the_options_that_need_them_import_them(tmp_path):
     two = [str(GOOD), str(GOOD.with_name("hierarchy_mirror.ase"))]
     code, _, after, _ = _run("convert", *two, "-j", "2", "--out-dir", str(tmp_path / "j"))
     assert code == 0 and len(list((tmp_path / "j").glob("*.ma"))) == 2
-    assert {"concurrent.futures", "multiprocessing", "sceneconv.batch.manifest"} <= after
+    assert {"concurrent.futures", "multiprocessing", "sceneconv.batch.manifest",
+            "tempfile"} <= after  # (the manifest's temporary file)
     code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "c.ma"), "--check")
     assert code == 0 and "sceneconv.maya.check" in after
     code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "d.ma"),
@@ -363,3 +365,39 @@ def test_the_lazy_stand_in_becomes_the_module():
         assert ns.tw is textwrap
     finally:
         del sys.modules[ns.__name__]
+
+
+def test_the_help_formatter_measures_the_terminal_as_shutil_does(monkeypatch):
+    import shutil
+
+    from sceneconv.cli import _columns
+
+    for columns in ("100", "37", "0", "-3", "junk", None):
+        if columns is None:
+            monkeypatch.delenv("COLUMNS", raising=False)
+        else:
+            monkeypatch.setenv("COLUMNS", columns)
+        assert _columns() == shutil.get_terminal_size().columns, columns
+
+
+def test_make_temporary_makes_a_new_private_file_the_writer_can_clean_up(tmp_path):
+    """What tempfile.mkstemp gave write_atomic: a new file (never an existing one), mode
+    0600, its name one that remove_stale_temporaries recognises (and keeps while the
+    process lives)."""
+    import stat
+
+    from sceneconv.core.temporary import make_temporary
+    from sceneconv.core.writer import _TEMPORARY, remove_stale_temporaries
+
+    prefix = f".out.ma.{os.getpid()}."
+    made = [make_temporary(tmp_path, prefix, ".tmp") for _ in range(50)]
+    assert len({path for _, path in made}) == 50
+    for fd, path in made:
+        os.write(fd, b"x")
+        os.close(fd)
+        assert stat.S_IMODE(os.stat(path).st_mode) == 0o600
+        assert _TEMPORARY.fullmatch(Path(path).name), path
+    assert remove_stale_temporaries(tmp_path) == []  # this process's own: kept
+    dead = tmp_path / Path(made[0][1]).name.replace(f".{os.getpid()}.", ".999999999.")
+    os.rename(made[0][1], dead)
+    assert remove_stale_temporaries(tmp_path) == [dead]

@@ -246,8 +246,37 @@ def _plugin_flags(p: argparse.ArgumentParser) -> None:
                         "named after the file (repeatable)")
 
 
+def _columns() -> int:
+    """The terminal's width as ``shutil.get_terminal_size().columns`` gives it: $COLUMNS,
+    else stdout's terminal, else 80."""
+    try:
+        columns = int(os.environ["COLUMNS"])
+    except (KeyError, ValueError):
+        columns = 0
+    if columns <= 0:
+        try:
+            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns  # type: ignore[union-attr]
+        except (AttributeError, ValueError, OSError):
+            columns = 0
+    return columns or 80
+
+
+class _Formatter(argparse.HelpFormatter):
+    """argparse's help formatter, without its ``import shutil`` (for the terminal's width):
+    argparse makes one for every ``add_argument``, and shutil brings bz2, lzma and fnmatch
+    to every start."""
+
+    def __init__(self, prog: str, indent_increment: int = 2, max_help_position: int = 24,
+                 width: int | None = None) -> None:
+        super().__init__(prog, indent_increment, max_help_position,
+                         _columns() - 2 if width is None else width)
+
+
 class _PreParser(argparse.ArgumentParser):
     """Pass 1 of the command line: it never prints or exits; pass 2 reports every error."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, formatter_class=_Formatter, **kwargs)
 
     def error(self, message: str):  # type: ignore[override]
         raise argparse.ArgumentError(None, message)
@@ -264,6 +293,10 @@ class _ArgumentParser(argparse.ArgumentParser):
     document; it prints the message and exits as usual)."""
 
     last_error = ""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        kwargs.setdefault("formatter_class", _Formatter)
+        super().__init__(*args, **kwargs)
 
     def error(self, message: str):  # type: ignore[override]
         _ArgumentParser.last_error = f"{self.prog}: error: {message}"

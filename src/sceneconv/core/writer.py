@@ -15,8 +15,6 @@ import io
 import math
 import os
 import re
-import shutil
-import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import TextIO, TypeVar
@@ -25,6 +23,7 @@ import numpy as np
 
 from sceneconv.core import forking, mel, tuning
 from sceneconv.core.report import ProblemSink, coded
+from sceneconv.core.temporary import make_temporary
 
 MAYA_VERSION = "2018"
 _DATA_BODY = re.compile(r"[0-9A-Za-z_ \t\n.+\-]*\Z")
@@ -409,6 +408,8 @@ class MaWriter:
         if self._spill_dir is None or not blocks:
             return
         if self._spill is None:
+            import tempfile  # (only a big file spills: a small one's start imports none of it)
+
             self._spill = tempfile.TemporaryFile(  # noqa: SIM115 - kept until write()
                 "w+", encoding="utf-8", newline="\n", dir=self._spill_dir)
         for b in blocks:
@@ -550,6 +551,8 @@ class MaWriter:
         self._write_blocks(out, blocks, 0, len(dag))
         if self._spill is not None:
             # The spilled shapes: after every DAG node still in memory (their parents).
+            import shutil
+
             self._spill.seek(0)
             shutil.copyfileobj(self._spill, out, 1 << 20)
             self._spill.close()
@@ -597,10 +600,9 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     remove_stale_temporaries(target.parent)
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.{os.getpid()}.",
-                               suffix=".tmp")
+    fd, tmp = make_temporary(target.parent, f".{target.name}.{os.getpid()}.", ".tmp")
     try:
-        # mkstemp makes the file private (0600); give it the mode a plain open() would
+        # make_temporary makes the file private (0600); give it the mode a plain open() would
         # (the existing file's mode, else 0666 minus the umask).
         try:
             mode = target.stat().st_mode & 0o777
