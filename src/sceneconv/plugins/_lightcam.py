@@ -17,11 +17,40 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 
 import numpy as np
 
 from sceneconv.plugin import Block, ConvertContext, Node, euler_xyz, MaWriter
+
+
+# The settings snapshots of the two plugins: here, so that a scene without a light or a
+# camera does not make these frozen dataclasses at start-up.
+@dataclass(frozen=True, slots=True)
+class LightSettings:
+    """One LIGHT_SETTINGS snapshot (Max values: colour 0..1, degrees, scene units, ticks)."""
+
+    ticks: float = 0.0
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    hotspot: float | None = None
+    falloff: float | None = None
+    atten_start: float | None = None
+    atten_end: float | None = None
+
+
+@dataclass(frozen=True, slots=True)
+class CameraSettings:
+    """One CAMERA_SETTINGS snapshot (Max units: radians, scene units, ticks)."""
+
+    ticks: float = 0.0
+    fov: float = math.pi / 4  # Max's default 45 degrees
+    tdist: float | None = None
+    hither: float | None = None
+    yon: float | None = None
+
 
 #: Maya tangent code for linear keys (docs/format-notes.md MA §3.5).
 LINEAR = 2

@@ -22,7 +22,7 @@ Facts this relies on (docs/format-notes.md ASE §8, MA §3.3):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -32,6 +32,7 @@ from sceneconv.plugins._lazy import lazy
 
 if TYPE_CHECKING:
     from sceneconv.plugins import _lightcam as lc
+    from sceneconv.plugins._lightcam import CameraSettings
 else:  # imported when a scene has a camera or a light
     lc = lazy("sceneconv.plugins._lightcam", __name__, "lc")
 
@@ -44,16 +45,6 @@ _FOV_LIMITS = (math.radians(0.01), math.radians(179.99))
 
 SETTINGS_KEYWORDS = ("TIMEVALUE", "CAMERA_FOV", "CAMERA_TDIST", "CAMERA_HITHER", "CAMERA_YON")
 
-
-@dataclass(frozen=True, slots=True)
-class CameraSettings:
-    """One CAMERA_SETTINGS snapshot (Max units: radians, scene units, ticks)."""
-
-    ticks: float = 0.0
-    fov: float = math.pi / 4  # Max's default 45 degrees
-    tdist: float | None = None
-    hither: float | None = None
-    yon: float | None = None
 
 
 def focal_length(fov: float) -> float:
@@ -99,7 +90,7 @@ def _animation(block: Block, ctx: ConvertContext) -> None:
 
 def _settings(block: Block, ctx: ConvertContext) -> None:
     node = ctx.node
-    s = CameraSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
+    s = lc.CameraSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
     fov = block.get_number("CAMERA_FOV")
     if fov is not None:
         if not (math.isfinite(fov) and _FOV_LIMITS[0] <= fov <= _FOV_LIMITS[1]):
@@ -134,7 +125,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
             node.shape_name = ctx.names.claim(node.maya_name + "Shape")
             if "camera.settings" not in node.extras:
                 keys = node.extras.get("camera.keys") or []
-                node.extras["camera.settings"] = keys[0] if keys else CameraSettings()
+                node.extras["camera.settings"] = keys[0] if keys else lc.CameraSettings()
                 if not keys:
                     ctx.problem(f"camera {node.name!r} has no CAMERA_SETTINGS; using a 45 degree"
                                 " field of view", node, code="camera.no-settings")

@@ -32,7 +32,7 @@ Facts this relies on (docs/format-notes.md ASE §9, MA §1.3 and §3.4):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -42,6 +42,7 @@ from sceneconv.plugins._lazy import lazy
 
 if TYPE_CHECKING:
     from sceneconv.plugins import _lightcam as lc
+    from sceneconv.plugins._lightcam import LightSettings
 else:  # imported when a scene has a camera or a light
     lc = lazy("sceneconv.plugins._lightcam", __name__, "lc")
 
@@ -53,18 +54,6 @@ SETTINGS_KEYWORDS = ("TIMEVALUE", "LIGHT_COLOR", "LIGHT_INTENS", "LIGHT_HOTSPOT"
 #: Maya's spotLight cone angle range (degrees).
 _CONE = (0.006, 179.994)
 
-
-@dataclass(frozen=True, slots=True)
-class LightSettings:
-    """One LIGHT_SETTINGS snapshot (Max values: colour 0..1, degrees, scene units, ticks)."""
-
-    ticks: float = 0.0
-    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
-    intensity: float = 1.0
-    hotspot: float | None = None
-    falloff: float | None = None
-    atten_start: float | None = None
-    atten_end: float | None = None
 
 
 def spot_cone(hotspot: float, falloff: float) -> tuple[float, float]:
@@ -124,7 +113,7 @@ def _number(block: Block, kw: str, node: Node, ctx: ConvertContext,
 
 def _settings(block: Block, ctx: ConvertContext) -> None:
     node = ctx.node
-    s = LightSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
+    s = lc.LightSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
     color = block.get_numbers("LIGHT_COLOR", 3)
     if color is not None:
         if all(math.isfinite(c) for c in color):
@@ -171,7 +160,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
             continue
         if "light.settings" not in node.extras:
             keys = node.extras.get("light.keys") or []
-            node.extras["light.settings"] = keys[0] if keys else LightSettings()
+            node.extras["light.settings"] = keys[0] if keys else lc.LightSettings()
             if not keys:
                 ctx.problem(f"light {node.name!r} has no LIGHT_SETTINGS; white, intensity 1", node,
                             code="light.no-settings")
