@@ -113,9 +113,12 @@ cli.run()
 
 #: What converting one small file needs none of: the batch's worker pool and the Dask farm,
 #: the read-ahead helper process (multiprocessing, and threading for its check), the
-#: .ma reader of --check, the renderer of --preview, rich (nothing to style or draw).
+#: .ma reader of --check, the renderer of --preview, rich (nothing to style or draw), the
+#: read-ahead module, tempfile (the output's temporary file is made by
+#: sceneconv.core.temporary) and the shutil that argparse's help formatter imports.
 NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "threading", "dask", "distributed",
                         "sceneconv.batch.farm", "sceneconv.batch.manifest", "sceneconv.maya",
+                        "sceneconv.core.readahead", "tempfile", "shutil", "random",
                         "sceneconv.preview", "PIL", "rich")
 
 
@@ -152,7 +155,8 @@ def test_the_options_that_need_them_import_them(tmp_path):
     two = [str(GOOD), str(GOOD.with_name("hierarchy_mirror.ase"))]
     code, _, after, _ = _run("convert", *two, "-j", "2", "--out-dir", str(tmp_path / "j"))
     assert code == 0 and len(list((tmp_path / "j").glob("*.ma"))) == 2
-    assert {"concurrent.futures", "multiprocessing", "sceneconv.batch.manifest"} <= after
+    assert {"concurrent.futures", "multiprocessing", "sceneconv.batch.manifest",
+            "tempfile"} <= after  # (the manifest's temporary file)
     code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "c.ma"), "--check")
     assert code == 0 and "sceneconv.maya.check" in after
     code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "d.ma"),
@@ -189,6 +193,7 @@ def test_a_big_file_loads_the_read_ahead_process(tmp_path):
     code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "grid.ma"))
     assert code == 0 and f"{faces} faces" in err
     assert "multiprocessing" in after  # (threading too, unless the interpreter's start had it)
+    assert "sceneconv.core.readahead" in after
     code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "one.ma"),
                                "--one-process")
     assert code == 0 and f"{faces} faces" in err
@@ -300,3 +305,99 @@ def test_distinct_is_np_unique_without_nan():
         got = distinct(values)
         assert got.dtype == values.dtype
         assert np.array_equal(got, np.unique(values))
+
+
+# -- a plugin's helper modules: imported when the scene has what they are for ------------
+
+#: Helper modules of the built-in plugins that a static mesh with a material needs none of
+#: (the plugins themselves load at every start; these are imported on first use).
+SCENE_HELPERS = {
+    "sceneconv.plugins.animation_math": "animation", "sceneconv.plugins.animation_eval":
+    "animation", "sceneconv.plugins.animation_joints": "animation",
+    "sceneconv.plugins._cubic": "shapes", "sceneconv.plugins._lightcam": "lights_cameras",
+    "sceneconv.plugins._skeleton_skin": "skeleton", "sceneconv.plugins._skeleton_ik": "skeleton",
+}
+
+
+def test_a_static_mesh_imports_no_animation_spline_or_light_helper(tmp_path):
+    for src in (GOOD, Path(__file__).parent / "data" / "materials" / "face_materials.ase"):
+        code, _, after, err = _run("convert", str(src), "-o", str(tmp_path / "out.ma"))
+        assert code == 0, err
+        assert {"sceneconv.plugins.animation", "sceneconv.plugins.shape",
+                "sceneconv.plugins.skeleton", "sceneconv.plugins._skeleton_pick"} <= after
+        assert sorted(set(SCENE_HELPERS) & after) == [], src.name
+
+
+def test_a_scene_that_needs_a_helper_imports_it(tmp_path):
+    """The other side of the test above: each helper is imported by the scene it is for,
+    and the conversion still works (the stand-in hands over to the real module)."""
+    data = Path(__file__).parent / "data"
+    needs = {"animation/tcb.ase": {"sceneconv.plugins.animation_math",
+                                   "sceneconv.plugins.animation_eval"},
+             "skeleton/skinned_chain.ase": {"sceneconv.plugins.animation_joints",
+                                            "sceneconv.plugins._skeleton_skin",
+                                            "sceneconv.plugins._skeleton_ik"},
+             "shapes/shapes.ase": {"sceneconv.plugins._cubic"},
+             "lights_cameras/cameras.ase": {"sceneconv.plugins._lightcam"},
+             "lights_cameras/lights.ase": {"sceneconv.plugins._lightcam"}}
+    for name, helpers in needs.items():
+        out = tmp_path / (Path(name).stem + ".ma")
+        code, _, after, err = _run("convert", str(data / name), "-o", str(out))
+        assert code == 0, err
+        assert helpers <= after, (name, sorted(helpers - after))
+        assert out.read_text().startswith("//Maya ASCII")
+
+
+def test_the_lazy_stand_in_becomes_the_module():
+    """After the first look-up the plugin's global is the helper module itself."""
+    import types
+
+    from sceneconv.plugins import _lazy
+
+    ns = types.ModuleType("sceneconv_lazy_probe")
+    sys.modules[ns.__name__] = ns
+    try:
+        ns.tw = _lazy.lazy("textwrap", ns.__name__, "tw")
+        assert not isinstance(ns.tw, types.ModuleType)
+        assert ns.tw.dedent("  a\n  b") == "a\nb"
+        import textwrap
+
+        assert ns.tw is textwrap
+    finally:
+        del sys.modules[ns.__name__]
+
+
+def test_the_help_formatter_measures_the_terminal_as_shutil_does(monkeypatch):
+    import shutil
+
+    from sceneconv.cli import _columns
+
+    for columns in ("100", "37", "0", "-3", "junk", None):
+        if columns is None:
+            monkeypatch.delenv("COLUMNS", raising=False)
+        else:
+            monkeypatch.setenv("COLUMNS", columns)
+        assert _columns() == shutil.get_terminal_size().columns, columns
+
+
+def test_make_temporary_makes_a_new_private_file_the_writer_can_clean_up(tmp_path):
+    """What tempfile.mkstemp gave write_atomic: a new file (never an existing one), mode
+    0600, its name one that remove_stale_temporaries recognises (and keeps while the
+    process lives)."""
+    import stat
+
+    from sceneconv.core.temporary import make_temporary
+    from sceneconv.core.writer import _TEMPORARY, remove_stale_temporaries
+
+    prefix = f".out.ma.{os.getpid()}."
+    made = [make_temporary(tmp_path, prefix, ".tmp") for _ in range(50)]
+    assert len({path for _, path in made}) == 50
+    for fd, path in made:
+        os.write(fd, b"x")
+        os.close(fd)
+        assert stat.S_IMODE(os.stat(path).st_mode) == 0o600
+        assert _TEMPORARY.fullmatch(Path(path).name), path
+    assert remove_stale_temporaries(tmp_path) == []  # this process's own: kept
+    dead = tmp_path / Path(made[0][1]).name.replace(f".{os.getpid()}.", ".999999999.")
+    os.rename(made[0][1], dead)
+    assert remove_stale_temporaries(tmp_path) == [dead]

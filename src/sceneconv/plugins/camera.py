@@ -22,13 +22,19 @@ Facts this relies on (docs/format-notes.md ASE §8, MA §3.3):
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sceneconv.plugin import hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node, MaWriter
-from sceneconv.plugins._lightcam import (aim_drives_rotation, animated, changes, emit_aim,
-                                         emit_curve, store_settings)
+from sceneconv.plugins._lazy import lazy
+
+if TYPE_CHECKING:
+    from sceneconv.plugins import _lightcam as lc
+    from sceneconv.plugins._lightcam import CameraSettings
+else:  # imported when a scene has a camera or a light
+    lc = lazy("sceneconv.plugins._lightcam", __name__, "lc")
 
 #: Film aperture written on every camera: 36 x 24 mm (Maya's default 35mm full aperture,
 #: and Max's default aperture width of 36 mm), in inches.
@@ -39,16 +45,6 @@ _FOV_LIMITS = (math.radians(0.01), math.radians(179.99))
 
 SETTINGS_KEYWORDS = ("TIMEVALUE", "CAMERA_FOV", "CAMERA_TDIST", "CAMERA_HITHER", "CAMERA_YON")
 
-
-@dataclass(frozen=True, slots=True)
-class CameraSettings:
-    """One CAMERA_SETTINGS snapshot (Max units: radians, scene units, ticks)."""
-
-    ticks: float = 0.0
-    fov: float = math.pi / 4  # Max's default 45 degrees
-    tdist: float | None = None
-    hither: float | None = None
-    yon: float | None = None
 
 
 def focal_length(fov: float) -> float:
@@ -94,7 +90,7 @@ def _animation(block: Block, ctx: ConvertContext) -> None:
 
 def _settings(block: Block, ctx: ConvertContext) -> None:
     node = ctx.node
-    s = CameraSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
+    s = lc.CameraSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
     fov = block.get_number("CAMERA_FOV")
     if fov is not None:
         if not (math.isfinite(fov) and _FOV_LIMITS[0] <= fov <= _FOV_LIMITS[1]):
@@ -105,7 +101,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
                            code="camera.bad-fov")
             fov = clamped
         s = replace(s, fov=fov)
-    elif not animated(ctx):
+    elif not lc.animated(ctx):
         ctx.problem(f"camera {node.name!r} has no CAMERA_FOV; using 45 degrees", block,
                     code="camera.no-fov")
     for key, kw in (("tdist", "CAMERA_TDIST"), ("hither", "CAMERA_HITHER"), ("yon", "CAMERA_YON")):
@@ -119,7 +115,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
         ctx.problem(f"camera {node.name!r}: CAMERA_YON is not beyond CAMERA_HITHER;"
                        " clip planes ignored", block, code="camera.bad-clip-planes")
         s = replace(s, hither=None, yon=None)
-    store_settings(node, "camera", s, block, ctx)
+    lc.store_settings(node, "camera", s, block, ctx)
 
 
 @hookimpl
@@ -129,7 +125,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
             node.shape_name = ctx.names.claim(node.maya_name + "Shape")
             if "camera.settings" not in node.extras:
                 keys = node.extras.get("camera.keys") or []
-                node.extras["camera.settings"] = keys[0] if keys else CameraSettings()
+                node.extras["camera.settings"] = keys[0] if keys else lc.CameraSettings()
                 if not keys:
                     ctx.problem(f"camera {node.name!r} has no CAMERA_SETTINGS; using a 45 degree"
                                 " field of view", node, code="camera.no-settings")
@@ -161,10 +157,10 @@ def _emit_camera(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     shape.set_string(".hc", "viewSet -p %camera")
     _emit_keys(node, writer, ctx)
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
-    if node.target is not None and aim_drives_rotation(node):
+    if node.target is not None and lc.aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
         node.extras["camera.aim_constraint"] = constraint
-        emit_aim(node, constraint, writer, ctx)
+        lc.emit_aim(node, constraint, writer, ctx)
     ctx.report.count("cameras_written")
 
 
@@ -189,7 +185,7 @@ def _emit_keys(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
         channels.append(("animCurveTL", "farClipPlane", ".fcp",
                          np.array([k.yon for k in keys], dtype=np.float64)))
     for curve_type, long_name, attr, values in channels:
-        if changes(values):
+        if lc.changes(values):
             name = ctx.names.claim(f"{node.shape_name}_{long_name}")
-            emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
+            lc.emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
             ctx.report.count("camera_curves")
