@@ -155,8 +155,8 @@ def test_the_options_that_need_them_import_them(tmp_path):
     two = [str(GOOD), str(GOOD.with_name("hierarchy_mirror.ase"))]
     code, _, after, _ = _run("convert", *two, "-j", "2", "--out-dir", str(tmp_path / "j"))
     assert code == 0 and len(list((tmp_path / "j").glob("*.ma"))) == 2
-    assert {"concurrent.futures", "multiprocessing", "sceneconv.batch.manifest",
-            "tempfile"} <= after  # (the manifest's temporary file)
+    assert {"concurrent.futures", "multiprocessing", "sceneconv.batch.manifest"} <= after
+    # (and tempfile, for the manifest's temporary file, unless the interpreter's start had it)
     code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "c.ma"), "--check")
     assert code == 0 and "sceneconv.maya.check" in after
     code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "d.ma"),
