@@ -350,6 +350,9 @@ ABSURD = 1e30
 def finite_or_zero(values: np.ndarray, what: str, block: Block, problem: ProblemSink) -> np.ndarray:
     """Replace NaN/inf (q3map2 writes ``nan`` UVs; ``1e999`` overflows) and absurd
     magnitudes (> :data:`ABSURD`) by 0, reporting it."""
+    if not values.size or np.abs(values).max() <= ABSURD:
+        # The usual case in two numpy calls (NaN propagates through max and fails the test).
+        return values
     bad = ~(np.abs(values) <= ABSURD)  # NaN fails the comparison (and raises no warning)
     if bad.any():
         rows_bad = int(bad.any(axis=-1).sum()) if values.ndim > 1 else int(bad.sum())

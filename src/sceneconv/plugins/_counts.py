@@ -7,6 +7,8 @@ repaired (reported, then ignored), never fatal.
 
 from __future__ import annotations
 
+import numpy as np
+
 from sceneconv.plugin import Block, ConvertContext, InputError
 
 
@@ -25,3 +27,15 @@ def declared_count(block: Block, keyword: str, ctx: ConvertContext) -> int | Non
                     code="count.negative")
         return None
     return n
+
+
+_COUNTING = np.arange(1 << 12, dtype=np.int64)
+
+
+def counting(n: int) -> np.ndarray:
+    """0, 1, ... n-1 as int64: a view of one shared array (grown when needed), to compare
+    a list's row indices against without allocating an ``arange`` per list. Read only."""
+    global _COUNTING
+    if n > len(_COUNTING):
+        _COUNTING = np.arange(max(n, 2 * len(_COUNTING)), dtype=np.int64)
+    return _COUNTING[:n]

@@ -23,7 +23,7 @@ import numpy as np
 from sceneconv.plugin import (Axes, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Mesh, Node, NodeBlock, Scene, by_index, finite_or_zero, hookimpl,
                               mel, parse_faces, parse_rows, tuning)
-from sceneconv.plugins._counts import declared_count
+from sceneconv.plugins._counts import counting, declared_count
 
 
 @hookimpl
@@ -84,7 +84,7 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
     table = ctx.parse(flist, parse_faces)
     n = len(table.index)
     if n and (nf is None or nf == n) and table.index[-1] == n - 1 and (
-            table.index == np.arange(n)).all():
+            table.index == counting(n)).all():
         # Faces numbered 0..n-1 in order, as many as declared (by_index's fast path,
         # without the round trip through floats). The same clip as below for the material
         # ids (vertex indices out of range are dropped below, whatever their size).
@@ -108,14 +108,15 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
         every_face = False
 
     nverts = len(points)
-    if every_face and len(faces) and faces.min() >= 0 and faces.max() < nverts \
-            and present.all():
+    # (Viewed as unsigned, a negative index is above any vertex count: one reduction.)
+    if every_face and len(faces) and faces.dtype == np.int64 and int(
+            faces.view(np.uint64).max()) < nverts and present.all():
         # The usual case in a few whole-array steps: every face present, every index in
         # range, every vertex present; only degenerate faces remain to be found (a
         # repeated vertex shows as two equal neighbours once a face's indices are sorted).
         ordered = np.sort(faces, axis=1)
         if not (ordered[:, 1:] == ordered[:, :-1]).any():
-            _store(node, points, faces, face_present, smoothing, mtlid, ctx)
+            _store(node, points, faces, face_present, smoothing, mtlid, ctx, all_valid=True)
             return
     in_range = ((faces >= 0) & (faces < nverts)).all(axis=1)
     valid = face_present & in_range
@@ -135,13 +136,14 @@ def _mesh(block: Block, ctx: ConvertContext) -> None:
 
 
 def _store(node: Node, points: np.ndarray, faces: np.ndarray, valid: np.ndarray,
-           smoothing: np.ndarray, mtlid: np.ndarray, ctx: ConvertContext) -> None:
+           smoothing: np.ndarray, mtlid: np.ndarray, ctx: ConvertContext,
+           all_valid: bool = False) -> None:
     node.mesh = Mesh(points=points, faces=faces, face_valid=valid, smoothing=smoothing,
                      material_ids=mtlid)
     node.shape_type = "mesh"
     ctx.report.count("meshes")
     ctx.report.count("vertices", len(points))
-    ctx.report.count("faces", int(valid.sum()))
+    ctx.report.count("faces", len(valid) if all_valid else int(valid.sum()))
 
 
 @hookimpl

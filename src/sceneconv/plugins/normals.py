@@ -168,11 +168,18 @@ def _fits_at_a_glance(face_rows: np.ndarray, points: np.ndarray, faces: np.ndarr
     g, h, k = m01 * m12 - m02 * m11, m02 * m10 - m00 * m12, m00 * m11 - m01 * m10
     if m00 * a + m01 * b + m02 * c < 0:
         a, b, c, d, e, f, g, h, k = -a, -b, -c, -d, -e, -f, -g, -h, -k
-    close = 0
-    for i, nx, ny, nz in rows:
-        if not 0 <= i < len(faces) or i != int(i) or not face_valid[int(i)]:
+    nf = len(faces)
+    picked = []
+    for row in rows:
+        i = row[0]
+        if not 0 <= i < nf or i != int(i):
             return False
-        p, q, r = points[faces[int(i)]].tolist()
+        picked.append(int(i))
+    # One gather for the five faces (a numpy call per face costs more than its arithmetic).
+    if not face_valid[picked].all():
+        return False
+    close = 0
+    for (_, nx, ny, nz), (p, q, r) in zip(rows, points[faces[picked]].tolist()):
         ux, uy, uz = q[0] - p[0], q[1] - p[1], q[2] - p[2]
         vx, vy, vz = r[0] - p[0], r[1] - p[1], r[2] - p[2]
         gx, gy, gz = uy * vz - uz * vy, uz * vx - ux * vz, ux * vy - uy * vx

@@ -26,6 +26,10 @@ import numpy as np
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_rows,
                              by_index, finite_or_zero, Node, Mesh, UVSet, AseSyntaxError)
 
+#: id() of the UV sets of the mesh being read that map every face (the usual case), so
+#: that :func:`_used` need not look at their faces again; emptied after each mesh.
+_COMPLETE: set[int] = set()
+
 CHANNEL_KEYWORDS = ("MESH_NUMTVERTEX", "MESH_TVERTLIST", "MESH_NUMTVFACES", "MESH_TFACELIST")
 
 
@@ -44,6 +48,7 @@ def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
     mesh = node.mesh
     if mesh is None or not mesh.num_faces:
         return
+    _COMPLETE.clear()  # (left over if a handler raised midway: those ids may be reused)
     sets: list[tuple[int, UVSet]] = []  # (channel, set)
     origin: dict[str, Block] = {}  # set name -> where its face list is, for reports
     origin["map1"] = block.child("MESH_TFACELIST") or block
@@ -83,7 +88,9 @@ def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
         if uv is not None:
             names.add(name)
             sets.append((ch, uv))
-    sets = [(ch, uv) for ch, uv in sets if _used(uv, mesh, node, origin.get(uv.name, block), ctx)]
+    sets = [(ch, uv) for ch, uv in sets
+            if _used(uv, mesh, node, origin.get(uv.name, block), ctx, _COMPLETE)]
+    _COMPLETE.clear()
     if not sets:
         return
     sets.sort(key=lambda cs: (cs[1].name != "map1", cs[0]))
@@ -95,9 +102,13 @@ def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
     ctx.report.count("uv_sets", len(uv_sets))
 
 
-def _used(uv: UVSet, mesh: Mesh, node: Node, where: Block, ctx: ConvertContext) -> bool:
+def _used(uv: UVSet, mesh: Mesh, node: Node, where: Block, ctx: ConvertContext,
+          complete: set[int]) -> bool:
     """False (reported at ``where``, the set's face list) for a UV set that no face uses:
-    it is not written, since some .ma readers reject a UV set without face mapping."""
+    it is not written, since some .ma readers reject a UV set without face mapping.
+    ``complete``: id() of the sets known to map every face (:func:`_place_faces`)."""
+    if id(uv) in complete and mesh.face_valid.any():
+        return True  # (every face has its texture face: any valid face uses the set)
     faces = uv.faces[mesh.face_valid]
     if len(faces) and (faces >= 0).all(axis=1).any():
         return True
@@ -121,7 +132,7 @@ def _channel(block: Block, mesh: Mesh, name: str, node: Node, ctx: ConvertContex
     tv, tv_present = by_index(rows, block.get_int("MESH_NUMTVERTEX"), "texture vertex",
                                       tvl, ctx.problem)
     tv = finite_or_zero(tv, "texture vertices", tvl, ctx.problem)
-    if tv.shape[1] > 2 and np.any(tv[:, 2] != 0):
+    if tv.shape[1] > 2 and tv[:, 2].any():  # (finite by now: nonzero is != 0)
         ctx.problem(f"UV set {name!r} of {node.name!r}: the W coordinate of "
                        f"{int(np.count_nonzero(tv[:, 2]))} texture vertices dropped (Maya UVs are 2-D)", tvl,
                        code="uv.w-dropped")
@@ -141,7 +152,9 @@ def _place_faces(frows: np.ndarray, uvs: np.ndarray, uv_present: np.ndarray,
         # an integer naming a texture vertex (NaN and inf fail the equality).
         idx = placed.astype(np.int64)
         if (idx == placed).all() and idx.min() >= 0 and idx.max() < len(uvs):
-            return UVSet(name, uvs, idx)
+            uv = UVSet(name, uvs, idx)
+            _COMPLETE.add(id(uv))
+            return uv
     faces = np.full((nf, 3), -1, dtype=np.int64)
     if len(placed) > nf:
         extra = int(present[nf:].sum())
