@@ -29,13 +29,15 @@ def declared_count(block: Block, keyword: str, ctx: ConvertContext) -> int | Non
     return n
 
 
-_COUNTING = np.arange(1 << 12, dtype=np.int64)
+_COUNTING: dict[type, np.ndarray] = {}
 
 
-def counting(n: int) -> np.ndarray:
-    """0, 1, ... n-1 as int64: a view of one shared array (grown when needed), to compare
-    a list's row indices against without allocating an ``arange`` per list. Read only."""
-    global _COUNTING
-    if n > len(_COUNTING):
-        _COUNTING = np.arange(max(n, 2 * len(_COUNTING)), dtype=np.int64)
-    return _COUNTING[:n]
+def counting(n: int, dtype: type = np.int64) -> np.ndarray:
+    """0, 1, ... n-1 (int64, or ``dtype``): a view of one shared array per dtype (grown
+    when needed), to compare a list's row indices against without allocating an
+    ``arange`` per list. Read only."""
+    have = _COUNTING.get(dtype)
+    if have is None or n > len(have):
+        have = _COUNTING[dtype] = np.arange(max(n, 2 * len(have) if have is not None
+                                                 else 1 << 12), dtype=dtype)
+    return have[:n]

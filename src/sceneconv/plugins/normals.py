@@ -34,13 +34,10 @@ import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_tagged_rows,
                              by_index, distinct)
+from sceneconv.plugins._counts import counting
 
 KINDS = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
 _LAYOUT = np.array([0, 1, 1, 1], dtype=np.int8)
-
-
-def _arange(n: int) -> np.ndarray:
-    return np.arange(n, dtype=np.float64)
 
 
 @hookimpl
@@ -68,9 +65,14 @@ def _mesh_normals(block: Block, ctx: ConvertContext) -> None:
         ctx.report.count("file_normals_dropped")
         return
     kind, values = ctx.parse(nb, parse_tagged_rows, KINDS, 4)
-    normals = corner_normals(kind, values, mesh.faces, mesh.face_valid, node.name, nb, ctx)
+    normals = _exporter_layout(kind, values, mesh.faces)
     if normals is not None:
-        fix = offset_map(values[kind == 0], mesh.points, mesh.faces, mesh.face_valid,
+        face_rows = values[0::4]  # (the layout puts every FACENORMAL there)
+    else:
+        normals = corner_normals(kind, values, mesh.faces, mesh.face_valid, node.name, nb, ctx)
+        face_rows = values[kind == 0]
+    if normals is not None:
+        fix = offset_map(face_rows, mesh.points, mesh.faces, mesh.face_valid,
                          node.world[:3, :3])
         if fix is not None:
             normals = normals @ fix
@@ -198,6 +200,23 @@ def _median_angle(a: np.ndarray, unit_b: np.ndarray) -> float:
     return float(np.degrees(np.median(np.arccos(np.clip(np.nan_to_num(cos, nan=-1.0), -1, 1)))))
 
 
+def _exporter_layout(kind: np.ndarray, values: np.ndarray,
+                     faces: np.ndarray) -> np.ndarray | None:
+    """The (F, 3, 3) corner normals when the rows are in the exporter's layout, checked in
+    a few whole-array operations: face f's FACENORMAL, then its corners A, B, C in order,
+    every value finite (every general step of :func:`corner_normals` would find nothing
+    to report and keep the rows as they are); else None."""
+    nf = len(faces)
+    if not nf or len(kind) != 4 * nf:
+        return None
+    table = values.reshape(nf, 4, 4)
+    if ((kind.reshape(nf, 4) == _LAYOUT).all()
+            and (table[:, 0, 0] == counting(nf, np.float64)).all()
+            and (table[:, 1:, 0] == faces).all() and np.isfinite(table[:, 1:, 1:]).all()):
+        return table[:, 1:, 1:].copy()
+    return None
+
+
 def corner_normals(kind: np.ndarray, values: np.ndarray, faces: np.ndarray,
                    face_valid: np.ndarray, name: str, where: Block,
                    ctx: ConvertContext) -> np.ndarray | None:
@@ -206,14 +225,9 @@ def corner_normals(kind: np.ndarray, values: np.ndarray, faces: np.ndarray,
     if n == 0:
         return None
     nf = len(faces)
-    if n == 4 * nf:
-        # The exporter's layout, checked in a few whole-array operations: face f's
-        # FACENORMAL, then its corners A, B, C in order, every value finite. Every general
-        # step below would find nothing to report and keep the rows as they are.
-        table = values.reshape(nf, 4, 4)
-        if ((kind.reshape(nf, 4) == _LAYOUT).all() and (table[:, 0, 0] == _arange(nf)).all()
-                and (table[:, 1:, 0] == faces).all() and np.isfinite(table[:, 1:, 1:]).all()):
-            return table[:, 1:, 1:].copy()
+    fast = _exporter_layout(kind, values, faces)
+    if fast is not None:
+        return fast
     nfn = int((kind == 0).sum())
     if 0 < nfn < n and (kind[:nfn] == 0).all() and n - nfn != 3 * nfn:
         return _per_vertex(values[nfn:], faces, name, where, ctx)
