@@ -55,7 +55,13 @@ def worth_it(path: str | Path) -> bool:
 
 def parse_key(parse: Parse) -> str:
     """A parse's name in ``Block.memo`` (the same in parent and child)."""
-    return f"{parse.__module__}.{parse.__qualname__}"
+    key = _KEYS.get(parse)
+    if key is None:  # (looked up for every list of every mesh: built once per parse)
+        key = _KEYS[parse] = f"{parse.__module__}.{parse.__qualname__}"
+    return key
+
+
+_KEYS: dict[Parse, str] = {}
 
 
 class _Pending:
