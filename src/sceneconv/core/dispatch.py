@@ -36,6 +36,10 @@ class Handler:
     after: bool = False  # called once the block's whole subtree has been dispatched
 
 
+#: (path, handlers, after handlers, consumed child keywords, the children's parent path)
+_Step = tuple[str, tuple[Handler, ...], tuple[Handler, ...], frozenset[str], str]
+
+
 class HandlerRegistry:
     """What ``sceneconv_register_handlers`` fills: which plugin handles which keyword
     path, and the vocabulary the reader needs (bulk lists, objects, containers)."""
@@ -46,6 +50,9 @@ class HandlerRegistry:
         self._cache: dict[str, tuple[Handler, ...]] = {}
         self._consumed: dict[str, frozenset[str]] = {}
         self._after: dict[str, tuple[Handler, ...]] = {}
+        #: (parent path, keyword) -> (path, handlers, after handlers, consumed keywords,
+        #: the children's parent path): all the loop needs per block, in one lookup.
+        self._steps: dict[tuple[str, str], _Step] = {}
         #: keyword -> [(parse, args)]: what the read-ahead process parses for handlers.
         self.parses: Parses = {}
         self._bulk: set[str] = set()
@@ -77,6 +84,7 @@ class HandlerRegistry:
         self._cache.clear()
         self._consumed.clear()
         self._after.clear()
+        self._steps.clear()
 
     def _after_of(self, path: str) -> tuple[Handler, ...]:
         """The ``after`` handlers of ``path`` (cached; call :meth:`lookup` first)."""
@@ -111,6 +119,7 @@ class HandlerRegistry:
         self._objects.add(kw)
         if container:
             self.containers = self.containers | {kw}
+            self._steps.clear()
 
     @property
     def grammar(self) -> Grammar:
@@ -131,6 +140,15 @@ class HandlerRegistry:
             self._cache[path] = found
             self._after[path] = tuple(h for h in ordered if h.after)
         return found
+
+    def _step(self, parent_path: str, keyword: str) -> _Step:
+        """What :func:`dispatch` needs for a block ``keyword`` under ``parent_path`` (cached)."""
+        path = f"{parent_path}/{keyword}" if parent_path else keyword
+        handlers = self.lookup(path)
+        step = (path, handlers, self._after_of(path), self.consumed(path),
+                "" if keyword in self.containers else path)
+        self._steps[(parent_path, keyword)] = step
+        return step
 
     def consumed(self, path: str) -> frozenset[str]:
         """The child keywords the handlers of ``path`` read themselves (cached)."""
@@ -160,7 +178,7 @@ class HandlerRegistry:
 
 def dispatch(block: Block, registry: HandlerRegistry, ctx: ConvertContext) -> None:
     """Dispatch one top-level block and, depth first, its children (iteratively)."""
-    containers = registry.containers
+    steps = registry._steps
     # (block, its parent path); (block, path, after-handlers) marks the end of a subtree:
     # run those, then leave its scope.
     stack: list[tuple[Block, str] | tuple[Block, str, tuple[Handler, ...]]] = [(block, "")]
@@ -174,9 +192,10 @@ def dispatch(block: Block, registry: HandlerRegistry, ctx: ConvertContext) -> No
                 ctx._leave()
                 continue
             blk, parent_path = item  # type: ignore[misc]
-            path = f"{parent_path}/{blk.keyword}" if parent_path else blk.keyword
-            handlers = registry.lookup(path)
-            after = registry._after_of(path)
+            step = steps.get((parent_path, blk.keyword))
+            if step is None:
+                step = registry._step(parent_path, blk.keyword)
+            path, handlers, after, consumed, child_path = step
             children = blk.children
             if children:
                 ctx._enter()
@@ -185,8 +204,6 @@ def dispatch(block: Block, registry: HandlerRegistry, ctx: ConvertContext) -> No
             else:  # an after handler alone does not handle the block
                 ctx.report.note_unhandled(path, blk.line)
             if children:
-                consumed = registry.consumed(path)
-                child_path = "" if blk.keyword in containers else path
                 stack.append((blk, path, after))
                 for child in reversed(children):
                     if child.keyword not in consumed:
