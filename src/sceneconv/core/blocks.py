@@ -100,6 +100,8 @@ class Block:
     # -- this block's own arguments -------------------------------------------------------
     def words(self) -> list[str]:
         """Arguments as tokens; a quoted string is one token without its quotes."""
+        if '"' not in self.args:  # (the usual case: the regex's tokens are the split's)
+            return self.args.split()
         return [q if q is not None and w is None else (w or "") for q, w in _ARG.findall(self.args)]
 
     def text(self) -> str:
