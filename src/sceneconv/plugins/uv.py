@@ -26,9 +26,10 @@ import numpy as np
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_rows,
                              by_index, finite_or_zero, Node, Mesh, UVSet, AseSyntaxError)
 
-#: id() of the UV sets of the mesh being read that map every face (the usual case), so
-#: that :func:`_used` need not look at their faces again; emptied after each mesh.
-_COMPLETE: set[int] = set()
+#: ``ctx.state`` key: id() of the UV sets of the mesh being read that map every face (the
+#: usual case), so that :func:`_used` need not look at their faces again; emptied at the
+#: start and end of each mesh (per conversion, so concurrent conversions never share it).
+_COMPLETE = "uv.complete"
 
 CHANNEL_KEYWORDS = ("MESH_NUMTVERTEX", "MESH_TVERTLIST", "MESH_NUMTVFACES", "MESH_TFACELIST")
 
@@ -48,7 +49,8 @@ def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
     mesh = node.mesh
     if mesh is None or not mesh.num_faces:
         return
-    _COMPLETE.clear()  # (left over if a handler raised midway: those ids may be reused)
+    complete: set[int] = ctx.state.setdefault(_COMPLETE, set())
+    complete.clear()  # (left over if a handler raised midway: those ids may be reused)
     sets: list[tuple[int, UVSet]] = []  # (channel, set)
     origin: dict[str, Block] = {}  # set name -> where its face list is, for reports
     origin["map1"] = block.child("MESH_TFACELIST") or block
@@ -89,8 +91,8 @@ def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
             names.add(name)
             sets.append((ch, uv))
     sets = [(ch, uv) for ch, uv in sets
-            if _used(uv, mesh, node, origin.get(uv.name, block), ctx, _COMPLETE)]
-    _COMPLETE.clear()
+            if _used(uv, mesh, node, origin.get(uv.name, block), ctx, complete)]
+    complete.clear()
     if not sets:
         return
     sets.sort(key=lambda cs: (cs[1].name != "map1", cs[0]))
@@ -153,7 +155,7 @@ def _place_faces(frows: np.ndarray, uvs: np.ndarray, uv_present: np.ndarray,
         idx = placed.astype(np.int64)
         if (idx == placed).all() and idx.min() >= 0 and idx.max() < len(uvs):
             uv = UVSet(name, uvs, idx)
-            _COMPLETE.add(id(uv))
+            ctx.state.setdefault(_COMPLETE, set()).add(id(uv))
             return uv
     faces = np.full((nf, 3), -1, dtype=np.int64)
     if len(placed) > nf:
