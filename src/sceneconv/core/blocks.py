@@ -102,7 +102,8 @@ class Block:
         """Arguments as tokens; a quoted string is one token without its quotes."""
         if '"' not in self.args:  # (the usual case: the regex's tokens are the split's)
             return self.args.split()
-        return [q if q is not None and w is None else (w or "") for q, w in _ARG.findall(self.args)]
+        # (findall gives "" for the group that did not match: a bare word fills w)
+        return [w or q for q, w in _ARG.findall(self.args)]
 
     def text(self) -> str:
         """The string argument: the first quoted string, else the bare arguments."""
