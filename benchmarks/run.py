@@ -9,6 +9,7 @@ ru_maxrss in KiB on Linux) are reported, plus user+sys CPU of the best run.
     python benchmarks/run.py --scale 0.1     # quick run
     python benchmarks/run.py --json results.json
     python benchmarks/run.py --files objects10 objects100 --repeat 1   # the memory pair
+    python benchmarks/run.py --files many_animated character --assimp-format assjson
 
 sceneconv is run as `[sys.executable, "-m", "sceneconv", "convert", FILE, "-o", OUT.ma]`,
 so it must be importable by the interpreter running this script (e.g. `pip install -e .`).
@@ -159,13 +160,21 @@ def measure(cmd: list[str], log_path: Path, timeout: float | None) -> dict:
     }
 
 
+#: The format `assimp export` writes (`--assimp-format`): obj by default, as the issues'
+#: targets are stated; assjson also writes the animation channels, which obj drops, so on
+#: animated files it times a comparable amount of work.
+ASSIMP_FORMATS = ("obj", "assjson")
+ASSIMP_FORMAT = "obj"
+
+
 def tool_cmd(tool: str, src: Path, out_dir: Path) -> tuple[list[str], Path]:
     stem = src.stem
     if tool == "sceneconv":
         out = out_dir / f"{stem}.sceneconv.ma"
         return [sys.executable, "-m", "sceneconv", "convert", str(src), "-o", str(out)], out
-    out = out_dir / f"{stem}.assimp.obj"
-    return ["assimp", "export", str(src), str(out), "-f", "obj"], out
+    ext = "json" if ASSIMP_FORMAT == "assjson" else ASSIMP_FORMAT
+    out = out_dir / f"{stem}.assimp.{ext}"
+    return ["assimp", "export", str(src), str(out), "-f", ASSIMP_FORMAT], out
 
 
 def run_once(tool: str, src: Path, out_dir: Path, k: int, repeat: int,
@@ -263,6 +272,7 @@ def print_table(results: list[dict], floor: float) -> None:
 
 
 def main(argv=None) -> int:
+    global ASSIMP_FORMAT
     ap = argparse.ArgumentParser(description="Benchmark sceneconv vs assimp on large .ASE files.")
     ap.add_argument("--work-dir", default=str(HERE / "_work"),
                     help="where inputs and outputs go (default: benchmarks/_work)")
@@ -281,7 +291,11 @@ def main(argv=None) -> int:
     ap.add_argument("--keep-outputs", action="store_true",
                     help="keep converted .ma/.obj outputs (deleted by default, inputs are kept)")
     ap.add_argument("--json", metavar="PATH", help="also write results as JSON ('-' = stdout)")
+    ap.add_argument("--assimp-format", choices=ASSIMP_FORMATS, default=ASSIMP_FORMAT,
+                    help="what assimp exports: obj (default; no animation) or assjson "
+                         "(writes the animation channels too)")
     args = ap.parse_args(argv)
+    ASSIMP_FORMAT = args.assimp_format
 
     tools = [t.strip() for t in args.tools.split(",") if t.strip()]
     unknown = sorted(set(tools) - set(TOOLS))
@@ -356,6 +370,7 @@ def main(argv=None) -> int:
             "scale": args.scale,
             "spawn_rss_floor_mib": floor,
             "assimp_version": assimp_version() if "assimp" in tools else None,
+            "assimp_format": ASSIMP_FORMAT,
             "results": results,
         }
         text = json.dumps(doc, indent=2) + "\n"
