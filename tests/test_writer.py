@@ -235,39 +235,3 @@ def test_fill_each_writes_every_table_as_formatting_it_alone_would(
             expected.append(f'\tsetAttr -s {n} "{attr}[0:{n - 1}]"\n\t\t'
                             f"{mel.table(clean, integer=integer)};")
         assert body.split("\n// End")[0].rstrip("\n") == "\n".join(expected), i
-
-
-def test_a_big_stack_of_small_tables_is_shared_and_written_as_each_alone(
-        monkeypatch: pytest.MonkeyPatch) -> None:
-    """Thousands of small key tables (a character's animation curves) are stacked for
-    formatting; a stack of SHARED_FORMAT_MIN_VALUES numbers or more is formatted in row
-    ranges shared with a forked child: each table's text is still its own formatting."""
-    from sceneconv.core import tuning
-
-    monkeypatch.setattr(tuning, "SHARED_FORMAT_MIN_VALUES", 2_000)
-    monkeypatch.setattr(tuning, "SHARED_FORMAT_PIECE_VALUES", 300)
-    rng = np.random.default_rng(11)
-    curves = [np.column_stack([np.arange(n, dtype=float), rng.normal(size=n) * 90])
-              for n in rng.integers(1, 40, size=200)]
-    from sceneconv.core import forking
-
-    shared: list[int] = []
-    real = forking.map_shared
-
-    def spy(fn, items, *args, **kwargs):  # type: ignore[no-untyped-def]
-        shared.append(len(items))
-        return real(fn, items, *args, **kwargs)
-
-    monkeypatch.setattr(forking, "map_shared", spy)
-    texts = []
-    for parallel in (False, True):
-        w = MaWriter("keys", parallel=parallel)
-        for i, keys in enumerate(curves):
-            w.create_node("animCurveTA", f"c{i}").set_array(".ktv", keys)
-        texts.append(w.render())
-    assert texts[0] == texts[1]
-    assert shared and min(shared) > 1  # (the parallel run shared its stack, in pieces)
-    bodies = texts[1].split("createNode animCurveTA -n ")[1:]
-    assert len(bodies) == len(curves)
-    for keys, body in zip(curves, bodies):
-        assert f"\n\t\t{mel.table(keys)};" in body

@@ -354,7 +354,7 @@ def _format_tables(tables: list[_Table], parallel: bool) -> None:
     parent and child take from opposite ends (:func:`forking.map_shared`: the text is the
     same either way).
     """
-    _format_small(tables, parallel)
+    _format_small(tables)
     tables = [t for t in tables if t.text is None]
     if not parallel or sum(t.values.size for t in tables) < tuning.SHARED_FORMAT_MIN_VALUES:
         return  # (map_shared also formats alone where no helper can be forked)
@@ -377,7 +377,7 @@ def _format_tables(tables: list[_Table], parallel: bool) -> None:
         t.text = "\n\t\t".join(texts[id(t)])
 
 
-def _format_small(tables: list[_Table], parallel: bool = False) -> None:
+def _format_small(tables: list[_Table]) -> None:
     """Format the small tables (animation keys, small meshes) together: those of one kind
     and width are stacked into one array, formatted in one call and cut back into their
     rows (one call per table cost more than the formatting itself in a scene of
@@ -385,8 +385,7 @@ def _format_small(tables: list[_Table], parallel: bool = False) -> None:
     Float tables whose first values are few-decimal numbers (normals, UVs) are stacked
     apart from the others (points): one point among them would make the whole stack lose
     the look-up table that formats such numbers several times faster
-    (:func:`mel.looks_decimal`). A stack as big as a big table (a character's animation
-    keys: hundreds of thousands of rows) is shared with a forked child like one."""
+    (:func:`mel.looks_decimal`)."""
     groups: dict[tuple[bool, int, bool], list[_Table]] = {}
     for t in tables:
         n = len(t.values)
@@ -396,25 +395,13 @@ def _format_small(tables: list[_Table], parallel: bool = False) -> None:
     for (integer, width, _), group in groups.items():
         if len(group) < 2:
             continue
-        stack = np.concatenate([t.values.reshape(len(t.values), width) for t in group])
-        rows = _stack_text(stack, integer, parallel).split("\n\t\t")
+        rows = mel.table(np.concatenate([t.values.reshape(len(t.values), width) for t in group]),
+                         integer=integer).split("\n\t\t")
         at = 0
         for t in group:
             n = len(t.values)
             t.text = "\n\t\t".join(rows[at:at + n])
             at += n
-
-
-def _stack_text(stack: np.ndarray, integer: bool, parallel: bool) -> str:
-    """``mel.table(stack)``; from ``SHARED_FORMAT_MIN_VALUES`` numbers on, in row ranges of
-    about ``SHARED_FORMAT_PIECE_VALUES`` numbers that a forked child shares (the same text:
-    each row's text depends only on its values)."""
-    if not parallel or stack.size < tuning.SHARED_FORMAT_MIN_VALUES:
-        return mel.table(stack, integer=integer)
-    step = max(1, tuning.SHARED_FORMAT_PIECE_VALUES // max(1, stack.shape[1]))
-    pieces = [(a, min(a + step, len(stack))) for a in range(0, len(stack), step)]
-    texts = forking.map_shared(lambda ab: mel.table(stack[ab[0]:ab[1]], integer=integer), pieces)
-    return "\n\t\t".join(texts)
 
 
 _FILL_CHUNKS = 64
