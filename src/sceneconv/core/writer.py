@@ -89,9 +89,11 @@ def _constant_text(attr: str, typed_values: tuple[tuple[int | bool, type], ...],
     return f'\tsetAttr "{mel.check_attr(attr)}"{typed} {_values(v for v, _ in typed_values)};'
 
 
-#: (attr, value, its type, type flag) -> the line, for :meth:`NodeBlock.set` of one value.
-_ONE_CONSTANT: dict[tuple[str, int | bool, type, str | None], str] = {}
-_ONE_CONSTANT_MAX = 4096
+@functools.lru_cache(maxsize=4096)
+def _one_constant(attr: str, value: int | bool, cls: type, type: str | None) -> str:
+    """:func:`_constant_line` of one value, keyed without building tuples (the commonest
+    ``set`` of all); ``cls`` keeps ``True`` and ``1`` apart."""
+    return _constant_line(attr, (value,), type)
 
 
 @functools.lru_cache(maxsize=256)
@@ -151,13 +153,7 @@ class NodeBlock:
             v = values[0]
             cls = v.__class__
             if cls is int or cls is bool:
-                key = (attr, v, cls, type)
-                line = _ONE_CONSTANT.get(key)
-                if line is None:
-                    if len(_ONE_CONSTANT) >= _ONE_CONSTANT_MAX:
-                        _ONE_CONSTANT.clear()
-                    line = _ONE_CONSTANT[key] = _constant_line(attr, values, type)
-                self.lines.append(line)
+                self.lines.append(_one_constant(attr, v, cls, type))
                 return self
         if keyable is None and size is None and values and all(
                 v.__class__ is int or v.__class__ is bool for v in values):
@@ -476,21 +472,10 @@ class MaWriter:
 
     def create_each(self, node_types: Sequence[str], names: Sequence[str]) -> list[NodeBlock]:
         """``create_node(node_types[i], names[i])`` for every i: many dependency nodes
-        (animation curves) in one call, checked the same way, in order."""
+        (animation curves) in one call, in order."""
         if len(node_types) != len(names):
             raise ValueError("create_each needs one node type per name")
-        dg, dag, problem = self._dg, self._dag, self._problem
-        blocks = []
-        for node_type, name in zip(node_types, names):
-            _check_type(node_type)
-            mel.check_name(name)
-            if name in dg or name in dag:
-                raise ValueError(f"node {name!r} created twice")
-            block = dg[name] = NodeBlock(f'createNode {node_type} -n "{name}";', name,
-                                         node_type, None)
-            block._problem = problem
-            blocks.append(block)
-        return blocks
+        return [self.create_node(t, n) for t, n in zip(node_types, names)]
 
     def node(self, name: str) -> NodeBlock:
         """The block of a node created earlier (to add attributes from another plugin)."""
@@ -617,13 +602,8 @@ class MaWriter:
         """``connect(sources[i], destinations[i])`` for every i, in order."""
         if len(sources) != len(destinations):
             raise ValueError("connect_each needs one destination per source")
-        connected, lines = self._connected, self._connections
         for src, dst in zip(sources, destinations):
-            key = (src, dst)
-            if key in connected:
-                continue
-            connected.add(key)
-            lines.append(f'connectAttr "{mel.check_plug(src)}" "{mel.check_plug(dst)}";')
+            self.connect(src, dst)
 
     def relationship(self, kind: str, node: str, *plugs: str) -> None:
         """``relationship "link" "node" "plug"...;`` (light linking)."""
