@@ -21,7 +21,7 @@ from sceneconv.core.facelist import FaceTable
 from sceneconv.core.facelist import faces as parse_faces
 from sceneconv.core.hookspecs import hookimpl
 from sceneconv.core.model import ColorSet, FaceGroup, Mesh, Node, Scene, SceneInfo, UVSet
-from sceneconv.core.numeric import by_index, distinct, finite_or_zero
+from sceneconv.core.numeric import by_index, counting, distinct, finite_or_zero
 from sceneconv.core.numeric import rows as parse_rows
 from sceneconv.core.numeric import tagged_rows as parse_tagged_rows
 from sceneconv.core.report import Located, Position, ProblemSink
@@ -36,7 +36,7 @@ __all__ = [
     "Block", "ConvertContext", "Options", "Located", "Position", "ProblemSink",
     # bulk-list parses: ctx.parse(block, parse_rows, "MESH_VERTEX", 4) and the like
     "parse_rows", "parse_tagged_rows", "parse_faces", "FaceTable", "by_index",
-    "finite_or_zero", "distinct",
+    "finite_or_zero", "distinct", "counting",
     # the scene model
     "Scene", "SceneInfo", "Node", "Mesh", "UVSet", "ColorSet", "FaceGroup",
     # geometry helpers

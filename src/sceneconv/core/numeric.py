@@ -276,7 +276,7 @@ def by_index(
     idx_f = table[:, 0] if n else np.zeros(0)
     # Fast path, the normal case: rows numbered 0..n-1 in order, as many as declared.
     if n and (declared is None or declared == n) and idx_f[0] == 0 and idx_f[-1] == n - 1 \
-            and (idx_f == _counting(n)).all():
+            and (idx_f == counting(n, np.float64)).all():
         return table[:, 1:].copy(), np.ones(n, dtype=bool)
     ok = np.isfinite(idx_f) & (idx_f == np.floor(idx_f)) & (idx_f >= 0)
     # The output is sized by the largest index, so one absurd index (1e12) under a count
@@ -325,15 +325,18 @@ def distinct(values: np.ndarray) -> np.ndarray:
     return flat[keep]
 
 
-_COUNTING = np.arange(1 << 12, dtype=np.float64)
+_COUNTING: dict[type, np.ndarray] = {}
 
 
-def _counting(n: int) -> np.ndarray:
-    """0., 1., ... n-1. (a view of one shared array; grown when needed)."""
-    global _COUNTING
-    if n > len(_COUNTING):
-        _COUNTING = np.arange(max(n, 2 * len(_COUNTING)), dtype=np.float64)
-    return _COUNTING[:n]
+def counting(n: int, dtype: type = np.int64) -> np.ndarray:
+    """0, 1, ... n-1 (int64, or ``dtype``): a view of one shared array per dtype (grown
+    when needed), to compare a list's row indices against without allocating an
+    ``arange`` per list. Read only."""
+    have = _COUNTING.get(dtype)
+    if have is None or n > len(have):
+        have = _COUNTING[dtype] = np.arange(max(n, 2 * len(have) if have is not None
+                                                 else 1 << 12), dtype=dtype)
+    return have[:n]
 
 
 def max_index_for(rows_present: int) -> int:

@@ -7,8 +7,6 @@ repaired (reported, then ignored), never fatal.
 
 from __future__ import annotations
 
-import numpy as np
-
 from sceneconv.plugin import Block, ConvertContext, InputError
 
 
@@ -27,17 +25,3 @@ def declared_count(block: Block, keyword: str, ctx: ConvertContext) -> int | Non
                     code="count.negative")
         return None
     return n
-
-
-_COUNTING: dict[type, np.ndarray] = {}
-
-
-def counting(n: int, dtype: type = np.int64) -> np.ndarray:
-    """0, 1, ... n-1 (int64, or ``dtype``): a view of one shared array per dtype (grown
-    when needed), to compare a list's row indices against without allocating an
-    ``arange`` per list. Read only."""
-    have = _COUNTING.get(dtype)
-    if have is None or n > len(have):
-        have = _COUNTING[dtype] = np.arange(max(n, 2 * len(have) if have is not None
-                                                 else 1 << 12), dtype=dtype)
-    return have[:n]

@@ -21,9 +21,9 @@ from __future__ import annotations
 import numpy as np
 
 from sceneconv.plugin import (Axes, Block, ConvertContext, HandlerRegistry, MaWriter,
-                              Mesh, Node, NodeBlock, Scene, by_index, finite_or_zero, hookimpl,
-                              mel, parse_faces, parse_rows, tuning)
-from sceneconv.plugins._counts import counting, declared_count
+                              Mesh, Node, NodeBlock, Scene, by_index, counting, finite_or_zero,
+                              hookimpl, mel, parse_faces, parse_rows, tuning)
+from sceneconv.plugins._counts import declared_count
 
 
 @hookimpl

@@ -33,8 +33,7 @@ import argparse
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_tagged_rows,
-                             by_index, distinct)
-from sceneconv.plugins._counts import counting
+                             by_index, counting, distinct)
 
 KINDS = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
 _LAYOUT = np.array([0, 1, 1, 1], dtype=np.int8)
