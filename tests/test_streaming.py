@@ -135,3 +135,37 @@ def test_spilling_with_every_helper_process_on_changes_nothing(
     convert_file(src, shared, options={"parallel": True})
     assert sorted(_statements(alone)) == sorted(_statements(shared))
     assert sorted(p.name for p in shared.parent.iterdir()) == ["out.ma"]
+
+
+def test_a_batch_into_one_folder_reads_the_folder_once_not_once_per_file(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Looking for killed runs' files reads the whole folder: done at every write, a batch
+    of N files into one folder would read N² entries. A process looks at its first write
+    into a folder, and again only once ``tuning.STALE_SCAN_SECONDS`` have passed."""
+    from sceneconv.core import writer
+
+    scans: list[str] = []
+    real = writer.remove_stale_temporaries
+
+    def counted(folder: Path) -> list[Path]:
+        scans.append(str(folder))
+        return real(folder)
+
+    monkeypatch.setattr(writer, "remove_stale_temporaries", counted)
+    for k in range(5):
+        writer.write_atomic(tmp_path / f"out{k}.ma", "//Maya ASCII 2018 scene\n")
+    assert scans == [str(tmp_path)]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"out{k}.ma" for k in range(5)]
+    # a long-running process (a pipeline service) looks again once the interval is over,
+    # and then removes what a run killed meanwhile left behind
+    import subprocess
+    import sys
+
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    stale = tmp_path / f".out9.ma.{dead}.abc123xy.tmp"
+    stale.write_text("cut short")
+    monkeypatch.setattr(tuning, "STALE_SCAN_SECONDS", 0.0)
+    writer.write_atomic(tmp_path / "out5.ma", "//Maya ASCII 2018 scene\n")
+    assert scans == [str(tmp_path)] * 2
+    assert not stale.exists()

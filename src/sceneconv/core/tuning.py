@@ -47,6 +47,10 @@ SPILL_BATCH_FACES = 100_000
 #: The writer formats and writes the output about this many numbers at a time (bounds
 #: the text held at once; the two-core formatting works within each such chunk).
 WRITE_CHUNK_VALUES = 4_000_000
+#: A process that writes many files into one folder looks for killed runs' temporary
+#: files there at its first write and then at most this often (the look reads the
+#: whole folder: at every write, a batch into one folder would cost N² entries).
+STALE_SCAN_SECONDS = 60.0
 
 # -- helper processes (core/forking.py) --------------------------------------------------
 #: How long a claim waits for the shared lock before checking that the other process lives.

@@ -15,6 +15,7 @@ import io
 import math
 import os
 import re
+import time
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import TextIO, TypeVar
@@ -699,11 +700,13 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
     The text goes to a temporary file in the same directory, is flushed to disk, and
     replaces the target in one ``os.replace``. The temporary file's name carries this
     process's id; one left behind by a process that was killed (SIGKILL leaves nothing
-    else: the spill files are anonymous) is removed by the next write into the folder.
+    else: the spill files are anonymous) is removed by the next run that writes into the
+    folder (a process looks again at a folder it wrote into only after
+    ``tuning.STALE_SCAN_SECONDS``: see :func:`_clean_folder`).
     """
     target = Path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    remove_stale_temporaries(target.parent)
+    _clean_folder(target.parent)
     fd, tmp = make_temporary(target.parent, f".{target.name}.{os.getpid()}.", ".tmp")
     try:
         # make_temporary makes the file private (0600); give it the mode a plain open() would
@@ -735,6 +738,25 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
 
 #: ``.<output name>.<pid>.<random>.tmp``: write_atomic's temporary files.
 _TEMPORARY = re.compile(r"\..+\.(\d+)\.[A-Za-z0-9_]{6,}\.tmp")
+
+
+#: Folder -> when this process last removed stale temporaries there (time.monotonic()).
+_SCANNED: dict[str, float] = {}
+
+
+def _clean_folder(folder: Path) -> None:
+    """:func:`remove_stale_temporaries` for a write into ``folder``: at its first write
+    there, and again once ``tuning.STALE_SCAN_SECONDS`` have passed. Why not at every
+    write: the scan reads the whole folder, so a batch writing N files into one folder
+    would read it N times (N² entries: 4 ms a file at 5 000 files); a killed run's file
+    is still removed by the next run, which is what the scan is for."""
+    key = os.path.abspath(folder)
+    now = time.monotonic()
+    last = _SCANNED.get(key)
+    if last is not None and now - last < tuning.STALE_SCAN_SECONDS:
+        return
+    _SCANNED[key] = now
+    remove_stale_temporaries(folder)
 
 
 def remove_stale_temporaries(folder: Path) -> list[Path]:
