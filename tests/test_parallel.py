@@ -54,6 +54,7 @@ def _run(src: Path, dst: Path, **options: object) -> tuple[bytes | None, dict | 
 
 def _inputs() -> list:
     files = sorted((DATA / "golden").glob("*.ase")) + sorted((DATA / "invalid").glob("*.ase"))
+    files += sorted((DATA / "mesh_animation").glob("*.ase"))  # (parses scoped by path)
     if CORPUS.is_dir():
         files += sorted(p for p in CORPUS.rglob("*") if p.is_file()
                         and (p.suffix.lower() == ".ase" or p.name == "TestFormatDetection"))
@@ -200,3 +201,71 @@ def test_read_ahead_goes_on_alone_when_the_child_dies_holding_the_lock(
     monkeypatch.setattr(tuning, "READ_AHEAD_SPLIT_CHARS", 0)
     _child_dies_holding_the_lock(monkeypatch)
     assert _run(src, tmp_path / "b" / "out.ma", parallel=True) == alone
+
+
+def test_a_mesh_animation_frames_lists_no_plugin_reads_are_not_parsed_ahead() -> None:
+    """The read-ahead child runs the parses plugins declared, for the lists at the paths
+    they declared them (``bulk_list(..., within=...)``): every list of the base mesh, and
+    of each ``*MESH_ANIMATION`` frame only the vertices, the one list of a frame that
+    the mesh-animation plugin parses (its faces only when they differ from the base's;
+    its UVs and normals never). Parsing the rest would be work and pipe traffic for
+    nothing, most of a frame's text."""
+    from sceneconv.core.manager import make_plugin_manager
+    from sceneconv.core.readahead import _calls
+    from sceneconv.core.reader import read_blocks
+
+    registry = make_plugin_manager().handler_registry()
+    paths: dict[int, str] = {}
+
+    def walk(block, parent: str) -> None:
+        path = f"{parent}/{block.keyword}" if parent else block.keyword
+        paths[id(block)] = path
+        for child in block.children or ():
+            walk(child, path)
+
+    found: list[str] = []
+    for block in read_blocks(DATA / "mesh_animation" / "morph.ase", grammar=registry.grammar):
+        walk(block, "")
+        found += [paths[id(b)] for b, _, _ in _calls(block, registry.parses,
+                                                      registry.grammar.containers)]
+    frames = list(paths.values()).count("GEOMOBJECT/MESH_ANIMATION/MESH")
+    assert frames >= 3
+    assert found.count("GEOMOBJECT/MESH_ANIMATION/MESH/MESH_VERTEX_LIST") == frames
+    assert {p for p in found if "MESH_ANIMATION" in p} == {
+        "GEOMOBJECT/MESH_ANIMATION/MESH/MESH_VERTEX_LIST"}
+    assert sorted(p for p in found if "MESH_ANIMATION" not in p) == sorted(
+        f"GEOMOBJECT/MESH/{kw}" for kw in ("MESH_VERTEX_LIST", "MESH_FACE_LIST", "MESH_TVERTLIST",
+                                           "MESH_TFACELIST", "MESH_NORMALS"))
+
+
+def test_a_parse_declared_within_a_path_runs_for_lists_inside_groups_too() -> None:
+    """``within`` names the path a list is dispatched under: a mesh inside ``*GROUP``
+    is still ``GEOMOBJECT/MESH`` (a container's children have top-level paths), and a
+    parse declared without ``within``, or under two scopes that both hold a list, runs
+    once for it."""
+    from sceneconv.core.blocks import Block
+    from sceneconv.core.dispatch import HandlerRegistry
+    from sceneconv.core.readahead import _calls
+
+    def parse(block, problem):  # pragma: no cover - only declared, never run here
+        return None
+
+    registry = HandlerRegistry()
+    registry.object("GROUP", container=True)
+    registry.object("GEOMOBJECT")
+    registry.bulk_list("MESH_VERTEX_LIST", parse, within="GEOMOBJECT/MESH")
+    registry.bulk_list("MESH_VERTEX_LIST", parse)  # everywhere: the same call, made once
+    registry.bulk_list("MESH_TVERTLIST", parse, within="GEOMOBJECT/MESH")
+
+    def mesh(*lists: str) -> Block:
+        return Block("MESH", "", 1, 1, "x", children=[
+            Block(kw, "", 1, 1, "x", children=[], raw="") for kw in lists])
+
+    group = Block("GROUP", '"g"', 1, 1, "x", children=[
+        Block("GEOMOBJECT", "", 1, 1, "x", children=[mesh("MESH_VERTEX_LIST", "MESH_TVERTLIST")])])
+    calls = _calls(group, registry.parses, registry.containers)
+    assert [b.keyword for b, _, _ in calls] == ["MESH_VERTEX_LIST", "MESH_TVERTLIST"]
+    shape = Block("SHAPEOBJECT", "", 1, 1, "x", children=[mesh("MESH_VERTEX_LIST",
+                                                              "MESH_TVERTLIST")])
+    assert [b.keyword for b, _, _ in _calls(shape, registry.parses, registry.containers)] == [
+        "MESH_VERTEX_LIST"]  # (declared everywhere too); the UVs only within GEOMOBJECT/MESH

@@ -57,7 +57,8 @@ class HandlerRegistry:
         #: (parent path, keyword) -> (path, handlers, after handlers, consumed keywords,
         #: the children's parent path): all the loop needs per block, in one lookup.
         self._steps: dict[tuple[str, str], _Step] = {}
-        #: keyword -> [(parse, args)]: what the read-ahead process parses for handlers.
+        #: keyword -> [(parse, args, path prefix or None)]: what the read-ahead process
+        #: parses for handlers (:meth:`bulk_list`).
         self.parses: Parses = {}
         self._bulk: set[str] = set()
         self._objects: set[str] = set()
@@ -95,7 +96,7 @@ class HandlerRegistry:
         return self._after[path]
 
     def bulk_list(self, keyword: str, parse: Callable[..., Any] | None = None,
-                  *args: Any) -> None:
+                  *args: Any, within: str | None = None) -> None:
         """Declare ``*keyword`` a bulk list: its body (rows, no braces) is not split into
         blocks but kept as one string, ``block.raw``, for a numpy parse.
 
@@ -105,14 +106,22 @@ class HandlerRegistry:
         function of the block and the arguments (it reads nothing else and reports only
         through ``problem``); ``args`` must be hashable. Purely a speed-up: output and
         report are the same with or without it.
+
+        ``within`` (a keyword path, as handlers are registered: ``"GEOMOBJECT/MESH"``)
+        limits that parse to the lists somewhere inside a block at that path; without
+        it, every such list anywhere is parsed ahead. Why: a list that no handler
+        parses there (the UVs and normals of a ``*MESH_ANIMATION`` frame, which only the
+        base mesh has any use for) would be parsed and sent for nothing. The keyword is
+        a bulk list everywhere either way.
         """
         kw = keyword.upper()
         self._bulk.add(kw)
         if parse is not None:
             hash(args)  # the arguments are part of the stored result's key
+            scope = within.strip("/").upper() + "/" if within else None
             wanted = self.parses.setdefault(kw, [])
-            if (parse, tuple(args)) not in wanted:
-                wanted.append((parse, tuple(args)))
+            if (parse, tuple(args), scope) not in wanted:
+                wanted.append((parse, tuple(args), scope))
 
     def object(self, keyword: str, container: bool = False) -> None:
         """Declare ``*keyword`` an object block: it stands at top level, or directly in a

@@ -41,8 +41,10 @@ _FREE, _PARENT, _CHILD = 0, 1, 2
 _CLAIM_SLOTS = 1 << 16
 
 Parse = Callable[..., Any]
-#: keyword -> the (parse, args) calls to make ahead for every block with that keyword.
-Parses = dict[str, list[tuple[Parse, tuple[Any, ...]]]]
+#: keyword -> the (parse, args, scope) calls to make ahead for the blocks with that keyword;
+#: scope ``"A/B/"``: only for those inside a block at keyword path ``A/B``; None: for all
+#: (:meth:`~sceneconv.core.dispatch.HandlerRegistry.bulk_list`).
+Parses = dict[str, list[tuple[Parse, tuple[Any, ...], "str | None"]]]
 
 
 def parse_key(parse: Parse) -> str:
@@ -271,7 +273,7 @@ def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap
     here = ReadPosition() if track else None
     with open_ase(path) as stream:
         for block in read_stream(stream, path, collect, grammar, here):
-            calls = _calls(block, parses) if parses else []
+            calls = _calls(block, parses, grammar.containers) if parses else []
             ahead = sent - _COUNT.unpack_from(taken, 0)[0] >= tuning.READ_AHEAD_MIN_LEAD
             late: list[tuple[int, Block, Callable[..., Any], tuple[Any, ...]]] = []
             if ahead:
@@ -307,14 +309,23 @@ def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap
         send(batch)
 
 
-def _calls(root: Block, parses: Parses) -> list[tuple[Block, Parse, tuple[Any, ...]]]:
-    """The declared parses of a block tree, in file order."""
+def _calls(root: Block, parses: Parses, containers: frozenset[str] = frozenset()
+           ) -> list[tuple[Block, Parse, tuple[Any, ...]]]:
+    """The declared parses of a block tree, in file order. A block's path is the one it
+    is dispatched under (:func:`~sceneconv.core.dispatch.dispatch`: the children of a
+    ``containers`` block, ``*GROUP``, have top-level paths), for the scoped parses."""
     out = []
-    stack = [root]
+    stack: list[tuple[Block, str]] = [(root, "")]
     while stack:
-        block = stack.pop()
-        for parse, args in parses.get(block.keyword, ()):
-            out.append((block, parse, args))
+        block, parent = stack.pop()
+        path = f"{parent}/{block.keyword}" if parent else block.keyword
+        first = len(out)
+        for parse, args, scope in parses.get(block.keyword, ()):
+            # (a call declared under two scopes that both hold the block: made once)
+            if (scope is None or path.startswith(scope)) and not any(
+                    p is parse and a == args for _, p, a in out[first:]):
+                out.append((block, parse, args))
         if block.children:
-            stack.extend(reversed(block.children))
+            inner = "" if block.keyword in containers else path
+            stack.extend((child, inner) for child in reversed(block.children))
     return out

@@ -28,8 +28,8 @@ from sceneconv.plugins._counts import declared_count
 
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
-    register.bulk_list("MESH_VERTEX_LIST", parse_rows, "MESH_VERTEX", 4)
-    register.bulk_list("MESH_FACE_LIST", parse_faces)
+    register.bulk_list("MESH_VERTEX_LIST", parse_rows, "MESH_VERTEX", 4, within="GEOMOBJECT/MESH")
+    register.bulk_list("MESH_FACE_LIST", parse_faces, within="GEOMOBJECT/MESH")
     register("GEOMOBJECT/MESH", _mesh, consumes=("TIMEVALUE", "MESH_NUMVERTEX", "MESH_NUMFACES",
                                                  "MESH_VERTEX_LIST", "MESH_FACE_LIST"))
     register("GEOMOBJECT", _object_done, after=True)
