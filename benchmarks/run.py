@@ -34,7 +34,8 @@ from pathlib import Path
 HERE = Path(__file__).resolve().parent
 GENERATOR = HERE / "generate.py"
 FILES = ("big_mesh", "many_objects", "many_animated", "character")  # must match FILES
-ON_REQUEST = ("objects10", "objects100", "skinned_character")  # must match ON_REQUEST (only with --files)
+ON_REQUEST = ("objects10", "objects100", "skinned_character",
+              "mesh_animated")  # must match ON_REQUEST (only with --files)
 ALL_FILES = FILES + ON_REQUEST
 DEFAULT_SEED = 20240521  # must match DEFAULT_SEED
 TOOLS = ("sceneconv", "assimp")

@@ -269,3 +269,29 @@ def test_a_parse_declared_within_a_path_runs_for_lists_inside_groups_too() -> No
                                                               "MESH_TVERTLIST")])
     assert [b.keyword for b, _, _ in _calls(shape, registry.parses, registry.containers)] == [
         "MESH_VERTEX_LIST"]  # (declared everywhere too); the UVs only within GEOMOBJECT/MESH
+
+
+def test_the_mesh_animated_benchmark_shape_converts_the_same_with_read_ahead(
+        tmp_path: Path, eager: None) -> None:
+    """``benchmarks/generate.py``'s mesh_animated shape (one top-level block holding the
+    base mesh and complete frames with UVs and normals; the parses scoped by path):
+    the same file and report with the helpers as alone, one blendShape target a frame."""
+    import importlib.util
+
+    from sceneconv.maya import parse_file
+
+    spec = importlib.util.spec_from_file_location(
+        "bench_generate", Path(__file__).parents[1] / "benchmarks" / "generate.py")
+    assert spec and spec.loader
+    gen = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(gen)
+    src = tmp_path / "mesh_animated.ase"
+    frames = gen.gen_mesh_animated(src, 0.06, gen.DEFAULT_SEED)["frames"]
+    alone = _run(src, tmp_path / "a" / "out.ma", parallel=False)
+    shared = _run(src, tmp_path / "b" / "out.ma", parallel=True)
+    assert shared == alone
+    ma = parse_file(tmp_path / "b" / "out.ma")
+    (blend,) = [n for n in ma.nodes.values() if n.type == "blendShape"]
+    targets = {k for k in blend.attrs if k.startswith("it[0].itg[")}
+    assert frames >= 2
+    assert len({k.split(".itg[")[1].split("]")[0] for k in targets}) == frames
