@@ -26,16 +26,20 @@ pytestmark = pytest.mark.skipif(not forking.available(),
 
 
 #: How the read-ahead child shares the parses: all before sending each block; each block
-#: sent at once, its parses shared out from both ends; or none (the parent parses).
-MODES = {"ahead": (0, 0), "shared": (10**9, 0), "parent": (10**9, 10**12)}
+#: sent at once, its parses shared out from both ends; or none (the parent parses). The
+#: first two send every list text through the shared file (core/sharedtext.py), in a
+#: file so small that the child keeps waiting for the parent to read it and emptying it.
+MODES = {"ahead": (0, 0, 0), "shared": (10**9, 0, 0), "parent": (10**9, 10**12, 10**12)}
 
 
 @pytest.fixture(params=sorted(MODES))
 def eager(request: pytest.FixtureRequest, monkeypatch: pytest.MonkeyPatch) -> None:
     """Use the helper processes for any input and output, however small."""
-    min_lead, split_chars = MODES[request.param]
+    min_lead, split_chars, shared_text = MODES[request.param]
     monkeypatch.setattr(tuning, "READ_AHEAD_MIN_LEAD", min_lead)
     monkeypatch.setattr(tuning, "READ_AHEAD_SPLIT_CHARS", split_chars)
+    monkeypatch.setattr(tuning, "SHARED_TEXT_MIN_CHARS", shared_text)
+    monkeypatch.setattr(tuning, "SHARED_TEXT_MAX_BYTES", 2048)
     monkeypatch.setattr(tuning, "SHARED_FORMAT_MIN_VALUES", 0)
     monkeypatch.setattr(tuning, "SHARED_FORMAT_PIECE_VALUES", 50)
     monkeypatch.setattr(tuning, "SHARED_FILL_MIN_WORK", 0)
@@ -113,9 +117,9 @@ def test_cli_one_process_flag_and_jobs_use_no_helper(tmp_path: Path,
     started: list[object] = []
     real_child = forking.Child
 
-    def counting_child(work):  # type: ignore[no-untyped-def]
+    def counting_child(work, **kwargs):  # type: ignore[no-untyped-def]
         started.append(work)
-        return real_child(work)
+        return real_child(work, **kwargs)
 
     monkeypatch.setattr(forking, "Child", counting_child)
     src = _big_enough()
@@ -295,3 +299,43 @@ def test_the_mesh_animated_benchmark_shape_converts_the_same_with_read_ahead(
     targets = {k for k in blend.attrs if k.startswith("it[0].itg[")}
     assert frames >= 2
     assert len({k.split(".itg[")[1].split("]")[0] for k in targets}) == frames
+
+
+def test_big_strings_come_back_through_shared_memory_exactly_and_bounded(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """``send(obj, shared=True)``: the message's strings of ``SHARED_TEXT_MIN_CHARS`` or
+    more travel through the shared file (ASCII, Latin-1 fallback characters, a lone
+    surrogate: each the same string on arrival), and the file never holds much more than
+    ``SHARED_TEXT_MAX_BYTES`` of texts the parent has not read: the child waits, then
+    empties it (the parent here reads one message after the child sent several)."""
+    from sceneconv.core.sharedtext import TextRing
+
+    import multiprocessing
+
+    monkeypatch.setattr(tuning, "SHARED_TEXT_MIN_CHARS", 100)
+    monkeypatch.setattr(tuning, "SHARED_TEXT_MAX_BYTES", 10_000)
+    texts = ["row 1.0000 2.0000\n" * 300, "Caf\xe9 \xc5ngstr\xf6m " * 40, "x\ud800y" * 60,
+             "short"]
+    messages = [[k, texts[k % 4], {"raw": texts[(k + 1) % 4]}] for k in range(40)]
+    ring = TextRing.create(multiprocessing.get_context("fork").Lock())
+    if ring is None:
+        pytest.skip("no anonymous shared file (memfd_create) on this system")
+    sizes: list[int] = []
+
+    def work(send) -> None:
+        for m in messages:
+            send(m, shared=True)
+        send(("end",))  # (an ordinary message after the shared ones)
+
+    try:
+        with forking.Child(work, ring=ring) as child:
+            got = []
+            for msg in child.messages():
+                got.append(msg)
+                sizes.append(os.fstat(ring.fd).st_size)
+                time.sleep(0.002)  # a slow parent: the child must wait for room
+        assert got == [*messages, ("end",)]
+        largest = max(len(t.encode("utf-8", "surrogatepass")) for t in texts)
+        assert max(sizes) <= tuning.SHARED_TEXT_MAX_BYTES + 2 * largest
+    finally:
+        ring.close()

@@ -63,16 +63,20 @@ class Child:
 
     ``send(obj)`` pickles one message to a pipe; a full pipe (1 MiB, :func:`_widen`)
     makes the child wait, so it never runs more than that far ahead of the parent.
+    With ``ring`` (a :class:`~sceneconv.core.sharedtext.TextRing` made before this
+    fork), ``send(obj, shared=True)`` sends the message's big strings through shared
+    memory instead (a block of a huge mesh).
     """
 
-    def __init__(self, work: Callable[[Callable[[Any], None]], None]) -> None:
+    def __init__(self, work: Callable[..., None], ring: Any = None) -> None:
         read_fd, write_fd = os.pipe()
         _widen(write_fd)
         pid = os.fork()
         if pid == 0:  # the child
             os.close(read_fd)
-            _child_main(work, write_fd)
+            _child_main(work, write_fd, ring)
         os.close(write_fd)
+        self.ring = ring
         self.pid = pid
         self._stream = os.fdopen(read_fd, "rb", buffering=1 << 20)
         self._done = False
@@ -88,11 +92,14 @@ class Child:
             if size == 0:  # the end marker
                 self._done = True
                 return
+            shared = bool(size & _SHARED)
+            size &= ~_SHARED
             data = read(size)
             if len(data) < size:
                 raise ChildGone("the helper process stopped mid-message")
             try:
-                obj = pickle.loads(data)
+                obj = (self.ring.loads(data, self.alive) if shared and self.ring is not None
+                       else pickle.loads(data))
             except Exception as exc:  # noqa: BLE001 - any unreadable message: carry on alone
                 raise ChildGone(f"unreadable message from the helper: {exc}") from None
             yield obj
@@ -148,7 +155,11 @@ def _widen(fd: int) -> None:
         pass
 
 
-def _child_main(work: Callable[[Callable[[Any], None]], None], fd: int) -> None:
+#: The length prefix's top bit: the message's big strings are in the shared file.
+_SHARED = 1 << 63
+
+
+def _child_main(work: Callable[..., None], fd: int, ring: Any = None) -> None:
     global _IN_CHILD
     _IN_CHILD = True
     code = 1
@@ -157,10 +168,17 @@ def _child_main(work: Callable[[Callable[[Any], None]], None], fd: int) -> None:
         # KeyboardInterrupt traceback of its own.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         out = os.fdopen(fd, "wb", buffering=1 << 20)
+        parent = os.getppid()
 
-        def send(obj: Any) -> None:
-            data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
-            out.write(_LEN.pack(len(data)))
+        def send(obj: Any, shared: bool = False) -> None:
+            if shared and ring is not None:
+                data = ring.dumps(obj, lambda: os.getppid() == parent)
+                if data is None:
+                    raise ChildGone("the parent is gone")
+                out.write(_LEN.pack(len(data) | _SHARED))
+            else:
+                data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+                out.write(_LEN.pack(len(data)))
             out.write(data)
             out.flush()  # the parent may be waiting for exactly this message
 

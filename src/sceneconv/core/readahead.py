@@ -28,7 +28,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import Any
 
-from sceneconv.core import forking, tuning
+from sceneconv.core import forking, sharedtext, tuning
 from sceneconv.core.blocks import Block, MemoEntry
 from sceneconv.core.reader import Grammar, ReadPosition, read_blocks, read_stream
 from sceneconv.core.report import Located, Position, ProblemSink, code_of
@@ -170,9 +170,11 @@ class ReadAhead:
         lock = multiprocessing.get_context("fork").Lock()
         taken = self._taken
         track = position is not None
+        # A huge block's list texts go through shared memory rather than the pipe.
+        self._ring = sharedtext.TextRing.create(lock)
         self._child = forking.Child(
             lambda send: _read_and_send(str(path), grammar, parses, taken, claims, lock, track,
-                                        send))
+                                        send), ring=self._ring)
         self._session = _Session(self._child, claims, lock)
         self._blocks = self._run()
 
@@ -193,6 +195,9 @@ class ReadAhead:
     def close(self) -> None:
         self._blocks.close()
         self._child.close()
+        if self._ring is not None:
+            self._ring.close()
+            self._ring = None
 
     def _run(self) -> Iterator[Block]:
         problems = 0
@@ -242,7 +247,7 @@ def _resume(path: str | Path, problem: ProblemSink, grammar: Grammar, problems: 
 
 def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap,
                    claims: mmap.mmap, lock: Any, track: bool,
-                   send: Callable[[Any], None]) -> None:
+                   send: Callable[..., None]) -> None:
     """The child's work: each top-level block, preceded by the problems met reading it.
 
     When the parent has blocks in hand (``tuning.READ_AHEAD_MIN_LEAD``), the child runs
@@ -291,7 +296,7 @@ def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap
             if here is not None:
                 batch.append(here.bytes)
             batch.append(block)
-            send(batch)
+            send(batch, _largest_text(block) >= tuning.SHARED_TEXT_MIN_CHARS)
             sent += 1
             batch = []
             for k, blk, parse, args in reversed(late):
@@ -307,6 +312,19 @@ def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap
         batch.append(here.bytes)
     if batch:  # problems after the last block (e.g. an unmatched '}' at the end)
         send(batch)
+
+
+def _largest_text(root: Block) -> int:
+    """The length of the longest list text (``raw``) in a block tree."""
+    largest = 0
+    stack = [root]
+    while stack:
+        block = stack.pop()
+        if block.raw is not None and len(block.raw) > largest:
+            largest = len(block.raw)
+        if block.children:
+            stack.extend(block.children)
+    return largest
 
 
 def _calls(root: Block, parses: Parses, containers: frozenset[str] = frozenset()

@@ -19,6 +19,12 @@ READ_AHEAD_MIN_BYTES = 1 << 21
 READ_AHEAD_MIN_LEAD = 8
 #: A block with this much list text is shared out when the parent waits for it.
 READ_AHEAD_SPLIT_CHARS = 1 << 20
+#: A block holding a list text this long goes to the parent through shared memory
+#: (core/sharedtext.py), its texts of this length or more: pickling them through the
+#: pipe cost about 0.25 s per 70 MB while the parent waited.
+SHARED_TEXT_MIN_CHARS = 1 << 16
+#: The helper waits for the parent before the texts not read yet pass this many bytes.
+SHARED_TEXT_MAX_BYTES = 1 << 27
 
 # -- bulk lists (core/numeric.py, core/facelist.py) -------------------------------------
 #: Lists shorter than this take the float parse (the integer path's checks cost more).
