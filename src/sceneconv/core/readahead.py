@@ -10,6 +10,9 @@ arose, and the blocks. A parse done ahead rides along with its block (``Block.me
 the handler's ``ctx.parse(block, parse, *args)`` takes it from there
 (:meth:`ReadAhead.result`) instead of parsing, and its problems are replayed in the same
 order, with the same effect (``--strict`` raises on the first), as if it had parsed.
+A block holding a list text of ``tuning.SHARED_TEXT_MIN_CHARS`` or more is sent with its
+long texts in shared memory (:mod:`sceneconv.core.sharedtext`) rather than pickled
+through the pipe: the parent, waiting for one huge block, gets it sooner.
 
 Nothing depends on the child succeeding. If it stops early for any reason (a syntax
 error, a file it cannot decode, a crash, a kill), the parent reads the file itself from
