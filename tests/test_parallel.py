@@ -215,7 +215,7 @@ def test_a_mesh_animation_frames_lists_no_plugin_reads_are_not_parsed_ahead() ->
     its UVs and normals never). Parsing the rest would be work and pipe traffic for
     nothing, most of a frame's text."""
     from sceneconv.core.manager import make_plugin_manager
-    from sceneconv.core.readahead import _calls
+    from sceneconv.core.readahead import _scan
     from sceneconv.core.reader import read_blocks
 
     registry = make_plugin_manager().handler_registry()
@@ -230,8 +230,8 @@ def test_a_mesh_animation_frames_lists_no_plugin_reads_are_not_parsed_ahead() ->
     found: list[str] = []
     for block in read_blocks(DATA / "mesh_animation" / "morph.ase", grammar=registry.grammar):
         walk(block, "")
-        found += [paths[id(b)] for b, _, _ in _calls(block, registry.parses,
-                                                      registry.grammar.containers)]
+        calls, _ = _scan(block, registry.parses, registry.grammar.containers)
+        found += [paths[id(b)] for b, _, _ in calls]
     frames = list(paths.values()).count("GEOMOBJECT/MESH_ANIMATION/MESH")
     assert frames >= 3
     assert found.count("GEOMOBJECT/MESH_ANIMATION/MESH/MESH_VERTEX_LIST") == frames
@@ -249,7 +249,7 @@ def test_a_parse_declared_within_a_path_runs_for_lists_inside_groups_too() -> No
     once for it."""
     from sceneconv.core.blocks import Block
     from sceneconv.core.dispatch import HandlerRegistry
-    from sceneconv.core.readahead import _calls
+    from sceneconv.core.readahead import _scan
 
     def parse(block, problem):  # pragma: no cover - only declared, never run here
         return None
@@ -267,11 +267,12 @@ def test_a_parse_declared_within_a_path_runs_for_lists_inside_groups_too() -> No
 
     group = Block("GROUP", '"g"', 1, 1, "x", children=[
         Block("GEOMOBJECT", "", 1, 1, "x", children=[mesh("MESH_VERTEX_LIST", "MESH_TVERTLIST")])])
-    calls = _calls(group, registry.parses, registry.containers)
+    calls, _ = _scan(group, registry.parses, registry.containers)
     assert [b.keyword for b, _, _ in calls] == ["MESH_VERTEX_LIST", "MESH_TVERTLIST"]
     shape = Block("SHAPEOBJECT", "", 1, 1, "x", children=[mesh("MESH_VERTEX_LIST",
                                                               "MESH_TVERTLIST")])
-    assert [b.keyword for b, _, _ in _calls(shape, registry.parses, registry.containers)] == [
+    calls, _ = _scan(shape, registry.parses, registry.containers)
+    assert [b.keyword for b, _, _ in calls] == [
         "MESH_VERTEX_LIST"]  # (declared everywhere too); the UVs only within GEOMOBJECT/MESH
 
 

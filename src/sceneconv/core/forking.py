@@ -33,6 +33,14 @@ _LEN = struct.Struct("<Q")
 
 #: Set in a forked child: a child never forks again (no process trees).
 _IN_CHILD = False
+#: In a forked child, the parent's process id (see :func:`parent_alive`).
+_PARENT = 0
+
+
+def parent_alive() -> bool:
+    """In a forked child: whether the parent still runs (an orphan is re-parented, so
+    its parent id changes). What a child's waits check, so it never waits for nobody."""
+    return os.getppid() == _PARENT
 
 
 def available() -> bool:
@@ -71,10 +79,11 @@ class Child:
     def __init__(self, work: Callable[..., None], ring: Any = None) -> None:
         read_fd, write_fd = os.pipe()
         _widen(write_fd)
+        parent = os.getpid()
         pid = os.fork()
         if pid == 0:  # the child
             os.close(read_fd)
-            _child_main(work, write_fd, ring)
+            _child_main(work, write_fd, ring, parent)
         os.close(write_fd)
         self.ring = ring
         self.pid = pid
@@ -159,20 +168,20 @@ def _widen(fd: int) -> None:
 _SHARED = 1 << 63
 
 
-def _child_main(work: Callable[..., None], fd: int, ring: Any = None) -> None:
-    global _IN_CHILD
+def _child_main(work: Callable[..., None], fd: int, ring: Any = None, parent: int = 0) -> None:
+    global _IN_CHILD, _PARENT
     _IN_CHILD = True
+    _PARENT = parent
     code = 1
     try:
         # The parent handles Ctrl-C and kills the child; the child must not print a
         # KeyboardInterrupt traceback of its own.
         signal.signal(signal.SIGINT, signal.SIG_IGN)
         out = os.fdopen(fd, "wb", buffering=1 << 20)
-        parent = os.getppid()
 
         def send(obj: Any, shared: bool = False) -> None:
             if shared and ring is not None:
-                data = ring.dumps(obj, lambda: os.getppid() == parent)
+                data = ring.dumps(obj, parent_alive)
                 if data is None:
                     raise ChildGone("the parent is gone")
                 out.write(_LEN.pack(len(data) | _SHARED))
@@ -221,14 +230,13 @@ def map_shared(fn: Callable[[T], R], items: Sequence[T], enabled: bool = True,
     import multiprocessing  # (about 10 ms: only when a helper process is forked)
 
     lock = multiprocessing.get_context("fork").Lock()
-    parent = os.getpid()
 
     def work(send: Callable[[Any], None]) -> None:
         # One message at the end: the parent reads only after its own share, and the
         # results outgrow the pipe, so sending as it goes would stall the child meanwhile.
         mine: list[R] = []
         while True:
-            with Claim(lock, lambda: os.getppid() == parent) as claim:
+            with Claim(lock, parent_alive) as claim:
                 lo, hi = _ENDS.unpack_from(ends, 0)
                 if hi <= lo or not claim.held:
                     break

@@ -24,7 +24,6 @@ parent's own reader, never relayed.
 from __future__ import annotations
 
 import mmap
-import os
 import struct
 from collections import deque
 from collections.abc import Callable, Iterator
@@ -267,11 +266,6 @@ def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap
     batch: list[Any] = []
     sent = 0
     ordinal = 0
-    parent = os.getppid()
-
-    def parent_alive() -> bool:
-        return os.getppid() == parent
-
     def collect(message: str, at: Located | None) -> None:
         # A Position, not the block itself: the block would be pickled twice. The text and
         # its code apart, as in _evaluate.
@@ -281,7 +275,7 @@ def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap
     here = ReadPosition() if track else None
     with open_ase(path) as stream:
         for block in read_stream(stream, path, collect, grammar, here):
-            calls = _calls(block, parses, grammar.containers) if parses else []
+            calls, largest = _scan(block, parses, grammar.containers)
             ahead = sent - _COUNT.unpack_from(taken, 0)[0] >= tuning.READ_AHEAD_MIN_LEAD
             late: list[tuple[int, Block, Callable[..., Any], tuple[Any, ...]]] = []
             if ahead:
@@ -299,12 +293,12 @@ def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap
             if here is not None:
                 batch.append(here.bytes)
             batch.append(block)
-            send(batch, _largest_text(block) >= tuning.SHARED_TEXT_MIN_CHARS)
+            send(batch, largest >= tuning.SHARED_TEXT_MIN_CHARS)
             sent += 1
             batch = []
             for k, blk, parse, args in reversed(late):
                 slot = k % len(claims)
-                with forking.Claim(lock, parent_alive) as claim:
+                with forking.Claim(lock, forking.parent_alive) as claim:
                     if not claim.held:
                         return  # the parent is gone
                     if claims[slot] != _FREE:
@@ -317,36 +311,30 @@ def _read_and_send(path: str, grammar: Grammar, parses: Parses, taken: mmap.mmap
         send(batch)
 
 
-def _largest_text(root: Block) -> int:
-    """The length of the longest list text (``raw``) in a block tree."""
-    largest = 0
-    stack = [root]
-    while stack:
-        block = stack.pop()
-        if block.raw is not None and len(block.raw) > largest:
-            largest = len(block.raw)
-        if block.children:
-            stack.extend(block.children)
-    return largest
-
-
-def _calls(root: Block, parses: Parses, containers: frozenset[str] = frozenset()
-           ) -> list[tuple[Block, Parse, tuple[Any, ...]]]:
-    """The declared parses of a block tree, in file order. A block's path is the one it
-    is dispatched under (:func:`~sceneconv.core.dispatch.dispatch`: the children of a
-    ``containers`` block, ``*GROUP``, have top-level paths), for the scoped parses."""
+def _scan(root: Block, parses: Parses, containers: frozenset[str] = frozenset()
+          ) -> tuple[list[tuple[Block, Parse, tuple[Any, ...]]], int]:
+    """The declared parses of a block tree, in file order, and the length of its longest
+    list text (``raw``), in one walk. A block's path is the one it is dispatched under
+    (:func:`~sceneconv.core.dispatch.dispatch`: the children of a ``containers`` block,
+    ``*GROUP``, have top-level paths), for the scoped parses."""
     out = []
+    largest = 0
     stack: list[tuple[Block, str]] = [(root, "")]
     while stack:
         block, parent = stack.pop()
-        path = f"{parent}/{block.keyword}" if parent else block.keyword
-        first = len(out)
-        for parse, args, scope in parses.get(block.keyword, ()):
-            # (a call declared under two scopes that both hold the block: made once)
-            if (scope is None or path.startswith(scope)) and not any(
-                    p is parse and a == args for _, p, a in out[first:]):
-                out.append((block, parse, args))
+        if block.raw is not None and len(block.raw) > largest:
+            largest = len(block.raw)
+        declared = parses.get(block.keyword)
+        if declared or block.children:
+            path = f"{parent}/{block.keyword}" if parent else block.keyword
+        if declared:
+            first = len(out)
+            for parse, args, scope in declared:
+                # (a call declared under two scopes that both hold the block: made once)
+                if (scope is None or path.startswith(scope)) and not any(
+                        p is parse and a == args for _, p, a in out[first:]):
+                    out.append((block, parse, args))
         if block.children:
             inner = "" if block.keyword in containers else path
             stack.extend((child, inner) for child in reversed(block.children))
-    return out
+    return out, largest

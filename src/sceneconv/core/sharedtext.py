@@ -40,17 +40,13 @@ class TextRing:
         self.counts = mmap.mmap(-1, _COUNTS.size)  # (anonymous: shared with the child)
         self.lock = lock
         self.end = 0  # the helper's next write offset
-
-    @staticmethod
-    def available() -> bool:
-        """Whether this system has anonymous shared files (Linux)."""
-        return hasattr(os, "memfd_create")
+        self.written = 0  # the helper's own count (it alone writes that counter)
 
     @classmethod
     def create(cls, lock: Any) -> TextRing | None:
-        """A ring, or None where none can be made (no memfd, or refused): the pipe then
-        carries everything, as it always can."""
-        if not cls.available():
+        """A ring, or None where none can be made (no memfd on this system, or refused):
+        the pipe then carries everything, as it always can."""
+        if not hasattr(os, "memfd_create"):
             return None
         try:
             return cls(lock)
@@ -71,10 +67,7 @@ class TextRing:
         out = io.BytesIO()
         pickler = pickle.Pickler(out, protocol=pickle.HIGHEST_PROTOCOL)
         gone = False
-        with forking.Claim(self.lock, other_alive) as claim:
-            if not claim.held:
-                return None
-            before, _ = _COUNTS.unpack_from(self.counts, 0)  # written by earlier messages
+        before = self.written  # by earlier messages
 
         def persistent_id(value: Any) -> tuple[int, int, bool] | None:
             nonlocal gone
@@ -88,12 +81,13 @@ class TextRing:
             os.pwrite(self.fd, data, self.end)
             at = self.end
             self.end += len(data)
+            self.written += len(data)
             with forking.Claim(self.lock, other_alive) as claim:
                 if not claim.held:
                     gone = True
                     return None
-                written, read = _COUNTS.unpack_from(self.counts, 0)
-                _COUNTS.pack_into(self.counts, 0, written + len(data), read)
+                _, read = _COUNTS.unpack_from(self.counts, 0)
+                _COUNTS.pack_into(self.counts, 0, self.written, read)
             return (at, len(data), ascii_)
 
         pickler.persistent_id = persistent_id  # type: ignore[method-assign]
@@ -109,8 +103,8 @@ class TextRing:
             with forking.Claim(self.lock, other_alive) as claim:
                 if not claim.held:
                     return False
-                written, read = _COUNTS.unpack_from(self.counts, 0)
-            if written == read:
+                _, read = _COUNTS.unpack_from(self.counts, 0)
+            if read == self.written:
                 if self.end:
                     os.ftruncate(self.fd, 0)  # (frees the pages)
                     self.end = 0

@@ -748,7 +748,7 @@ def _clean_folder(folder: Path) -> None:
     """:func:`remove_stale_temporaries` for a write into ``folder``: at its first write
     there, and again once ``tuning.STALE_SCAN_SECONDS`` have passed. Why not at every
     write: the scan reads the whole folder, so a batch writing N files into one folder
-    would read it N times (N² entries: 4 ms a file at 5 000 files); a killed run's file
+    would read it N times (N² entries: 5.7 ms a file at 5 000 files); a killed run's file
     is still removed by the next run, which is what the scan is for."""
     key = os.path.abspath(folder)
     now = time.monotonic()
