@@ -8,7 +8,7 @@ machine, while the parent has nothing else to do but wait. With a :class:`TextRi
 message marked ``shared`` carries each string of at least
 ``tuning.SHARED_TEXT_MIN_CHARS`` characters as a reference to an anonymous shared file (a
 ``memfd``, made before the fork, so a killed process leaves nothing behind): written there
-once by the helper, read once by the parent (about a third of the time).
+once by the helper, read once by the parent (about half the time: 0.15 s of the 0.28 s).
 
 Memory stays bounded: the helper writes the strings one after the other and, once the
 parent has read everything written, empties the file; when the strings not yet read
