@@ -31,7 +31,7 @@ DATA = Path(__file__).resolve().parent / "data" / "invalid"
 BASE = (DATA / "valid_base.ase").read_bytes()
 SEEDS = [p.read_bytes() for p in sorted(DATA.glob("*.ase"))]
 PM = sceneconv.make_plugin_manager()
-GRAMMAR = PM.handler_registry().grammar  # the built-ins' bulk lists and object keywords
+GRAMMAR = PM.handler_registry().reader_grammar()  # the built-ins' bulk lists and object keywords
 
 def fast(n: int) -> settings:
     return settings(max_examples=n, deadline=None, derandomize=True, database=None,

@@ -12,10 +12,10 @@ import random
 import numpy as np
 import pytest
 
-from sceneconv.core import facelist, numeric, tuning
+from sceneconv.core import facelist, numeric
 from sceneconv.core.blocks import Block
 
-BIG = tuning.FIXED_POINT_MIN_CHARS  # the fast path only runs on lists this long
+BIG = numeric.FIXED_POINT_MIN_CHARS  # the fast path only runs on lists this long
 
 
 def _float_parse(text: str, n: int, width: int) -> np.ndarray | None:
@@ -219,7 +219,7 @@ def test_face_rows_the_fast_path_cannot_vouch_for_read_as_the_regexes_read_them(
 
 
 def test_long_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
-    monkeypatch.setattr(tuning, "LIST_PIECE_CHARS", 1000)  # about 30 rows a piece
+    monkeypatch.setattr(numeric, "LIST_PIECE_CHARS", 1000)  # about 30 rows a piece
     rng = random.Random(5)
     rows = _exporter_rows(rng, 400)
     text = _rows_text(rows).replace("*MESH_VERTEX", " ")
@@ -233,7 +233,7 @@ def test_long_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
 
 
 def test_long_face_lists_are_read_in_pieces_of_whole_rows(monkeypatch):
-    monkeypatch.setattr(tuning, "LIST_PIECE_CHARS", 700)  # about 6 rows a piece
+    monkeypatch.setattr(numeric, "LIST_PIECE_CHARS", 700)  # about 6 rows a piece
     rows = [_face_row(i, i, i + 1, i + 2, smoothing=str(i % 9)) for i in range(200)]
     block = _face_block(rows)
     assert facelist._exporter_faces(block.raw, 200) is not None
@@ -269,7 +269,7 @@ def test_random_normals_soup_reads_as_the_float_parse_reads_it(monkeypatch):
         block = Block("MESH_NORMALS", "", 1, 1, "x.ase", children=[],
                       raw="\n" + "\n".join(lines) + "\n\t\t", raw_line=2)
         problems = []
-        monkeypatch.setattr(tuning, "FIXED_POINT_MIN_CHARS", 0)
+        monkeypatch.setattr(numeric, "FIXED_POINT_MIN_CHARS", 0)
         monkeypatch.setattr(numeric, "_fixed_point", counted)
         kind, values = numeric.tagged_rows(block, kinds, 4, lambda *p: problems.append(p))
         monkeypatch.setattr(numeric, "_fixed_point", lambda *a: None)

@@ -16,7 +16,6 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from sceneconv.core import forking, tuning
 from sceneconv.core.convert import convert_file
 from sceneconv.core.manager import make_plugin_manager
 from sceneconv.plugin import HandlerError, PluginError, hookimpl, parse_rows
@@ -87,12 +86,12 @@ class WeightsPlugin:
 
     @staticmethod
     def weights(block, keyword, width, problem):  # type: ignore[no-untyped-def]
-        """A pure parse: the rows, and the process that parsed them."""
+        """A parse of its own: the rows, and the process that parsed them."""
         return parse_rows(block, keyword, width, problem), os.getpid()
 
     @hookimpl
     def sceneconv_register_handlers(self, register):  # type: ignore[no-untyped-def]
-        register.bulk_list("MESH_WEIGHTLIST", self.weights, "MESH_WEIGHT", 4)
+        register.bulk_list("MESH_WEIGHTLIST")
         register("GEOMOBJECT/MESH/MESH_WEIGHTLIST", self.read)
         register("GEOMOBJECT/MESH/MESH_TAGS", self.tags, consumes=("MESH_TAG", "MESH_TAG_NOTE"))
 
@@ -111,7 +110,7 @@ WEIGHTS = [[0, 0.25, 0.5, 0.25], [1, 1.0, 0.0, 0.0], [2, 0.0, 0.0, 1.0]]
 
 def test_a_plugin_declares_a_new_bulk_list_and_reads_it_with_ctx_parse(tmp_path: Path) -> None:
     plugin = WeightsPlugin()
-    report = _convert(plugin, tmp_path, parallel=False)
+    report = _convert(plugin, tmp_path)
     (table, pid, kept_raw), = plugin.seen
     assert kept_raw  # the reader kept the body as one string, no child blocks
     assert table.tolist() == WEIGHTS and pid == os.getpid()
@@ -121,22 +120,6 @@ def test_a_plugin_declares_a_new_bulk_list_and_reads_it_with_ctx_parse(tmp_path:
     # ctx.unhandled: the consumed note is reported under its full path, the tag is not
     assert unhandled.get("GEOMOBJECT/MESH/MESH_TAGS/MESH_TAG_NOTE") == 1
     assert "GEOMOBJECT/MESH/MESH_TAGS/MESH_TAG" not in unhandled
-
-
-@pytest.mark.skipif(not forking.available(), reason="needs fork on Linux with 2+ cores")
-def test_the_read_ahead_process_computes_a_declared_parse_and_changes_nothing(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(tuning, "READ_AHEAD_MIN_BYTES", 0)  # read ahead even a tiny file
-    monkeypatch.setattr(tuning, "READ_AHEAD_MIN_LEAD", 0)  # parse before sending each block
-    alone, ahead = WeightsPlugin(), WeightsPlugin()
-    report_alone = _convert(alone, tmp_path / "a", parallel=False)
-    report_ahead = _convert(ahead, tmp_path / "b", parallel=True)
-    (t1, pid1, _), = alone.seen
-    (t2, pid2, _), = ahead.seen
-    assert pid1 == os.getpid() and pid2 != os.getpid()  # parsed in the helper process
-    assert t2.tolist() == t1.tolist() == WEIGHTS
-    assert (tmp_path / "a" / "out.ma").read_bytes() == (tmp_path / "b" / "out.ma").read_bytes()
-    assert [str(p) for p in report_ahead.problems] == [str(p) for p in report_alone.problems]
 
 
 def test_a_disabled_plugins_list_is_read_as_blocks_and_reported_unhandled(tmp_path: Path) -> None:

@@ -161,7 +161,7 @@ def test_reading_without_writing_counts_the_frames_and_writes_nothing() -> None:
 
 def test_meshes_written_out_during_the_read_give_the_same_file(tmp_path: Path,
                                                                monkeypatch) -> None:
-    from sceneconv.core import tuning
+    from sceneconv.plugins import geometry
 
     topology = (DATA / "topology.ase").read_text()
     text = (DATA / "morph.ase").read_text() + topology[topology.index("*GEOMOBJECT"):]
@@ -169,7 +169,7 @@ def test_meshes_written_out_during_the_read_give_the_same_file(tmp_path: Path,
     src.write_text(text)
     (tmp_path / "whole").mkdir()
     whole, _ = _convert(src, tmp_path / "whole")
-    monkeypatch.setattr(tuning, "SPILL_BATCH_FACES", 1)  # every mesh written out at once
+    monkeypatch.setattr(geometry, "SPILL_BATCH_FACES", 1)  # every mesh written out at once
     (tmp_path / "spilled").mkdir()
     spilled, report = _convert(src, tmp_path / "spilled")
     assert report.ok and not report.problems

@@ -47,7 +47,7 @@ def test_every_problem_in_the_source_has_a_documented_code():
     for file, line, code in _calls():
         if code is None:
             # only the relays that pass on a message already coded are allowed no code
-            assert file in {"context.py", "readahead.py", "writer.py"}, f"{file}:{line}: no code="
+            assert file in {"context.py", "nodeblock.py"}, f"{file}:{line}: no code="
             continue
         assert re.fullmatch(r"[a-z]+\.[a-z0-9-]+", code), (file, line, code)
         codes.add(code)

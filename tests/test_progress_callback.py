@@ -1,8 +1,7 @@
 """``convert_file(..., progress=)``: the bytes read of one file, for a progress bar.
 
 The callback gets increasing byte counts, from 0 to the file's size, a bounded number of
-times (about every 1 %), with the read-ahead child or without it (also when the child
-dies midway and the parent reads on), and the output does not change by a byte.
+times (about every 1 %), and the output does not change by a byte.
 """
 
 from __future__ import annotations
@@ -11,23 +10,18 @@ from pathlib import Path
 
 import pytest
 from support.corpus import corpus
-from support.readahead_crash import child_dies_after
 
-from sceneconv.core import forking, tuning
+from sceneconv.core import reader
 from sceneconv.core.convert import convert_file
 from sceneconv.core.reader import ReadPosition, read_blocks
 
-#: 74 top-level blocks (a skinned character: 2.3 MB, above the read-ahead threshold).
+#: 74 top-level blocks (a skinned character: 2.3 MB).
 MANY_BLOCKS = "kgca/fbx/newMan.ASE"
 
-needs_fork = pytest.mark.skipif(not forking.available(),
-                                reason="no fork on this platform, or a single core")
 
-
-def _convert(src: Path, dst: Path, parallel: bool) -> list[tuple[int, int]]:
+def _convert(src: Path, dst: Path) -> list[tuple[int, int]]:
     calls: list[tuple[int, int]] = []
-    convert_file(src, dst, options={"parallel": parallel},
-                 progress=lambda done, total: calls.append((done, total)))
+    convert_file(src, dst, progress=lambda done, total: calls.append((done, total)))
     return calls
 
 
@@ -41,41 +35,23 @@ def _assert_a_progress(calls: list[tuple[int, int]], size: int) -> None:
     assert 10 <= len(calls) <= 102
 
 
-@pytest.mark.parametrize("parallel", [False, pytest.param(True, marks=needs_fork)],
-                         ids=["one-process", "read-ahead"])
-def test_progress_counts_up_to_the_file_size(tmp_path: Path, parallel: bool) -> None:
-    src = corpus(MANY_BLOCKS)
-    calls = _convert(src, tmp_path / "out.ma", parallel)
-    _assert_a_progress(calls, src.stat().st_size)
-
-
-@needs_fork
-def test_progress_is_the_same_with_and_without_the_read_ahead_child(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+@pytest.mark.parametrize("chunk", [reader.READ_CHUNK_CHARS, 50_000],
+                         ids=["one-chunk", "many-chunks"])
+def test_progress_counts_up_to_the_file_size(tmp_path: Path, chunk: int,
+                                             monkeypatch: pytest.MonkeyPatch) -> None:
     # Small reads: many chunks, and segments placed between their two byte offsets.
-    monkeypatch.setattr(tuning, "READ_CHUNK_CHARS", 50_000)
+    monkeypatch.setattr(reader, "READ_CHUNK_CHARS", chunk)
     src = corpus(MANY_BLOCKS)
-    alone = _convert(src, tmp_path / "a.ma", parallel=False)
-    ahead = _convert(src, tmp_path / "b.ma", parallel=True)
-    assert alone == ahead
-    _assert_a_progress(alone, src.stat().st_size)
+    calls = _convert(src, tmp_path / "out.ma")
+    _assert_a_progress(calls, src.stat().st_size)
 
 
 def test_the_callback_changes_no_output_byte(tmp_path: Path) -> None:
     src = corpus(MANY_BLOCKS)
     convert_file(src, tmp_path / "plain" / "out.ma")
-    _convert(src, tmp_path / "tracked" / "out.ma", parallel=True)
+    _convert(src, tmp_path / "tracked" / "out.ma")
     assert (tmp_path / "plain" / "out.ma").read_bytes() == (
         tmp_path / "tracked" / "out.ma").read_bytes()
-
-
-@needs_fork
-def test_progress_ends_at_the_size_when_the_child_dies_midway(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(tuning, "READ_CHUNK_CHARS", 50_000)
-    child_dies_after(3, monkeypatch)  # the parent reads the rest itself
-    src = corpus(MANY_BLOCKS)
-    _assert_a_progress(_convert(src, tmp_path / "out.ma", parallel=True), src.stat().st_size)
 
 
 @pytest.mark.parametrize("encoding,newline", [("utf-8", "\r\n"), ("utf-16", "\n")],
@@ -84,7 +60,7 @@ def test_the_reader_position_follows_bytes_not_characters(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch, encoding: str, newline: str) -> None:
     """Each block's count is past the byte where the block starts, and the last is the
     size, whatever the file's bytes per character."""
-    monkeypatch.setattr(tuning, "READ_CHUNK_CHARS", 50_000)
+    monkeypatch.setattr(reader, "READ_CHUNK_CHARS", 50_000)
     text = corpus(MANY_BLOCKS).read_text()
     src = tmp_path / "variant.ase"
     src.write_bytes(text.replace("\n", newline).encode(encoding))

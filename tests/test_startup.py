@@ -111,14 +111,11 @@ cli.run()
 
 # -- what one small conversion leaves unimported, and what the options that need it load ---
 
-#: What converting one small file needs none of: the batch's worker pool and the Dask farm,
-#: the read-ahead helper process (multiprocessing, and threading for its check), the
-#: .ma reader of --check, the renderer of --preview, rich (nothing to style or draw), the
-#: read-ahead module, tempfile (the output's temporary file is made by
-#: sceneconv.core.temporary) and the shutil that argparse's help formatter imports.
-NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "threading", "dask", "distributed",
+#: What converting one small file needs none of: the batch's worker pool and the Dask farm
+#: (multiprocessing, concurrent.futures), the .ma reader of --check, the renderer of
+#: --preview, rich (nothing to style or draw).
+NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "dask", "distributed",
                         "sceneconv.batch.farm", "sceneconv.batch.manifest", "sceneconv.maya",
-                        "sceneconv.core.readahead", "tempfile", "shutil", "random",
                         "sceneconv.preview", "PIL", "rich")
 
 
@@ -176,30 +173,6 @@ def test_preview_imports_the_renderer(tmp_path):
     code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "p.ma"), "--preview")
     assert code == 0 and (tmp_path / "p.png").stat().st_size > 0
     assert "sceneconv.preview" in after
-
-
-def test_a_big_file_loads_the_read_ahead_process(tmp_path):
-    """A file of READ_AHEAD_MIN_BYTES or more is read ahead in a helper process: that
-    conversion, and only that one, imports multiprocessing (and threading for the check)."""
-    import pytest
-
-    from sceneconv.core import forking, tuning
-
-    if not forking.available():
-        pytest.skip("no fork on this platform, or a single core")
-    big = tmp_path / "grid.ase"
-    faces = _grid_ase(big, 105)
-    assert big.stat().st_size >= tuning.READ_AHEAD_MIN_BYTES
-    code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "grid.ma"))
-    assert code == 0 and f"{faces} faces" in err
-    assert "multiprocessing" in after  # (threading too, unless the interpreter's start had it)
-    assert "sceneconv.core.readahead" in after
-    code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "one.ma"),
-                               "--one-process")
-    assert code == 0 and f"{faces} faces" in err
-    assert _loaded(after, "multiprocessing", "threading") == []
-    assert (tmp_path / "one.ma").read_bytes() == (tmp_path / "grid.ma").read_bytes().replace(
-        b"grid.ma", b"one.ma")
 
 
 def test_one_small_file_on_a_terminal_starts_no_live_display(tmp_path):
@@ -378,26 +351,3 @@ def test_the_help_formatter_measures_the_terminal_as_shutil_does(monkeypatch):
         else:
             monkeypatch.setenv("COLUMNS", columns)
         assert _columns() == shutil.get_terminal_size().columns, columns
-
-
-def test_make_temporary_makes_a_new_private_file_the_writer_can_clean_up(tmp_path):
-    """What tempfile.mkstemp gave write_atomic: a new file (never an existing one), mode
-    0600, its name one that remove_stale_temporaries recognises (and keeps while the
-    process lives)."""
-    import stat
-
-    from sceneconv.core.temporary import make_temporary
-    from sceneconv.core.writer import _TEMPORARY, remove_stale_temporaries
-
-    prefix = f".out.ma.{os.getpid()}."
-    made = [make_temporary(tmp_path, prefix, ".tmp") for _ in range(50)]
-    assert len({path for _, path in made}) == 50
-    for fd, path in made:
-        os.write(fd, b"x")
-        os.close(fd)
-        assert stat.S_IMODE(os.stat(path).st_mode) == 0o600
-        assert _TEMPORARY.fullmatch(Path(path).name), path
-    assert remove_stale_temporaries(tmp_path) == []  # this process's own: kept
-    dead = tmp_path / Path(made[0][1]).name.replace(f".{os.getpid()}.", ".999999999.")
-    os.rename(made[0][1], dead)
-    assert remove_stale_temporaries(tmp_path) == [dead]

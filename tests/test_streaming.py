@@ -1,6 +1,6 @@
 """Meshes written in batches (spilled out of memory) give the same scene, in a valid order.
 
-A scene bigger than one batch (``tuning.SPILL_BATCH_FACES``) has its mesh shapes written to
+A scene bigger than one batch (the geometry plugin's ``SPILL_BATCH_FACES``) has its mesh shapes written to
 an anonymous temporary file batch by batch and their arrays released; the .ma then holds the
 shapes after every other DAG node. Here the batch is made tiny, so every multi-mesh file of
 the corpus and the sample are converted both ways and compared: the same statements, each
@@ -15,10 +15,11 @@ from pathlib import Path
 
 import pytest
 
-from sceneconv.core import forking, tuning
+from sceneconv.core import atomic
 from sceneconv.core.convert import convert_file
 from support.corpus import CORPUS
 from sceneconv.maya import parse_file, world_matrix
+from sceneconv.plugins import geometry
 
 SAMPLE = Path(__file__).resolve().parents[1] / "src" / "sceneconv" / "samples" / "sample_scene.ase"
 FILES = [SAMPLE] + [CORPUS / rel for rel in ("assimp/models/ASE/anim2.ASE",
@@ -58,7 +59,7 @@ def test_spilled_meshes_give_the_same_statements_parents_first(
         pytest.skip(f"corpus file {src} not found (the corpus lives in ../shared/corpus)")
     whole = tmp_path / "whole" / "out.ma"
     convert_file(src, whole)
-    monkeypatch.setattr(tuning, "SPILL_BATCH_FACES", 1)  # a batch per mesh: all spilled
+    monkeypatch.setattr(geometry, "SPILL_BATCH_FACES", 1)  # a batch per mesh: all spilled
     spilled = tmp_path / "spilled" / "out.ma"
     report = convert_file(src, spilled)
     a, b = _statements(whole), _statements(spilled)
@@ -84,7 +85,7 @@ def test_spilled_meshes_stay_where_they_were(tmp_path: Path,
     the same world matrix either way."""
     whole = tmp_path / "a.ma"
     convert_file(SAMPLE, whole)
-    monkeypatch.setattr(tuning, "SPILL_BATCH_FACES", 1)
+    monkeypatch.setattr(geometry, "SPILL_BATCH_FACES", 1)
     spilled = tmp_path / "b.ma"
     convert_file(SAMPLE, spilled)
     ma_a, ma_b = parse_file(whole), parse_file(spilled)
@@ -97,8 +98,9 @@ def test_spilled_meshes_stay_where_they_were(tmp_path: Path,
 
 
 def test_a_killed_runs_temporary_file_is_removed_by_the_next_run(tmp_path: Path) -> None:
-    """SIGKILL during the final write leaves ``.<name>.<pid>.<random>.tmp``; the next
-    conversion into that folder removes it, and leaves a live process's file alone."""
+    """SIGKILL during the final write leaves ``.sceneconv-<pid>-<random>.tmp`` (or, from
+    earlier versions, ``.<name>.<pid>.<random>.tmp``); the next conversion into that
+    folder removes it, and leaves a live process's file alone."""
     import subprocess
     import sys
 
@@ -106,54 +108,33 @@ def test_a_killed_runs_temporary_file_is_removed_by_the_next_run(tmp_path: Path)
                           capture_output=True, text=True, check=True).stdout.strip()
     stale = tmp_path / f".scene.ma.{dead}.abc123xy.tmp"
     stale.write_text("//Maya ASCII 2018 scene\n// cut short")
+    stale_now = tmp_path / f".sceneconv-{dead}-abc123xy.tmp"
+    stale_now.write_text("//Maya ASCII 2018 scene\n// cut short")
     live = tmp_path / f".other.ma.{os.getpid()}.zzz999aa.tmp"
     live.write_text("being written")
     unrelated = tmp_path / ".notes.tmp"
     unrelated.write_text("not ours")
     convert_file(SAMPLE, tmp_path / "scene.ma")
-    assert not stale.exists()
+    assert not stale.exists() and not stale_now.exists()
     assert live.exists() and unrelated.exists()
     assert sorted(p.name for p in tmp_path.iterdir()) == [".notes.tmp", live.name, "scene.ma"]
-
-
-@pytest.mark.skipif(not forking.available(), reason="needs fork on Linux with 2+ cores")
-def test_spilling_with_every_helper_process_on_changes_nothing(
-        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Read-ahead, shared shape filling and shared formatting all forced on while meshes
-    are spilled during the read (batches of 700 faces: several meshes each, so the helper
-    fills some of them): the same statements as one process writing in memory."""
-    src = CORPUS / "gfootball/stadiums/goals.ase"
-    if not src.exists():
-        pytest.skip(f"corpus file {src} not found (the corpus lives in ../shared/corpus)")
-    alone = tmp_path / "alone" / "out.ma"
-    convert_file(src, alone, options={"parallel": False})
-    for name, value in (("SPILL_BATCH_FACES", 700), ("READ_AHEAD_MIN_BYTES", 0),
-                        ("READ_AHEAD_MIN_LEAD", 0), ("SHARED_FILL_MIN_WORK", 0),
-                        ("SHARED_FORMAT_MIN_VALUES", 0)):
-        monkeypatch.setattr(tuning, name, value)
-    shared = tmp_path / "shared" / "out.ma"
-    convert_file(src, shared, options={"parallel": True})
-    assert sorted(_statements(alone)) == sorted(_statements(shared))
-    assert sorted(p.name for p in shared.parent.iterdir()) == ["out.ma"]
 
 
 def test_a_batch_into_one_folder_reads_the_folder_once_not_once_per_file(
         tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """Looking for killed runs' files reads the whole folder: done at every write, a batch
     of N files into one folder would read N² entries. A process looks at its first write
-    into a folder, and again only once ``tuning.STALE_SCAN_SECONDS`` have passed."""
-    from sceneconv.core import writer
-
+    into a folder, and again only once ``atomic.STALE_SCAN_SECONDS`` have passed."""
     scans: list[str] = []
-    real = writer.remove_stale_temporaries
+    real = atomic.remove_stale_temporaries
 
     def counted(folder: Path) -> list[Path]:
         scans.append(str(folder))
         return real(folder)
 
-    monkeypatch.setattr(writer, "remove_stale_temporaries", counted)
+    monkeypatch.setattr(atomic, "remove_stale_temporaries", counted)
     for k in range(5):
-        writer.write_atomic(tmp_path / f"out{k}.ma", "//Maya ASCII 2018 scene\n")
+        atomic.write_atomic(tmp_path / f"out{k}.ma", "//Maya ASCII 2018 scene\n")
     assert scans == [str(tmp_path)]
     assert sorted(p.name for p in tmp_path.iterdir()) == [f"out{k}.ma" for k in range(5)]
     # a long-running process (a pipeline service) looks again once the interval is over,
@@ -165,7 +146,7 @@ def test_a_batch_into_one_folder_reads_the_folder_once_not_once_per_file(
                           capture_output=True, text=True, check=True).stdout.strip()
     stale = tmp_path / f".out9.ma.{dead}.abc123xy.tmp"
     stale.write_text("cut short")
-    monkeypatch.setattr(tuning, "STALE_SCAN_SECONDS", 0.0)
-    writer.write_atomic(tmp_path / "out5.ma", "//Maya ASCII 2018 scene\n")
+    monkeypatch.setattr(atomic, "STALE_SCAN_SECONDS", 0.0)
+    atomic.write_atomic(tmp_path / "out5.ma", "//Maya ASCII 2018 scene\n")
     assert scans == [str(tmp_path)] * 2
     assert not stale.exists()

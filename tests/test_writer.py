@@ -90,7 +90,7 @@ def test_set_array_writes_every_element_once_in_index_order() -> None:
 def test_atomic_write_gives_the_file_normal_permissions(tmp_path) -> None:
     import os
 
-    from sceneconv.core.writer import write_atomic
+    from sceneconv.core.atomic import write_atomic
 
     target = tmp_path / "out.ma"
     write_atomic(target, "//Maya ASCII 2018 scene\n")
@@ -100,6 +100,40 @@ def test_atomic_write_gives_the_file_normal_permissions(tmp_path) -> None:
     target.chmod(0o640)
     write_atomic(target, "//Maya ASCII 2018 scene\n")  # an existing file keeps its mode
     assert target.stat().st_mode & 0o777 == 0o640
+
+
+def test_a_long_output_name_gets_a_short_temporary_file(tmp_path) -> None:
+    """The temporary file's name does not grow with the target's: a 250-character name
+    (most file systems allow 255) is written, and nothing else is left in the folder."""
+    import os
+
+    from sceneconv.core.atomic import _TEMPORARY, remove_stale_temporaries, write_atomic
+
+    target = tmp_path / ("n" * 247 + ".ma")
+    seen: list[str] = []
+    write_atomic(target, "//Maya ASCII 2018 scene\n", verify=lambda tmp: seen.append(tmp.name))
+    assert target.read_text() == "//Maya ASCII 2018 scene\n"
+    assert sorted(p.name for p in tmp_path.iterdir()) == [target.name]
+    (name,) = seen
+    assert len(name) < 40 and _TEMPORARY.fullmatch(name) and str(os.getpid()) in name
+    # this process's own temporary file is kept by the clean-up, a dead one's removed
+    (tmp_path / name).write_text("being written")
+    assert remove_stale_temporaries(tmp_path) == []
+
+
+def test_a_failed_verify_leaves_the_target_and_no_temporary_file(tmp_path) -> None:
+    from sceneconv.core.atomic import write_atomic
+
+    target = tmp_path / "out.ma"
+    target.write_text("old")
+
+    def refuse(tmp) -> None:
+        raise ValueError("no")
+
+    with pytest.raises(ValueError):
+        write_atomic(target, "new", verify=refuse)
+    assert target.read_text() == "old"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.ma"]
 
 
 @pytest.mark.parametrize("rows", [
@@ -202,27 +236,18 @@ def _small_tables(seed: int, count: int) -> list[list[tuple[str, np.ndarray, boo
     return out
 
 
-@pytest.mark.parametrize("parallel", [False, True])
-def test_fill_each_writes_every_table_as_formatting_it_alone_would(
-        parallel: bool, monkeypatch: pytest.MonkeyPatch) -> None:
-    """Hundreds of small shapes (filled in chunks on two cores when allowed, their small
-    tables stacked for formatting, few-decimal ones apart from the others): each table's
-    text is what formatting it alone gives, and the NaN is reported once, for its shape."""
-    from sceneconv.core import tuning
-
-    monkeypatch.setattr(tuning, "SHARED_FILL_MIN_WORK", 0)
+def test_small_tables_formatted_together_read_as_each_formatted_alone() -> None:
+    """Hundreds of small shapes (their small tables stacked for formatting, few-decimal
+    ones apart from the others): each table's text is what formatting it alone gives,
+    and the NaN is reported once, for its shape."""
     shapes = _small_tables(5, 300)
     problems: list[str] = []
-    w = MaWriter("many", problem=lambda message, at=None: problems.append(str(message)),
-                 parallel=parallel)
+    w = MaWriter("many", problem=lambda message, at=None: problems.append(str(message)))
     w.create_node("transform", "t", dag=True)
     blocks = [w.create_node("mesh", f"s{i}", parent="t") for i in range(len(shapes))]
-
-    def fill(block: NodeBlock, tables: list[tuple[str, np.ndarray, bool]]) -> None:
+    for block, tables in zip(blocks, shapes):
         for attr, values, integer in tables:
             block.set_array(attr, values, integer=integer)
-
-    w.fill_each(blocks, fill, shapes, work=10**9)
     text = w.render()
     assert len(problems) == 1 and f"s{len(shapes) // 3}.vt" in problems[0]
     bodies = text.split("createNode mesh -n ")[1:]

@@ -10,7 +10,7 @@ Hooks (:mod:`sceneconv.core.hookspecs`): ``sceneconv_add_options``,
 
 from __future__ import annotations
 
-from sceneconv.core import mel, tuning
+from sceneconv.core import mel
 from sceneconv.core.axes import Axes
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext, Options
@@ -27,7 +27,8 @@ from sceneconv.core.numeric import tagged_rows as parse_tagged_rows
 from sceneconv.core.report import Located, Position, ProblemSink
 from sceneconv.core.transform import (TRS, compose, decompose, decompose_arrays,
                                       decompose_stack, euler_xyz, rotation_xyz)
-from sceneconv.core.writer import MaWriter, NodeBlock
+from sceneconv.core.nodeblock import NodeBlock
+from sceneconv.core.writer import MaWriter
 
 __all__ = [
     # hooks and registration
@@ -42,8 +43,8 @@ __all__ = [
     # geometry helpers
     "Axes", "TRS", "compose", "decompose", "decompose_arrays", "decompose_stack",
     "euler_xyz", "rotation_xyz",
-    # writing; the speed thresholds (read them, never change what they produce)
-    "MaWriter", "NodeBlock", "mel", "tuning",
+    # writing
+    "MaWriter", "NodeBlock", "mel",
     # errors
     "SceneconvError", "InputError", "AseSyntaxError", "PluginError", "HandlerError",
 ]

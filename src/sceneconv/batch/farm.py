@@ -26,6 +26,7 @@ from sceneconv.core.errors import UsageError
 
 if TYPE_CHECKING:
     from sceneconv.batch.runner import Result
+    from sceneconv.batch.steps import Steps
     from sceneconv.core.context import Options
 
 INSTALL_HINT = "install it with: pip install 'sceneconv[farm]'"
@@ -131,7 +132,7 @@ def check_workers(client: Any, version: str, plugins: dict[str, str],
 _PMS: dict[str, Any] = {}
 
 
-def convert_task(src: str, dst: str, options: Options,
+def convert_task(src: str, dst: str, options: Options, steps: Steps,
                  plugin_kwargs: dict[str, list[str]], cwd: str) -> Result:
     """Run on a worker: convert one file. Paths are made absolute against the client's
     folder ``cwd`` and the report names them as the client gave them, so that reports
@@ -146,7 +147,7 @@ def convert_task(src: str, dst: str, options: Options,
     if pm is None:
         pm = _PMS[key] = make_plugin_manager(**plugin_kwargs)
     abs_src, abs_dst = os.path.join(cwd, src), os.path.join(cwd, dst)
-    report, outcome, message = convert_one(Path(abs_src), Path(abs_dst), options, pm)
+    report, outcome, message = convert_one(Path(abs_src), Path(abs_dst), options, steps, pm)
 
     def given(text: str) -> str:
         return text.replace(abs_dst, dst).replace(abs_src, src)
@@ -158,14 +159,14 @@ def convert_task(src: str, dst: str, options: Options,
     return report, outcome, given(message)
 
 
-def run_dask(client: Any, pairs: list[tuple[Path, Path]], options: Options,
+def run_dask(client: Any, pairs: list[tuple[Path, Path]], options: Options, steps: Steps,
              plugin_kwargs: dict[str, list[str]], done: Callable[[int, Result], None]) -> None:
     """Submit one task per pair; ``done(index, result)`` in input order. On
     :class:`~sceneconv.batch.runner.Stopped` the tasks not finished are cancelled."""
     from sceneconv.batch.runner import Stopped
 
     cwd = os.getcwd()
-    futures = [client.submit(convert_task, str(s), str(d), options, plugin_kwargs, cwd,
+    futures = [client.submit(convert_task, str(s), str(d), options, steps, plugin_kwargs, cwd,
                              key=f"sceneconv-convert-{i}-{os.getpid()}-{id(pairs)}",
                              pure=False)
                for i, (s, d) in enumerate(pairs)]

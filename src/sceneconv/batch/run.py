@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 
 from sceneconv import __version__
 from sceneconv.batch import inputs, runner
+from sceneconv.batch.steps import Steps
 from sceneconv.core.errors import UsageError
 
 if TYPE_CHECKING:
@@ -102,12 +103,9 @@ def options_of(args: argparse.Namespace, jobs: int) -> Options:
     # the options plugins added (the parser lists their dests in ``plugin_dests``)
     plugin_opts = {k: v for k, v in vars(args).items()
                    if k in getattr(args, "plugin_dests", ())}
-    # Several files at a time already keep the cores busy: no helper processes then.
-    parallel = False if args.one_process or jobs > 1 else None
-    return Options(up_axis=args.up_axis, strict=args.strict, parallel=parallel,
+    return Options(up_axis=args.up_axis, strict=args.strict,
                    ignore=frozenset(c for group in args.ignore or () for c in group),
-                   plugin=plugin_opts, check=getattr(args, "check", False),
-                   preview=getattr(args, "preview", False))
+                   plugin=plugin_opts)
 
 
 def decide(batch: Batch, args: argparse.Namespace, conf: dict[str, Any]) -> None:
@@ -166,6 +164,7 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     todo = [item for item in items if item.status == "planned"]
     jobs = max(1, min(args.jobs or 1, len(todo) or 1))
     options = options_of(args, 2 if farm else jobs)  # (no helper processes on workers)
+    steps = Steps(check=getattr(args, "check", False), preview=getattr(args, "preview", False))
     if args.dry_run:
         batch.seconds = time.perf_counter() - started
         return batch
@@ -213,11 +212,11 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
                 client = dask_farm.connect(farm)
                 versions = {n: i.version for n, i in sorted(pm.infos.items()) if i.enabled}
                 dask_farm.check_workers(client, __version__, versions, plugin_kwargs, pairs)
-                dask_farm.run_dask(client, pairs, options, plugin_kwargs, done)
+                dask_farm.run_dask(client, pairs, options, steps, plugin_kwargs, done)
             else:
                 bytes_of = None if on_bytes is None or jobs > 1 else (
                     lambda i, read, total: on_bytes(todo[i], read, total))
-                runner.run_local(pairs, options, pm, jobs, plugin_kwargs, done, bytes_of)
+                runner.run_local(pairs, options, steps, pm, jobs, plugin_kwargs, done, bytes_of)
     except runner.Stopped as stop:
         batch.stopped = stop.signum
         for item in todo:

@@ -17,6 +17,7 @@ from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from sceneconv.batch.steps import Steps
 from sceneconv.core.errors import InputError, PluginError
 
 if TYPE_CHECKING:
@@ -104,7 +105,7 @@ def init_worker(plugin_kwargs: dict[str, list[str]]) -> None:
     _WORKER_PM = make_plugin_manager(**plugin_kwargs)
 
 
-def convert_one(src: Path, dst: Path, options: Options,
+def convert_one(src: Path, dst: Path, options: Options, steps: Steps = Steps(),
                 pm: SceneconvPluginManager | None = None,
                 progress: Callable[[int, int], None] | None = None) -> Result:
     """Convert one file; returns (report, outcome, message). Module level so that worker
@@ -112,7 +113,9 @@ def convert_one(src: Path, dst: Path, options: Options,
     from sceneconv.core.convert import convert_file, failure_report
 
     try:
-        return convert_file(src, dst, pm or _WORKER_PM, options, progress=progress), "ok", ""
+        report = convert_file(src, dst, pm or _WORKER_PM, options, progress=progress,
+                              verify=steps.verify(), then=steps.then())
+        return report, "ok", ""
     except InputError as exc:
         return failure_report(src, exc), "input", str(exc)
     except PluginError as exc:
@@ -127,8 +130,8 @@ def convert_one(src: Path, dst: Path, options: Options,
         return failure_report(src, exc), "os", f"{src}: cannot write {dst}: {exc.strerror or exc}"
 
 
-def run_local(pairs: list[tuple[Path, Path]], options: Options, pm: SceneconvPluginManager,
-              jobs: int, plugin_kwargs: dict[str, list[str]],
+def run_local(pairs: list[tuple[Path, Path]], options: Options, steps: Steps,
+              pm: SceneconvPluginManager, jobs: int, plugin_kwargs: dict[str, list[str]],
               done: Callable[[int, Result], None],
               on_bytes: Callable[[int, int, int], None] | None = None) -> None:
     """Convert ``pairs``, calling ``done(index, result)`` in input order. Raises
@@ -138,7 +141,7 @@ def run_local(pairs: list[tuple[Path, Path]], options: Options, pm: SceneconvPlu
     if jobs <= 1:
         for i, (src, dst) in enumerate(pairs):
             progress = None if on_bytes is None else partial(on_bytes, i)
-            done(i, convert_one(src, dst, options, pm, progress))
+            done(i, convert_one(src, dst, options, steps, pm, progress))
         return
     from concurrent.futures import ProcessPoolExecutor
 
@@ -147,7 +150,7 @@ def run_local(pairs: list[tuple[Path, Path]], options: Options, pm: SceneconvPlu
     futures: list[Future[Result]] = []
     reported = 0
     try:
-        futures = [pool.submit(convert_one, s, d, options) for s, d in pairs]
+        futures = [pool.submit(convert_one, s, d, options, steps) for s, d in pairs]
         for fut in futures:
             result = fut.result()
             with signals_deferred():  # a signal in between would report this file twice

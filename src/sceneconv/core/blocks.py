@@ -14,11 +14,6 @@ from collections.abc import Iterator
 
 from sceneconv.core.errors import AseSyntaxError
 
-#: (parse key, its arguments) -> (result, the problems it reported): a parse computed
-#: ahead by the read-ahead process (:mod:`sceneconv.core.readahead`).
-MemoKey = tuple[str, tuple[object, ...]]
-MemoEntry = tuple[object, list[tuple[str, object, "str | None"]]]
-
 _ARG = re.compile(r'"([^"\n]*)"?|(\S+)')
 
 
@@ -36,7 +31,7 @@ class Block:
     raise :class:`~sceneconv.core.errors.AseSyntaxError` located at the block.
     """
 
-    __slots__ = ("keyword", "args", "children", "raw", "raw_line", "line", "col", "path", "memo")
+    __slots__ = ("keyword", "args", "children", "raw", "raw_line", "line", "col", "path")
 
     def __init__(
         self,
@@ -57,18 +52,6 @@ class Block:
         self.children = children
         self.raw = raw
         self.raw_line = raw_line
-        #: Results of parses computed ahead of time by the read-ahead process, by call;
-        #: None when there are none (see :mod:`sceneconv.core.readahead`).
-        self.memo: dict[MemoKey, MemoEntry] | None = None
-
-    def __reduce__(self) -> tuple[type[Block], tuple[object, ...], object]:
-        # Positional, not the generic slots state: the read-ahead process sends every
-        # block through pickle, and this halves the cost.
-        return (Block, (self.keyword, self.args, self.line, self.col, self.path,
-                        self.children, self.raw, self.raw_line), self.memo)
-
-    def __setstate__(self, memo: object) -> None:
-        self.memo = memo  # type: ignore[assignment]
 
     def __repr__(self) -> str:
         n = len(self.children) if self.children is not None else "-"

@@ -24,7 +24,6 @@ from sceneconv.core.model import Node, Scene
 from sceneconv.core.report import ConversionReport, Located, Problem
 
 if TYPE_CHECKING:
-    from sceneconv.core.readahead import ReadAhead
     from sceneconv.core.writer import MaWriter
 
 T = TypeVar("T")
@@ -36,14 +35,7 @@ class Options:
 
     up_axis: str = "y"
     strict: bool = False
-    #: Use a second core for one file (read-ahead, output formatting): None = when it
-    #: pays (Linux, more than one core, a big file); False = one process.
-    parallel: bool | None = None
     plugin: dict[str, Any] = field(default_factory=dict)
-    #: Check each output with ``sceneconv check --strict`` before it replaces the target.
-    check: bool = False
-    #: Draw each output into a PNG next to it (``NAME.png``; needs Pillow).
-    preview: bool = False
     #: Problem codes that ``strict`` lets through (reported as warnings): ``--ignore``.
     ignore: frozenset[str] = frozenset()
 
@@ -96,7 +88,6 @@ class ConvertContext:
         self.plugin = ""
         # Lexical scope: [node, group] of each open block with children, innermost last.
         self._scopes: list[list[Any]] = [[None, None]]
-        self._ahead: ReadAhead | None = None
 
     # -- problems ----------------------------------------------------------------------
     def problem(self, message: str, at: Located | None = None, *, notice: bool = False,
@@ -133,19 +124,8 @@ class ConvertContext:
 
     # -- bulk lists --------------------------------------------------------------------
     def parse(self, block: Block, parse: Callable[..., T], *args: Any) -> T:
-        """``parse(block, *args, ctx.problem)``, or its result computed ahead of time.
-
-        Declare the call with ``register.bulk_list(keyword, parse, *args)`` and the
-        read-ahead process may already have made it; then the stored result is returned
-        and its problems are reported here, in order, as if ``parse`` had run now.
-        """
-        if block.memo and self._ahead is not None:
-            entry = self._ahead.result(block, parse, args)
-            if entry is not None:
-                result, problems = entry
-                for message, at, code in problems:
-                    self.problem(message, at, code=code)  # type: ignore[arg-type]
-                return result  # type: ignore[return-value]
+        """``parse(block, *args, ctx.problem)``: a bulk list's parse
+        (``ctx.parse(block, parse_rows, "MESH_VERTEX", 4)``), its problems reported here."""
         return parse(block, *args, self.problem)
 
     # -- the enclosing object ----------------------------------------------------------

@@ -1,9 +1,12 @@
 """One file through the whole pipeline: read -> dispatch -> resolve -> emit -> write.
 
-The read path is one line: :func:`~sceneconv.core.source.open_ase` (bytes to text) ->
-:func:`~sceneconv.core.reader.read_blocks` (text to blocks) -> optionally
-:class:`~sceneconv.core.readahead.ReadAhead` (the same, in a helper process) ->
-:func:`~sceneconv.core.dispatch.dispatch` (blocks to handlers).
+The read path is one line, the same on every OS, in this process:
+:func:`~sceneconv.core.source.open_ase` (bytes to text) ->
+:func:`~sceneconv.core.reader.read_blocks` (text to top-level blocks, one at a time) ->
+:func:`~sceneconv.core.dispatch.dispatch` (each block to the handlers of its keyword
+paths) -> ``sceneconv_scene_built`` -> ``sceneconv_emit`` (plugins to the
+:class:`~sceneconv.core.writer.MaWriter`) -> :func:`~sceneconv.core.atomic.write_atomic`.
+Parallelism is across files (``-j``, Dask), never inside one file's read.
 """
 
 from __future__ import annotations
@@ -14,15 +17,14 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import Any
 
-from sceneconv.core import forking, tuning
-from sceneconv.core.blocks import Block
+from sceneconv.core.atomic import write_atomic
 from sceneconv.core.context import ConvertContext, Options
 from sceneconv.core.dispatch import dispatch
-from sceneconv.core.errors import CheckError, InputError, PluginError, SceneconvError
+from sceneconv.core.errors import InputError, PluginError, SceneconvError
 from sceneconv.core.manager import SceneconvPluginManager, make_plugin_manager
 from sceneconv.core.reader import ReadPosition, read_blocks
 from sceneconv.core.report import ConversionReport, Problem
-from sceneconv.core.writer import MaWriter, write_atomic
+from sceneconv.core.writer import MaWriter
 
 
 #: ``progress(bytes_read, total_bytes)``: how far the reading of the input has got (see
@@ -68,7 +70,6 @@ def _options(options: Options | dict[str, Any] | None) -> Options:
         return options
     opts = dict(options)
     return Options(up_axis=opts.pop("up_axis", "y"), strict=bool(opts.pop("strict", False)),
-                   parallel=opts.pop("parallel", None),
                    ignore=frozenset(opts.pop("ignore", ())), plugin=opts)
 
 
@@ -98,14 +99,6 @@ def _raised_in(exc: BaseException, impls: Iterable[Any]) -> str:
     return "?"
 
 
-def _worth_reading_ahead(path: str | Path) -> bool:
-    """Whether ``path`` is big enough for reading it ahead in a child to pay."""
-    try:
-        return os.path.getsize(path) >= tuning.READ_AHEAD_MIN_BYTES
-    except OSError:
-        return False  # the reader reports it
-
-
 def read_scene(
     path: str | Path,
     pm: SceneconvPluginManager | None = None,
@@ -124,21 +117,10 @@ def read_scene(
     ctx = ConvertContext(where, opts, report)
     ctx.writer = writer(ctx) if writer is not None else None
     registry = pm.handler_registry()
-    # The reader (or the read-ahead child, through ReadAhead) keeps meter.position up to
-    # date; without a callback there is no meter and the reader does no such bookkeeping.
+    # Without a callback there is no meter, and the reader does no bookkeeping for one.
     meter = _Meter(path, progress) if progress is not None else None
-    position = meter.position if meter is not None else None
-    blocks: Iterable[Block]
-    # (The file's size first: a small file's conversion never asks forking.available(),
-    # whose answer costs an import of threading.)
-    if opts.parallel is not False and (opts.parallel or _worth_reading_ahead(path)) and (
-            forking.available()):
-        from sceneconv.core import readahead  # (a small file's conversion needs none of it)
-
-        blocks = ctx._ahead = readahead.ReadAhead(path, ctx.problem, registry.grammar,
-                                                  registry.parses, position)
-    else:
-        blocks = read_blocks(path, ctx.problem, registry.grammar, position)
+    blocks = read_blocks(path, ctx.problem, registry.reader_grammar(),
+                         meter.position if meter is not None else None)
     try:
         for block in blocks:
             dispatch(block, registry, ctx)
@@ -150,8 +132,7 @@ def read_scene(
     except InputError as exc:
         raise exc if exc.path else exc.with_path(where) from None
     finally:
-        blocks.close()  # type: ignore[attr-defined]  # stops a read-ahead child at once
-        ctx._ahead = None
+        blocks.close()  # (closes the file at once when a handler raised)
     return ctx
 
 
@@ -165,9 +146,8 @@ def emit(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> MaWriter
 
 def new_writer(ctx: ConvertContext, name: str, spill_dir: str | Path | None = None) -> MaWriter:
     """The writer of one file: NaN/inf reported through ``ctx.problem`` (and written as 0),
-    two cores when the options allow, finished blocks spilled into ``spill_dir``."""
-    return MaWriter(name, problem=ctx.problem, parallel=ctx.options.parallel is not False,
-                    spill_dir=spill_dir)
+    finished blocks spilled into ``spill_dir``."""
+    return MaWriter(name, problem=ctx.problem, spill_dir=spill_dir)
 
 
 def convert_file(
@@ -177,6 +157,8 @@ def convert_file(
     options: Options | dict[str, Any] | None = None,
     *,
     progress: ProgressCallback | None = None,
+    verify: Callable[[Path, Path], None] | None = None,
+    then: Callable[[Path], None] | None = None,
 ) -> ConversionReport:
     """Convert ``src`` (.ase) to ``dst`` (.ma).
 
@@ -187,7 +169,12 @@ def convert_file(
 
     ``progress(bytes_read, total_bytes)``, if given, is called as the input is read:
     first with 0, then about every 1 % of the file, last with the file's size (the
-    output is written after that); the same with or without the read-ahead process.
+    output is written after that).
+
+    The steps a command adds around the write (core knows neither Maya's checker nor the
+    preview): ``verify(tmp, dst)`` is called with the finished temporary file before it
+    replaces ``dst``, and raises (e.g. :class:`~sceneconv.core.errors.CheckError`) to
+    leave ``dst`` as it was; ``then(dst)`` runs once ``dst`` is written.
     """
     pm = pm or make_plugin_manager()
     started = time.perf_counter()
@@ -199,11 +186,10 @@ def convert_file(
                          progress=progress)
         writer = emit(ctx, pm, Path(dst).name)
         ctx.scene.nodes = []  # what the writer holds is all that is left to write
-        write_atomic(dst, writer.write, verify=_verifier(dst) if ctx.options.check else None)
-        if ctx.options.preview:
-            from sceneconv.preview import write_preview
-
-            write_preview(dst, Path(dst).with_suffix(".png"))
+        write_atomic(dst, writer.write,
+                     verify=None if verify is None else lambda tmp: verify(tmp, Path(dst)))
+        if then is not None:
+            then(Path(dst))
     except (SceneconvError, OSError):
         raise
     except RecursionError as exc:  # pragma: no cover - the reader and dispatch are iterative
@@ -215,24 +201,6 @@ def convert_file(
     report.ok = True
     report.seconds = time.perf_counter() - started
     return report
-
-
-def _verifier(dst: str | Path) -> Callable[[Path], None]:
-    """``write_atomic``'s check of the finished temporary file (``convert --check``):
-    raises :class:`~sceneconv.core.errors.CheckError` at the first problem of
-    ``sceneconv check --strict``, located in ``dst``."""
-
-    def verify(tmp: Path) -> None:
-        from sceneconv.maya.check import check_file
-
-        errors = check_file(tmp, strict=True).errors
-        if errors:
-            first = errors[0]
-            more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
-            raise CheckError(f"the output fails sceneconv check: {first.message}{more}",
-                             str(dst), first.line)
-
-    return verify
 
 
 def failure_report(src: str | Path, exc: Exception) -> ConversionReport:

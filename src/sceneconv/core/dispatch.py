@@ -14,15 +14,11 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
 
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
 from sceneconv.core.errors import SceneconvError
 from sceneconv.core.reader import Grammar
-
-if TYPE_CHECKING:  # (the read-ahead module is imported only for a big file)
-    from sceneconv.core.readahead import Parses
 
 HandlerFunc = Callable[[Block, ConvertContext], None]
 
@@ -57,9 +53,6 @@ class HandlerRegistry:
         #: (parent path, keyword) -> (path, handlers, after handlers, consumed keywords,
         #: the children's parent path): all the loop needs per block, in one lookup.
         self._steps: dict[tuple[str, str], _Step] = {}
-        #: keyword -> [(parse, args, path prefix or None)]: what the read-ahead process
-        #: parses for handlers (:meth:`bulk_list`).
-        self.parses: Parses = {}
         self._bulk: set[str] = set()
         self._objects: set[str] = set()
         self.containers: frozenset[str] = frozenset()
@@ -95,33 +88,13 @@ class HandlerRegistry:
         """The ``after`` handlers of ``path`` (cached; call :meth:`lookup` first)."""
         return self._after[path]
 
-    def bulk_list(self, keyword: str, parse: Callable[..., Any] | None = None,
-                  *args: Any, within: str | None = None) -> None:
+    def bulk_list(self, keyword: str) -> None:
         """Declare ``*keyword`` a bulk list: its body (rows, no braces) is not split into
-        blocks but kept as one string, ``block.raw``, for a numpy parse.
-
-        With ``parse``, the read-ahead process may compute ``parse(block, *args, problem)``
-        for every such block before the handler runs; the handler's
-        ``ctx.parse(block, parse, *args)`` then returns it. ``parse`` must be a pure
-        function of the block and the arguments (it reads nothing else and reports only
-        through ``problem``); ``args`` must be hashable. Purely a speed-up: output and
-        report are the same with or without it.
-
-        ``within`` (a keyword path, as handlers are registered: ``"GEOMOBJECT/MESH"``)
-        limits that parse to the lists somewhere inside a block at that path; without
-        it, every such list anywhere is parsed ahead. Why: a list that no handler
-        parses there (the UVs and normals of a ``*MESH_ANIMATION`` frame, which only the
-        base mesh has any use for) would be parsed and sent for nothing. The keyword is
-        a bulk list everywhere either way.
-        """
-        kw = keyword.upper()
-        self._bulk.add(kw)
-        if parse is not None:
-            hash(args)  # the arguments are part of the stored result's key
-            scope = within.strip("/").upper() + "/" if within else None
-            wanted = self.parses.setdefault(kw, [])
-            if (parse, tuple(args), scope) not in wanted:
-                wanted.append((parse, tuple(args), scope))
+        blocks but kept as one string, ``block.raw``, for one numpy parse
+        (``ctx.parse(block, parse_rows, ROW_KEYWORD, width)``). Why: a mesh's lists are
+        most of a file, and one parse of the whole text is many times faster than a
+        block per row. The keyword is a bulk list wherever it stands."""
+        self._bulk.add(keyword.upper())
 
     def object(self, keyword: str, container: bool = False) -> None:
         """Declare ``*keyword`` an object block: it stands at top level, or directly in a
@@ -134,9 +107,9 @@ class HandlerRegistry:
             self.containers = self.containers | {kw}
             self._steps.clear()
 
-    @property
-    def grammar(self) -> Grammar:
-        """What the reader needs to know of the declared keywords."""
+    def reader_grammar(self) -> Grammar:
+        """What the reader needs to know of the declared keywords (for the core's read
+        path; plugins declare them with :meth:`bulk_list` and :meth:`object`)."""
         return Grammar(frozenset(self._bulk), frozenset(self._objects), self.containers)
 
     def lookup(self, path: str) -> tuple[Handler, ...]:

@@ -31,11 +31,6 @@ class FaceTable:
     smoothing: np.ndarray  # (F,) uint64 bit mask, bit g-1 for group g; 0 = none
     mtlid: np.ndarray  # (F,) int64, 0 where missing
 
-    def __reduce__(self) -> tuple[type[FaceTable], tuple[np.ndarray, ...]]:
-        # Positional: the read-ahead process sends one per mesh (the generic slots
-        # protocol costs several times more).
-        return (FaceTable, (self.index, self.abc, self.smoothing, self.mtlid))
-
 
 # One face row. Tolerates: no colon after the index, no AB/BC/CA, empty or missing
 # MESH_SMOOTHING, missing MESH_MTLID. Text between the known parts is skipped ([^*\n]*).

@@ -66,9 +66,9 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
       reported as unhandled; ``ctx.unhandled(child)`` reports one after all). Among
       handlers of one path, lower ``order`` runs first. ``after=True``: called once the
       block and all it holds have been dispatched (the object is complete).
-    * ``register.bulk_list(keyword, parse=None, *args)``: the keyword's body is rows of
-      numbers, kept as one string (``block.raw``) for ``ctx.parse(block, parse, *args)``,
-      which the read-ahead process may compute in advance.
+    * ``register.bulk_list(keyword)``: the keyword's body is rows of numbers, kept as
+      one string (``block.raw``) for one parse: ``ctx.parse(block, parse_rows,
+      ROW_KEYWORD, width)``.
     * ``register.object(keyword, container=False)``: a block that stands at top level
       (or in a container such as ``*GROUP``, whose children get top-level paths).
 

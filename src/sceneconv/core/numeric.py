@@ -15,9 +15,15 @@ from typing import TypeVar
 
 import numpy as np
 
-from sceneconv.core import tuning
 from sceneconv.core.blocks import Block
 from sceneconv.core.report import Position, ProblemSink, coded
+
+#: Lists shorter than this take the plain float parse: the fixed-point path's checks cost
+#: more than they save on a few rows.
+FIXED_POINT_MIN_CHARS = 6144
+#: Lists are parsed in pieces of whole lines of about this many characters: this bounds
+#: the working memory of the fixed-point and face-list parses.
+LIST_PIECE_CHARS = 1 << 20
 
 
 def body_lines(block: Block) -> list[tuple[int, int, str]]:
@@ -130,7 +136,7 @@ def _fixed_point(text: str, n: int, width: int, lead: int) -> np.ndarray | None:
     A long list goes in pieces of whole lines (the checks need several bytes of work
     space per character; a piece that does not hold whole rows fails them).
     """
-    if len(text) < tuning.FIXED_POINT_MIN_CHARS and "." in text:
+    if len(text) < FIXED_POINT_MIN_CHARS and "." in text:
         return None  # (a short list: numpy's per-call costs outweigh the faster parse)
     pieces = []
     for piece in line_pieces(text):
@@ -216,9 +222,9 @@ T = TypeVar("T", str, bytes)
 
 
 def line_pieces(text: T, size: int | None = None) -> Iterator[T]:
-    """``text`` in consecutive pieces of about ``size`` characters (:data:`~sceneconv.core.tuning.LIST_PIECE_CHARS`),
+    """``text`` in consecutive pieces of about ``size`` characters (:data:`LIST_PIECE_CHARS`),
     each ending at a line end (or the end of the text): a list's rows are never cut."""
-    size = tuning.LIST_PIECE_CHARS if size is None else size
+    size = LIST_PIECE_CHARS if size is None else size
     newline = "\n" if isinstance(text, str) else b"\n"
     start = 0
     while start < len(text):

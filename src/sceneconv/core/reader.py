@@ -27,13 +27,15 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from sceneconv.core import tuning
 from sceneconv.core.blocks import Block
 from sceneconv.core.errors import AseSyntaxError, NotAseError
 from sceneconv.core.report import Located, Position, ProblemSink, coded
 from sceneconv.core.source import HEADER, open_ase
 
 MAX_DEPTH = 200
+#: Characters pulled from the decoded stream at a time: big enough that the per-read
+#: costs vanish, small enough that a top-level block plus one chunk is all that is held.
+READ_CHUNK_CHARS = 1 << 22
 
 
 @dataclass(frozen=True, slots=True)
@@ -163,7 +165,7 @@ def _segments(stream: TextIO,
     line = 1
     carry = ""
     while True:
-        chunk = stream.read(tuning.READ_CHUNK_CHARS)
+        chunk = stream.read(READ_CHUNK_CHARS)
         if tell:
             before, after = after, tell()
         eof = not chunk

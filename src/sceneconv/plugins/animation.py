@@ -112,8 +112,8 @@ def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     for keyword, (_, _, row_kw, width, bulk) in CONTROLLERS.items():
-        if bulk:  # parsed ahead by the read-ahead process when there is one
-            register.bulk_list(keyword, parse_rows, row_kw, width)
+        if bulk:  # (rows of numbers: kept as one text for one parse)
+            register.bulk_list(keyword)
     register("*/TM_ANIMATION", _tm_animation, consumes=("NODE_NAME", *CONTROLLERS))
     register("*/NODE_VISIBILITY_TRACK", _visibility, consumes=FLOAT_BLOCKS + FLOAT_ROWS)
 

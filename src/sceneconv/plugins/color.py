@@ -24,8 +24,8 @@ SET_NAME = "colorSet1"
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # After the geometry plugin's handler (order 0) has created node.mesh.
-    register.bulk_list("MESH_CVERTLIST", parse_rows, "MESH_VERTCOL", 4, within="GEOMOBJECT/MESH")
-    register.bulk_list("MESH_CFACELIST", parse_rows, "MESH_CFACE", 4, within="GEOMOBJECT/MESH")
+    register.bulk_list("MESH_CVERTLIST")
+    register.bulk_list("MESH_CFACELIST")
     register("GEOMOBJECT/MESH", _mesh_colors, consumes=(
         "MESH_NUMCVERTEX", "MESH_CVERTLIST", "MESH_NUMCVFACES", "MESH_CFACELIST"), order=11)
 

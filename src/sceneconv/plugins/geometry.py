@@ -22,14 +22,19 @@ import numpy as np
 
 from sceneconv.plugin import (Axes, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Mesh, Node, NodeBlock, Scene, by_index, counting, finite_or_zero,
-                              hookimpl, mel, parse_faces, parse_rows, tuning)
+                              hookimpl, mel, parse_faces, parse_rows)
 from sceneconv.plugins._counts import declared_count
+
+#: Meshes are written in batches of about this many faces, each spilled out of memory
+#: (``MaWriter.spill``) before the next is built, when a scene has more than one batch:
+#: memory then holds one batch, not the scene's every mesh.
+SPILL_BATCH_FACES = 100_000
 
 
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
-    register.bulk_list("MESH_VERTEX_LIST", parse_rows, "MESH_VERTEX", 4, within="GEOMOBJECT/MESH")
-    register.bulk_list("MESH_FACE_LIST", parse_faces, within="GEOMOBJECT/MESH")
+    register.bulk_list("MESH_VERTEX_LIST")
+    register.bulk_list("MESH_FACE_LIST")
     register("GEOMOBJECT/MESH", _mesh, consumes=("TIMEVALUE", "MESH_NUMVERTEX", "MESH_NUMFACES",
                                                  "MESH_VERTEX_LIST", "MESH_FACE_LIST"))
     register("GEOMOBJECT", _object_done, after=True)
@@ -55,7 +60,7 @@ def _object_done(block: Block, ctx: ConvertContext) -> None:
     if ctx.writer is None:
         return  # only read: everything stays for sceneconv_emit
     stream: _Stream = ctx.state.setdefault("geometry", _Stream())
-    if stream.work >= tuning.SPILL_BATCH_FACES:  # a batch is full and another mesh follows
+    if stream.work >= SPILL_BATCH_FACES:  # a batch is full and another mesh follows
         _emit_meshes(stream.pending, stream.work, True, ctx.writer, ctx, shading=False)
         stream.spilled.update(id(n) for n in stream.pending)
         stream.pending, stream.work = [], 0
@@ -313,7 +318,7 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
         batch.append(node)
         work += node.mesh.num_faces  # type: ignore[union-attr]
         last = i == len(nodes) - 1
-        if last or work >= tuning.SPILL_BATCH_FACES:
+        if last or work >= SPILL_BATCH_FACES:
             spill = spilled or not last  # more meshes follow, or earlier ones went out
             _emit_meshes(batch, work, spill, writer, ctx)
             spilled |= spill
@@ -325,8 +330,7 @@ def _emit_meshes(nodes: list[Node], work: int, spill: bool, writer: MaWriter,
     shapes = [_data_shape(node, writer) for node in nodes]
     # The edges of the whole batch in one pass (per-mesh calls cost more than the work on
     # small meshes); then a shape's attributes depend on nothing but its own node and
-    # edges: filled for the whole batch (the writer may share that between two cores),
-    # then the shading, in node order (or, for a batch written while the file is read, in
+    # edges: filled for the whole batch, then the shading, in node order (or, for a batch written while the file is read, in
     # sceneconv_emit).
     placed = [_placement(node, ctx.axes) for node in nodes]
     small = [i for i, p in enumerate(placed) if len(p.tris) <= _BATCH_EDGE_FACES]
@@ -335,8 +339,8 @@ def _emit_meshes(nodes: list[Node], work: int, spill: bool, writer: MaWriter,
             (placed[i].tris, len(nodes[i].mesh.points), placed[i].smoothing)  # type: ignore[union-attr]
             for i in small])):
         edges[i] = table
-    writer.fill_each(shapes, lambda shape, item: _fill_shape(shape, *item, ctx.axes),
-                     list(zip(nodes, placed, edges)), work=work)
+    for shape, node, place, edge in zip(shapes, nodes, placed, edges):
+        _fill_shape(shape, node, place, edge, ctx.axes)
     for node, shape in zip(nodes, shapes) if shading else ():
         mesh = node.mesh
         assert mesh is not None
@@ -395,8 +399,7 @@ def _placement(node: Node, axes: Axes) -> _Placement:
 def _fill_shape(shape: NodeBlock, node: Node, placed: _Placement,
                 edge_info: EdgeTable | None, axes: Axes) -> None:
     """The mesh shape's attribute lines (points, edges, normals, UVs, colours, faces).
-    A pure function of its arguments, as :meth:`MaWriter.fill_each` wants: the node, its
-    mesh placed in local space (:func:`_placement`) and its :func:`edge_table` (None:
+    From its arguments alone: the node, its mesh placed in local space (:func:`_placement`) and its :func:`edge_table` (None:
     computed here)."""
     mesh = node.mesh
     assert mesh is not None

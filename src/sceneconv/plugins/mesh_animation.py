@@ -42,11 +42,8 @@ _EPS = 1e-9  # deltas at or below this (world units) are "the base"
 
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
-    # Each frame's vertices, parsed ahead like the base mesh's (the geometry plugin declares
-    # its lists within GEOMOBJECT/MESH only: a frame's UVs, normals and faces, which this
-    # plugin never parses, are not parsed ahead for nothing).
-    register.bulk_list("MESH_VERTEX_LIST", parse_rows, "MESH_VERTEX", 4,
-                       within="GEOMOBJECT/MESH_ANIMATION")
+    # Each frame's vertices: one text, one parse, like the base mesh's.
+    register.bulk_list("MESH_VERTEX_LIST")
     register("GEOMOBJECT/MESH_ANIMATION", _mesh_animation, consumes=("MESH",))
     # After the geometry plugin's own end-of-object handler (order 0), which names the shape.
     register("GEOMOBJECT", _object_done, after=True, order=10)

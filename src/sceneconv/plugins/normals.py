@@ -50,7 +50,7 @@ def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # After the geometry plugin's handler (order 0): the face list is needed to find corners.
-    register.bulk_list("MESH_NORMALS", parse_tagged_rows, KINDS, 4, within="GEOMOBJECT/MESH")
+    register.bulk_list("MESH_NORMALS")
     register("GEOMOBJECT/MESH", _mesh_normals, consumes=("MESH_NORMALS",), order=12)
 
 

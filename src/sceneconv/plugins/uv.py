@@ -38,8 +38,8 @@ CHANNEL_KEYWORDS = ("MESH_NUMTVERTEX", "MESH_TVERTLIST", "MESH_NUMTVFACES", "MES
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # Runs after the geometry plugin's GEOMOBJECT/MESH handler (order 0), which creates
     # node.mesh; reading the children here makes their order in the file irrelevant.
-    register.bulk_list("MESH_TVERTLIST", parse_rows, "MESH_TVERT", 4, within="GEOMOBJECT/MESH")
-    register.bulk_list("MESH_TFACELIST", parse_rows, "MESH_TFACE", 4, within="GEOMOBJECT/MESH")
+    register.bulk_list("MESH_TVERTLIST")
+    register.bulk_list("MESH_TFACELIST")
     register("GEOMOBJECT/MESH", _mesh_uvs,
              consumes=(*CHANNEL_KEYWORDS, "MESH_MAPPINGCHANNEL", "MESH_FACEMAPLIST"), order=10)
 

@@ -1,0 +1,127 @@
+"""Writing a file so that a failure never leaves it half-written or clobbered.
+
+:func:`write_atomic` writes beside the target into a temporary file of its own (made by
+:func:`tempfile.mkstemp`: created exclusively, never an existing file or a link's
+target), flushes it to disk and moves it over the target in one :func:`os.replace`.
+The temporary file's name is short whatever the target's (``.sceneconv-PID-XXXXXXXX.tmp``,
+so that a long output name does not pass the OS's name limit) and carries the writer's
+process id: one left behind by a process that was killed is removed by the next process
+that writes into the folder (:func:`remove_stale_temporaries`).
+"""
+
+from __future__ import annotations
+
+import os
+import re
+import tempfile
+import time
+from collections.abc import Callable
+from pathlib import Path
+from typing import TextIO
+
+#: A process that writes many files into one folder looks for killed runs' temporary
+#: files there at its first write and then at most this often: the look reads the whole
+#: folder, so at every write a batch of N files into one folder would read N² entries.
+STALE_SCAN_SECONDS = 60.0
+#: Where a process cannot be asked whether it runs (Windows: ``os.kill(pid, 0)`` sends
+#: CTRL_C_EVENT there), a temporary file untouched for this long is taken as left
+#: behind; Windows refuses to remove one its writer still holds open anyway.
+STALE_AGE_SECONDS = 600.0
+
+#: ``.sceneconv-<pid>-<random>.tmp``, and the ``.<output name>.<pid>.<random>.tmp`` of
+#: earlier versions: write_atomic's temporary files.
+_TEMPORARY = re.compile(r"\.(?:sceneconv-(\d+)-|.+\.(\d+)\.)[A-Za-z0-9_]{6,}\.tmp")
+#: Folder -> when this process last removed stale temporaries there (time.monotonic()).
+_SCANNED: dict[str, float] = {}
+
+
+def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
+                 verify: Callable[[Path], None] | None = None) -> None:
+    """Write ``text`` (a string, or a function writing to a text stream, e.g.
+    :meth:`~sceneconv.core.writer.MaWriter.write`) to ``path``, UTF-8 with ``\\n`` line
+    ends, so that a failure never leaves a partial or clobbered file and no temporary
+    file behind.
+
+    ``verify``, when given, is called with the finished temporary file before it replaces
+    the target; if it raises, the target is left as it was (``convert --check``).
+    """
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    _clean_folder(target.parent)
+    fd, tmp = tempfile.mkstemp(suffix=".tmp", prefix=f".sceneconv-{os.getpid()}-",
+                               dir=target.parent)
+    try:
+        # mkstemp makes the file private (0600); give it the mode a plain open() would
+        # (the existing file's mode, else 0666 minus the umask).
+        try:
+            mode = target.stat().st_mode & 0o777
+        except FileNotFoundError:
+            umask = os.umask(0)
+            os.umask(umask)
+            mode = 0o666 & ~umask
+        os.chmod(tmp, mode)
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            if isinstance(text, str):
+                f.write(text)
+            else:
+                text(f)
+            f.flush()
+            os.fsync(f.fileno())
+        if verify is not None:
+            verify(Path(tmp))
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def _clean_folder(folder: Path) -> None:
+    """:func:`remove_stale_temporaries` for a write into ``folder``: at this process's
+    first write there, and again once :data:`STALE_SCAN_SECONDS` have passed."""
+    key = os.path.abspath(folder)
+    now = time.monotonic()
+    last = _SCANNED.get(key)
+    if last is not None and now - last < STALE_SCAN_SECONDS:
+        return
+    _SCANNED[key] = now
+    remove_stale_temporaries(folder)
+
+
+def remove_stale_temporaries(folder: Path) -> list[Path]:
+    """Remove the temporary files of writes whose process no longer runs; returns them."""
+    removed = []
+    try:
+        entries = list(os.scandir(folder))
+    except OSError:
+        return removed
+    for entry in entries:
+        m = _TEMPORARY.fullmatch(entry.name)
+        if m is None or _writer_may_run(int(m.group(1) or m.group(2)), entry):
+            continue
+        try:
+            os.unlink(entry.path)
+            removed.append(Path(entry.path))
+        except OSError:  # gone meanwhile, held open by its writer, or not ours to remove
+            pass
+    return removed
+
+
+def _writer_may_run(pid: int, entry: os.DirEntry[str]) -> bool:
+    """Whether the process that made this temporary file may still be writing it."""
+    if pid == os.getpid():
+        return True
+    if os.name == "nt":
+        try:
+            return time.time() - entry.stat().st_mtime < STALE_AGE_SECONDS
+        except OSError:
+            return True
+    try:
+        os.kill(pid, 0)  # signal 0: only asks whether the process exists
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True  # another user's process, or nothing we can tell: keep its file
+    return True
