@@ -19,6 +19,7 @@ from hypothesis import strategies as st
 import sceneconv
 from sceneconv.core import facelist, numeric
 from sceneconv.core.blocks import Block
+from sceneconv.core.dispatch import reader_grammar
 from sceneconv.core.errors import AseSyntaxError
 from sceneconv.core.mel import quote
 from sceneconv.core.reader import parse_segment
@@ -31,7 +32,7 @@ DATA = Path(__file__).resolve().parent / "data" / "invalid"
 BASE = (DATA / "valid_base.ase").read_bytes()
 SEEDS = [p.read_bytes() for p in sorted(DATA.glob("*.ase"))]
 PM = sceneconv.make_plugin_manager()
-GRAMMAR = PM.handler_registry().reader_grammar()  # the built-ins' bulk lists and object keywords
+GRAMMAR = reader_grammar(PM.handler_registry())  # the built-ins' bulk lists and object keywords
 
 def fast(n: int) -> settings:
     return settings(max_examples=n, deadline=None, derandomize=True, database=None,

@@ -146,13 +146,13 @@ def test_the_cli_names_the_crashing_p_plugin_and_the_input_line(
             " positional arguments") in " ".join(err.split())
 
 
-def test_an_after_handler_runs_once_its_object_is_complete(tmp_path: Path) -> None:
+def test_a_done_handler_runs_once_its_object_is_complete(tmp_path: Path) -> None:
     seen: list[str] = []
 
     @hookimpl
     def sceneconv_register_handlers(register):  # type: ignore[no-untyped-def]
         register("GEOMOBJECT", lambda block, ctx: seen.append(f"done {ctx.node.name}"),
-                 after=True)
+                 done=True)
         register("GEOMOBJECT/MESH/MESH_TAGS", lambda block, ctx: seen.append("tags"),
                  consumes=("MESH_TAG", "MESH_TAG_NOTE"))
 
@@ -160,3 +160,45 @@ def test_an_after_handler_runs_once_its_object_is_complete(tmp_path: Path) -> No
                       tmp_path)
     assert seen == ["tags", "done Tri"]  # after every block inside the object
     assert "GEOMOBJECT" not in report.unhandled  # the hierarchy plugin still handles it
+
+
+def _registry_of(*claims: tuple[str, dict]):  # type: ignore[no-untyped-def]
+    from sceneconv.core.dispatch import HandlerRegistry
+
+    registry = HandlerRegistry()
+    for plugin, kwargs in claims:
+        registry.current_plugin = plugin
+        registry("GEOMOBJECT/MESH", lambda block, ctx: None, **kwargs)
+    return registry
+
+
+def test_handlers_of_one_path_run_after_and_before_the_plugins_they_name() -> None:
+    registry = _registry_of(("uv", {"after": "geometry"}), ("normals", {"after": ("geometry", "uv")}),
+                            ("early", {"before": "uv"}), ("geometry", {}),
+                            ("late", {"after": "not-loaded"}))
+    assert [h.plugin for h in registry.lookup("GEOMOBJECT/MESH")] == [
+        "early", "geometry", "uv", "normals", "late"]
+    # without names: registration order
+    plain = _registry_of(("b", {}), ("a", {}))
+    assert [h.plugin for h in plain.lookup("GEOMOBJECT/MESH")] == ["b", "a"]
+
+
+def test_two_plugins_waiting_for_each_other_is_an_error_naming_both() -> None:
+    registry = _registry_of(("a", {"after": "b"}), ("b", {"after": "a"}))
+    with pytest.raises(ValueError, match=r"\['a', 'b'\]"):
+        registry.lookup("GEOMOBJECT/MESH")
+
+
+def test_the_built_in_handlers_of_a_mesh_run_in_their_declared_order() -> None:
+    """The hierarchy plugin makes the node, geometry the mesh; UVs, colours and normals
+    read it: by name, not by numbers."""
+    from sceneconv.core.manager import make_plugin_manager
+
+    registry = make_plugin_manager().handler_registry()
+    order = [h.plugin for h in registry.lookup("GEOMOBJECT/MESH")]
+    assert order.index("geometry") < order.index("uv") < order.index("color") < order.index(
+        "normals")
+    registry.lookup("GEOMOBJECT")
+    done = [h.plugin for h in registry._done_of("GEOMOBJECT")]
+    assert done.index("skeleton") < done.index("geometry") < done.index("mesh_animation")
+    assert [h.plugin for h in registry.lookup("LIGHTOBJECT")][0] == "hierarchy"

@@ -76,7 +76,7 @@ class ConvertContext:
         self.names = NameRegistry()
         self.state: dict[str, Any] = {}
         #: The writer of this file's .ma while it is read (handlers may write finished
-        #: objects out early: see ``register(..., after=True)``); None when the file is
+        #: objects out early: see ``register(..., done=True)``); None when the file is
         #: only read (``sceneconv info``, :func:`~sceneconv.core.convert.read_scene`).
         self.writer: MaWriter | None = None
         #: The keyword path of the block being handled (``"GEOMOBJECT/MESH"``; objects

@@ -19,7 +19,7 @@ from typing import Any
 
 from sceneconv.core.atomic import write_atomic
 from sceneconv.core.context import ConvertContext, Options
-from sceneconv.core.dispatch import dispatch
+from sceneconv.core.dispatch import dispatch, reader_grammar
 from sceneconv.core.errors import InputError, PluginError, SceneconvError
 from sceneconv.core.manager import SceneconvPluginManager, make_plugin_manager
 from sceneconv.core.reader import ReadPosition, read_blocks
@@ -119,7 +119,7 @@ def read_scene(
     registry = pm.handler_registry()
     # Without a callback there is no meter, and the reader does no bookkeeping for one.
     meter = _Meter(path, progress) if progress is not None else None
-    blocks = read_blocks(path, ctx.problem, registry.reader_grammar(),
+    blocks = read_blocks(path, ctx.problem, reader_grammar(registry),
                          meter.position if meter is not None else None)
     try:
         for block in blocks:

@@ -31,12 +31,38 @@ class Handler:
     func: HandlerFunc
     consumes: frozenset[str]
     plugin: str
-    order: int
     seq: int
-    after: bool = False  # called once the block's whole subtree has been dispatched
+    done: bool = False  # called once the block's whole subtree has been dispatched
+    after: frozenset[str] = frozenset()  # plugins whose handlers of the path run first
+    before: frozenset[str] = frozenset()  # plugins whose handlers of the path run later
 
 
-#: (path, handlers, after handlers, consumed child keywords, the children's parent path)
+def _names(plugins: str | Iterable[str]) -> frozenset[str]:
+    return frozenset((plugins,) if isinstance(plugins, str) else plugins)
+
+
+def _in_order(handlers: list[Handler]) -> list[Handler]:
+    """``handlers`` in registration order, but each after the handlers of the plugins it
+    names in ``after`` and before those it names in ``before`` (names of plugins that are
+    not loaded are ignored). Raises ValueError on a contradiction."""
+    waits: dict[int, set[int]] = {i: set() for i in range(len(handlers))}
+    for i, h in enumerate(handlers):
+        for j, other in enumerate(handlers):
+            if other.plugin in h.after or h.plugin in other.before:
+                waits[i].add(j)
+    out: list[Handler] = []
+    placed: set[int] = set()
+    while len(out) < len(handlers):
+        ready = [i for i in range(len(handlers)) if i not in placed and waits[i] <= placed]
+        if not ready:
+            stuck = sorted({handlers[i].plugin for i in range(len(handlers)) if i not in placed})
+            raise ValueError(f"handlers of {handlers[0].path} wait for each other: {stuck}")
+        placed.add(ready[0])
+        out.append(handlers[ready[0]])
+    return out
+
+
+#: (path, handlers, done handlers, consumed child keywords, the children's parent path)
 _Step = tuple[str, tuple[Handler, ...], tuple[Handler, ...], frozenset[str], str]
 
 
@@ -49,8 +75,8 @@ class HandlerRegistry:
         self._suffix: dict[str, list[Handler]] = {}
         self._cache: dict[str, tuple[Handler, ...]] = {}
         self._consumed: dict[str, frozenset[str]] = {}
-        self._after: dict[str, tuple[Handler, ...]] = {}
-        #: (parent path, keyword) -> (path, handlers, after handlers, consumed keywords,
+        self._done: dict[str, tuple[Handler, ...]] = {}
+        #: (parent path, keyword) -> (path, handlers, done handlers, consumed keywords,
         #: the children's parent path): all the loop needs per block, in one lookup.
         self._steps: dict[tuple[str, str], _Step] = {}
         self._bulk: set[str] = set()
@@ -60,20 +86,22 @@ class HandlerRegistry:
         #: The plugin whose ``sceneconv_register_handlers`` is running (set by the host).
         self.current_plugin = "?"
 
-    def __call__(self, path: str, func: HandlerFunc, consumes: Iterable[str] = (),
-                 order: int = 0, after: bool = False) -> None:
+    def __call__(self, path: str, func: HandlerFunc, consumes: Iterable[str] = (), *,
+                 after: str | Iterable[str] = (), before: str | Iterable[str] = (),
+                 done: bool = False) -> None:
         """Claim ``path`` for ``func(block, ctx)``.
 
         ``consumes``: child keywords ``func`` reads itself; they are not dispatched and
-        count as handled. ``order``: lower runs first among handlers of one path
-        (e.g. the node-creating hierarchy handler uses -100). ``after``: call ``func``
-        once the block and everything in it have been dispatched (the object is complete:
-        the geometry plugin writes a finished mesh out then); it does not count as
-        handling the block.
+        count as handled. ``after`` / ``before``: plugin names (one, or several) whose
+        handlers of the same path must run before / after this one (``after="hierarchy"``:
+        the object node exists); otherwise handlers of one path run in registration
+        order. ``done``: call ``func`` once the block and everything in it have been
+        dispatched (the object is complete: the geometry plugin writes a finished mesh
+        out then); it does not count as handling the block.
         """
         path = path.strip("/").upper()
         handler = Handler(path, func, frozenset(k.upper() for k in consumes),
-                          self.current_plugin, order, self._seq, after)
+                          self.current_plugin, self._seq, done, _names(after), _names(before))
         self._seq += 1
         if path.startswith("*/"):
             self._suffix.setdefault(path[1:], []).append(handler)
@@ -81,12 +109,12 @@ class HandlerRegistry:
             self._exact.setdefault(path, []).append(handler)
         self._cache.clear()
         self._consumed.clear()
-        self._after.clear()
+        self._done.clear()
         self._steps.clear()
 
-    def _after_of(self, path: str) -> tuple[Handler, ...]:
-        """The ``after`` handlers of ``path`` (cached; call :meth:`lookup` first)."""
-        return self._after[path]
+    def _done_of(self, path: str) -> tuple[Handler, ...]:
+        """The ``done`` handlers of ``path`` (cached; call :meth:`lookup` first)."""
+        return self._done[path]
 
     def bulk_list(self, keyword: str) -> None:
         """Declare ``*keyword`` a bulk list: its body (rows, no braces) is not split into
@@ -107,31 +135,26 @@ class HandlerRegistry:
             self.containers = self.containers | {kw}
             self._steps.clear()
 
-    def reader_grammar(self) -> Grammar:
-        """What the reader needs to know of the declared keywords (for the core's read
-        path; plugins declare them with :meth:`bulk_list` and :meth:`object`)."""
-        return Grammar(frozenset(self._bulk), frozenset(self._objects), self.containers)
-
     def lookup(self, path: str) -> tuple[Handler, ...]:
         """The handlers of ``path`` that run on the block itself, in call order (cached);
-        its ``after`` handlers: :meth:`_after_of`."""
+        its ``done`` handlers: :meth:`_done_of`."""
         found = self._cache.get(path)
         if found is None:
             hs = list(self._exact.get(path, ()))
             for suffix, more in self._suffix.items():
                 if ("/" + path).endswith(suffix):
                     hs.extend(more)
-            ordered = sorted(hs, key=lambda h: (h.order, h.seq))
-            found = tuple(h for h in ordered if not h.after)
+            hs.sort(key=lambda h: h.seq)
+            found = tuple(_in_order([h for h in hs if not h.done]))
             self._cache[path] = found
-            self._after[path] = tuple(h for h in ordered if h.after)
+            self._done[path] = tuple(_in_order([h for h in hs if h.done]))
         return found
 
     def _step(self, parent_path: str, keyword: str) -> _Step:
         """What :func:`dispatch` needs for a block ``keyword`` under ``parent_path`` (cached)."""
         path = f"{parent_path}/{keyword}" if parent_path else keyword
         handlers = self.lookup(path)
-        step = (path, handlers, self._after_of(path), self.consumed(path),
+        step = (path, handlers, self._done_of(path), self.consumed(path),
                 "" if keyword in self.containers else path)
         self._steps[(parent_path, keyword)] = step
         return step
@@ -142,7 +165,7 @@ class HandlerRegistry:
         if found is None:
             self.lookup(path)
             found = frozenset().union(*(h.consumes for h in (*self._cache[path],
-                                                             *self._after[path])))
+                                                             *self._done[path])))
             self._consumed[path] = found
         return found
 
@@ -162,40 +185,47 @@ class HandlerRegistry:
         return out
 
 
+def reader_grammar(registry: HandlerRegistry) -> Grammar:
+    """What the reader needs to know of the keywords the plugins declared with
+    :meth:`HandlerRegistry.bulk_list` and :meth:`HandlerRegistry.object` (the core's read
+    path asks; plugins never need it)."""
+    return Grammar(frozenset(registry._bulk), frozenset(registry._objects), registry.containers)
+
+
 def dispatch(block: Block, registry: HandlerRegistry, ctx: ConvertContext) -> None:
     """Dispatch one top-level block and, depth first, its children (iteratively)."""
     steps = registry._steps
-    # (block, its parent path); (block, path, after-handlers) marks the end of a subtree:
+    # (block, its parent path); (block, path, done handlers) marks the end of a subtree:
     # run those, then leave its scope.
     stack: list[tuple[Block, str] | tuple[Block, str, tuple[Handler, ...]]] = [(block, "")]
     try:
         while stack:
             item = stack.pop()
             if len(item) == 3:
-                blk, path, after = item  # type: ignore[misc]
-                if after:
-                    _run(after, blk, path, ctx)
+                blk, path, done = item  # type: ignore[misc]
+                if done:
+                    _run(done, blk, path, ctx)
                 ctx._leave()
                 continue
             blk, parent_path = item  # type: ignore[misc]
             step = steps.get((parent_path, blk.keyword))
             if step is None:
                 step = registry._step(parent_path, blk.keyword)
-            path, handlers, after, consumed, child_path = step
+            path, handlers, done, consumed, child_path = step
             children = blk.children
             if children:
                 ctx._enter()
             if handlers:
                 _run(handlers, blk, path, ctx)
-            else:  # an after handler alone does not handle the block
+            else:  # a done handler alone does not handle the block
                 ctx.report.note_unhandled(path, blk.line)
             if children:
-                stack.append((blk, path, after))
+                stack.append((blk, path, done))
                 for child in reversed(children):
                     if child.keyword not in consumed:
                         stack.append((child, child_path))
-            elif after:
-                _run(after, blk, path, ctx)
+            elif done:
+                _run(done, blk, path, ctx)
     finally:
         ctx.keyword_path, ctx.block, ctx.plugin = "", None, ""
         del ctx._scopes[1:]

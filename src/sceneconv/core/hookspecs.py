@@ -56,16 +56,18 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
 
     :param register: a :class:`~sceneconv.core.dispatch.HandlerRegistry`.
 
-    * ``register(path, func, consumes=(), order=0, after=False)``: ``path`` is a keyword path without
+    * ``register(path, func, consumes=(), *, after=(), before=(), done=False)``: ``path`` is a keyword path without
       stars (``"GEOMOBJECT/MESH"``), or ``"*/SUFFIX"`` for a block under any parent
       (``"*/TM_ANIMATION"``). ``func(block, ctx)`` is called with the
       :class:`~sceneconv.core.blocks.Block` and the
       :class:`~sceneconv.core.context.ConvertContext` (``ctx.keyword_path`` is the
       block's path, ``ctx.node`` the object it belongs to). ``consumes`` lists child
       keywords ``func`` reads itself (they are then not dispatched further and not
-      reported as unhandled; ``ctx.unhandled(child)`` reports one after all). Among
-      handlers of one path, lower ``order`` runs first. ``after=True``: called once the
-      block and all it holds have been dispatched (the object is complete).
+      reported as unhandled; ``ctx.unhandled(child)`` reports one after all). Handlers
+      of one path run in registration order, but after those of the plugins named in
+      ``after`` (``after="hierarchy"``: the object's node exists) and before those named
+      in ``before``. ``done=True``: called once the block and all it holds have been
+      dispatched (the object is complete).
     * ``register.bulk_list(keyword)``: the keyword's body is rows of numbers, kept as
       one string (``block.raw``) for one parse: ``ctx.parse(block, parse_rows,
       ROW_KEYWORD, width)``.

@@ -54,7 +54,7 @@ def focal_length(fov: float) -> float:
 
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
-    register("CAMERAOBJECT", _camera, consumes=("CAMERA_TYPE",))
+    register("CAMERAOBJECT", _camera, consumes=("CAMERA_TYPE",), after="hierarchy")
     register("CAMERAOBJECT/CAMERA_SETTINGS", _settings, consumes=SETTINGS_KEYWORDS)
     register("CAMERAOBJECT/CAMERA_ANIMATION", _animation)
     register("CAMERAOBJECT/CAMERA_ANIMATION/CAMERA_SETTINGS", _settings,

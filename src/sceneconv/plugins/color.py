@@ -27,7 +27,8 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register.bulk_list("MESH_CVERTLIST")
     register.bulk_list("MESH_CFACELIST")
     register("GEOMOBJECT/MESH", _mesh_colors, consumes=(
-        "MESH_NUMCVERTEX", "MESH_CVERTLIST", "MESH_NUMCVFACES", "MESH_CFACELIST"), order=11)
+        "MESH_NUMCVERTEX", "MESH_CVERTLIST", "MESH_NUMCVFACES", "MESH_CFACELIST"),
+        after=("geometry", "uv"))
 
 
 def _mesh_colors(block: Block, ctx: ConvertContext) -> None:

@@ -37,7 +37,7 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register.bulk_list("MESH_FACE_LIST")
     register("GEOMOBJECT/MESH", _mesh, consumes=("TIMEVALUE", "MESH_NUMVERTEX", "MESH_NUMFACES",
                                                  "MESH_VERTEX_LIST", "MESH_FACE_LIST"))
-    register("GEOMOBJECT", _object_done, after=True)
+    register("GEOMOBJECT", _object_done, done=True)
 
 
 class _Stream:

@@ -25,9 +25,9 @@ _TOL = 1e-9
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     for kw in OBJECTS:
         register.object(kw)
-        register(kw, _object, consumes=NODE_KEYWORDS, order=-100)
+        register(kw, _object, consumes=NODE_KEYWORDS)
     register.object("GROUP", container=True)
-    register("GROUP", _group, order=-100)
+    register("GROUP", _group)
     register("HELPEROBJECT", _helper, consumes=("HELPER_CLASS", "BOUNDINGBOX_MIN",
                                                 "BOUNDINGBOX_MAX"))
 

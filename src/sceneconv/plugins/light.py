@@ -66,7 +66,7 @@ def spot_cone(hotspot: float, falloff: float) -> tuple[float, float]:
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register("LIGHTOBJECT", _light, consumes=("LIGHT_TYPE", "LIGHT_SHADOWS", "LIGHT_USELIGHT",
-                                              "LIGHT_SPOTSHAPE"))
+                                              "LIGHT_SPOTSHAPE"), after="hierarchy")
     register("LIGHTOBJECT/LIGHT_SETTINGS", _settings, consumes=SETTINGS_KEYWORDS)
     register("LIGHTOBJECT/LIGHT_ANIMATION", _animation)
     register("LIGHTOBJECT/LIGHT_ANIMATION/LIGHT_SETTINGS", _settings, consumes=SETTINGS_KEYWORDS)

@@ -46,7 +46,7 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register.bulk_list("MESH_VERTEX_LIST")
     register("GEOMOBJECT/MESH_ANIMATION", _mesh_animation, consumes=("MESH",))
     # After the geometry plugin's own end-of-object handler (order 0), which names the shape.
-    register("GEOMOBJECT", _object_done, after=True, order=10)
+    register("GEOMOBJECT", _object_done, done=True, after="geometry")
 
 
 class _Frames:

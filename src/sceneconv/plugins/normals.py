@@ -51,7 +51,8 @@ def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # After the geometry plugin's handler (order 0): the face list is needed to find corners.
     register.bulk_list("MESH_NORMALS")
-    register("GEOMOBJECT/MESH", _mesh_normals, consumes=("MESH_NORMALS",), order=12)
+    register("GEOMOBJECT/MESH", _mesh_normals, consumes=("MESH_NORMALS",),
+             after=("geometry", "uv", "color"))
 
 
 def _mesh_normals(block: Block, ctx: ConvertContext) -> None:

@@ -46,10 +46,10 @@ def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
 
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
-    register("SHAPEOBJECT", _shape_object, consumes=("SHAPE_LINECOUNT",))
+    register("SHAPEOBJECT", _shape_object, consumes=("SHAPE_LINECOUNT",), after="hierarchy")
     register("SHAPEOBJECT/SHAPE_LINE", _line, consumes=("SHAPE_CLOSED", "SHAPE_VERTEXCOUNT",
                                                         *_ROWS))
-    register("SHAPEOBJECT", _shape_done, after=True)
+    register("SHAPEOBJECT", _shape_done, done=True)
 
 
 class _Line:

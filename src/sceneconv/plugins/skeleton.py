@@ -68,7 +68,7 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     # After the object's children (its mesh, material reference) and before the geometry
     # plugin names the mesh's shape (its after-handler has order 0).
     for keyword in ("GEOMOBJECT", "HELPEROBJECT"):
-        register(keyword, _object_done, after=True, order=-10)
+        register(keyword, _object_done, done=True, before="geometry")
     # Skin weights and IK blocks: these handlers hand a block to its reader, imported then.
     register.bulk_list("MESH_BONE_VERTEX_LIST")
     register.bulk_list("MESH_SOFTSKINVERTS")

@@ -41,7 +41,8 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register.bulk_list("MESH_TVERTLIST")
     register.bulk_list("MESH_TFACELIST")
     register("GEOMOBJECT/MESH", _mesh_uvs,
-             consumes=(*CHANNEL_KEYWORDS, "MESH_MAPPINGCHANNEL", "MESH_FACEMAPLIST"), order=10)
+             consumes=(*CHANNEL_KEYWORDS, "MESH_MAPPINGCHANNEL", "MESH_FACEMAPLIST"),
+             after="geometry")
 
 
 def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:

@@ -16,4 +16,4 @@ def _pause(block, ctx):
 @hookimpl
 def sceneconv_register_handlers(register):
     for keyword in ("GEOMOBJECT", "HELPEROBJECT"):
-        register(keyword, _pause, after=True)
+        register(keyword, _pause, done=True)
