@@ -23,7 +23,7 @@ from sceneconv.core.dispatch import dispatch, reader_grammar
 from sceneconv.core.errors import InputError, PluginError, SceneconvError
 from sceneconv.core.manager import SceneconvPluginManager, make_plugin_manager
 from sceneconv.core.reader import ReadPosition, read_blocks
-from sceneconv.core.report import ConversionReport, Problem
+from sceneconv.core.report import ConversionReport, Problem, coded
 from sceneconv.core.writer import MaWriter
 
 
@@ -141,7 +141,30 @@ def emit(ctx: ConvertContext, pm: SceneconvPluginManager, name: str) -> MaWriter
     file was only read); returns it."""
     writer = ctx.writer or new_writer(ctx, name)
     call_hook(pm, "sceneconv_emit", ctx.path, scene=ctx.scene, writer=writer, ctx=ctx)
+    write_pending_attrs(ctx, writer)
     return writer
+
+
+def write_pending_attrs(ctx: ConvertContext, writer: MaWriter) -> None:
+    """Write what plugins set with ``node.set_attr`` / ``node.set_shape_attr`` onto the
+    transforms and shapes the plugins wrote; a node that was not written gets the
+    problem ``output.no-such-node`` (the value is not dropped silently)."""
+    for node in ctx.scene.nodes:
+        for pending, name, what in ((node.attrs, node.maya_name, "transform"),
+                                    (node.shape_attrs, node.shape_name, "shape")):
+            if not pending:
+                continue
+            if not name or not writer.has_node(name):
+                attrs = ", ".join(dict.fromkeys(p.attr for p in pending))
+                ctx.problem(coded(f"{node.name}: {attrs} not written: the conversion wrote no"
+                                  f" {what} for this node", "output.no-such-node"), node)
+                continue
+            block = writer.node(name)
+            for p in pending:
+                if len(p.values) == 1 and isinstance(p.values[0], str):
+                    block.set_string(p.attr, p.values[0])
+                else:
+                    block.set(p.attr, *p.values, type=p.type)  # type: ignore[arg-type]
 
 
 def new_writer(ctx: ConvertContext, name: str, spill_dir: str | Path | None = None) -> MaWriter:

@@ -94,6 +94,19 @@ class Mesh:
         self.normals = None
 
 
+#: A value :meth:`Node.set_attr` takes: numbers and booleans, or one string.
+AttrValue = float | int | bool | str
+
+
+@dataclass(frozen=True, slots=True)
+class PendingAttr:
+    """An attribute a plugin set on a node before the node was written."""
+
+    attr: str
+    values: tuple[AttrValue, ...]
+    type: str | None = None
+
+
 @dataclass(slots=True, eq=False)
 class Node:
     """A Max node: GEOMOBJECT, HELPEROBJECT, CAMERAOBJECT, LIGHTOBJECT, SHAPEOBJECT, GROUP."""
@@ -121,11 +134,28 @@ class Node:
     #: ``sceneconv_scene_built``. A plug takes one input: others must leave these alone.
     driven: set[str] = field(default_factory=set)
     extras: dict[str, Any] = field(default_factory=dict)  # "plugin.key" -> data
+    #: Attributes plugins set from handlers on the node's transform / its shape
+    #: (:meth:`set_attr`, :meth:`set_shape_attr`), written by the core once every plugin
+    #: has emitted, onto whichever node the conversion wrote.
+    attrs: list[PendingAttr] = field(default_factory=list)
+    shape_attrs: list[PendingAttr] = field(default_factory=list)
 
     @property
     def col(self) -> int:
         """Column of the node's block (1): with :attr:`line`, a node locates a problem."""
         return 1
+
+    def set_attr(self, attr: str, *values: AttrValue, type: str | None = None) -> None:
+        """Set ``attr`` (``".v"``) on this node's Maya transform, from a handler or hook:
+        no need to wait for the plugin that writes the transform."""
+        self.attrs.append(PendingAttr(attr, values, type))
+
+    def set_shape_attr(self, attr: str, *values: AttrValue, type: str | None = None) -> None:
+        """Set ``attr`` (``".csh"``, ``".col"``) on this node's Maya shape (its mesh,
+        camera, light or curve shape), whichever plugin writes it and whenever: the value
+        follows the shape where a plugin moves it (a Biped part's mesh goes to a child
+        node). A shape that is never written gets the problem ``output.no-such-node``."""
+        self.shape_attrs.append(PendingAttr(attr, values, type))
 
     def local_max(self) -> np.ndarray:
         """Parent-relative Max matrix: world @ parent_world^-1 (row vectors)."""

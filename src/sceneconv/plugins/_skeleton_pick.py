@@ -219,11 +219,13 @@ def bone_mesh(node: Node, ctx: ConvertContext, linked: bool = False) -> None:
     away (dropped)."""
     if ctx.options.get("bone_meshes", "keep") == "drop":
         node.mesh, node.shape_type, node.shape_name = None, None, ""
+        node.shape_attrs = []  # (they went with the mesh)
         ctx.report.count("bone meshes dropped")
         return
     child = Node(name=f"{node.name}.Mesh", kind=node.kind, line=node.line, path=node.path,
                  world=node.world, has_tm=node.has_tm)
     child.mesh, child.shape_type, child.shape_name = node.mesh, node.shape_type, node.shape_name
+    child.shape_attrs, node.shape_attrs = node.shape_attrs, []
     node.mesh, node.shape_type, node.shape_name = None, None, ""
     for key in [k for k in node.extras if k.startswith(_MESH_KEYS)]:
         child.extras[key] = node.extras.pop(key)
