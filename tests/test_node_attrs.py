@@ -122,3 +122,22 @@ def test_a_transform_attribute_set_in_a_handler_lands_on_the_transform(tmp_path:
     assert ma.node("Box01").get("v") is False  # its PROP_MOTIONBLUR is on line 143
     assert ma.node("Box02").get("v", True) is True
     assert maya_attrs.unknown_attributes(ma) == []
+
+
+def test_the_scene_info_holds_the_file_s_background_and_ambient_colours() -> None:
+    """docs/hooks.md promises them; they stay in the unhandled report (no plugin writes
+    them to Maya yet)."""
+    from sceneconv.core.convert import read_scene
+
+    src = corpus("assimp/models/ASE/anim2.ASE")
+    text = src.read_text()
+
+    def rgb(keyword: str) -> tuple[float, ...]:
+        found = re.search(rf"\*{keyword}\s+(\S+)\s+(\S+)\s+(\S+)", text)
+        assert found, keyword
+        return tuple(float(v) for v in found.groups())
+
+    ctx = read_scene(src)
+    assert ctx.scene.info.background == rgb("SCENE_BACKGROUND_STATIC")
+    assert ctx.scene.info.ambient == rgb("SCENE_AMBIENT_STATIC")
+    assert "SCENE/SCENE_BACKGROUND_STATIC" in ctx.report.unhandled

@@ -59,6 +59,13 @@ def _scene(block: Block, ctx: ConvertContext) -> None:
         ctx.problem("SCENE_LASTFRAME is before SCENE_FIRSTFRAME; range swapped", block,
                     code="scene.range-swapped")
         info.first_frame, info.last_frame = info.last_frame, info.first_frame
+    # Read for other plugins (a camera's background, an ambient light), not consumed: the
+    # keywords stay in the unhandled report until a plugin writes them to Maya.
+    for keyword, attr in (("SCENE_BACKGROUND_STATIC", "background"),
+                          ("SCENE_AMBIENT_STATIC", "ambient")):
+        rgb = block.get_numbers(keyword, 3)
+        if rgb is not None:
+            setattr(info, attr, (rgb[0], rgb[1], rgb[2]))
 
 
 def time_unit(fps: int) -> str | None:
