@@ -307,66 +307,6 @@ def test_distinct_is_np_unique_without_nan():
         assert np.array_equal(got, np.unique(values))
 
 
-# -- a plugin's helper modules: imported when the scene has what they are for ------------
-
-#: Helper modules of the built-in plugins that a static mesh with a material needs none of
-#: (the plugins themselves load at every start; these are imported on first use).
-SCENE_HELPERS = {
-    "sceneconv.plugins.animation_math": "animation", "sceneconv.plugins.animation_eval":
-    "animation", "sceneconv.plugins.animation_joints": "animation",
-    "sceneconv.plugins._cubic": "shapes", "sceneconv.plugins._lightcam": "lights_cameras",
-    "sceneconv.plugins._skeleton_skin": "skeleton", "sceneconv.plugins._skeleton_ik": "skeleton",
-}
-
-
-def test_a_static_mesh_imports_no_animation_spline_or_light_helper(tmp_path):
-    for src in (GOOD, Path(__file__).parent / "data" / "materials" / "face_materials.ase"):
-        code, _, after, err = _run("convert", str(src), "-o", str(tmp_path / "out.ma"))
-        assert code == 0, err
-        assert {"sceneconv.plugins.animation", "sceneconv.plugins.shape",
-                "sceneconv.plugins.skeleton", "sceneconv.plugins._skeleton_pick"} <= after
-        assert sorted(set(SCENE_HELPERS) & after) == [], src.name
-
-
-def test_a_scene_that_needs_a_helper_imports_it(tmp_path):
-    """The other side of the test above: each helper is imported by the scene it is for,
-    and the conversion still works (the stand-in hands over to the real module)."""
-    data = Path(__file__).parent / "data"
-    needs = {"animation/tcb.ase": {"sceneconv.plugins.animation_math",
-                                   "sceneconv.plugins.animation_eval"},
-             "skeleton/skinned_chain.ase": {"sceneconv.plugins.animation_joints",
-                                            "sceneconv.plugins._skeleton_skin",
-                                            "sceneconv.plugins._skeleton_ik"},
-             "shapes/shapes.ase": {"sceneconv.plugins._cubic"},
-             "lights_cameras/cameras.ase": {"sceneconv.plugins._lightcam"},
-             "lights_cameras/lights.ase": {"sceneconv.plugins._lightcam"}}
-    for name, helpers in needs.items():
-        out = tmp_path / (Path(name).stem + ".ma")
-        code, _, after, err = _run("convert", str(data / name), "-o", str(out))
-        assert code == 0, err
-        assert helpers <= after, (name, sorted(helpers - after))
-        assert out.read_text().startswith("//Maya ASCII")
-
-
-def test_the_lazy_stand_in_becomes_the_module():
-    """After the first look-up the plugin's global is the helper module itself."""
-    import types
-
-    from sceneconv.plugins import _lazy
-
-    ns = types.ModuleType("sceneconv_lazy_probe")
-    sys.modules[ns.__name__] = ns
-    try:
-        ns.tw = _lazy.lazy("textwrap", ns.__name__, "tw")
-        assert not isinstance(ns.tw, types.ModuleType)
-        assert ns.tw.dedent("  a\n  b") == "a\nb"
-        import textwrap
-
-        assert ns.tw is textwrap
-    finally:
-        del sys.modules[ns.__name__]
-
-
 def test_the_help_formatter_measures_the_terminal_as_shutil_does(monkeypatch):
     import shutil
 

@@ -11,9 +11,11 @@ Hooks (:mod:`sceneconv.core.hookspecs`): ``sceneconv_add_options``,
 from __future__ import annotations
 
 from sceneconv.core import mel, tuning
+from sceneconv.core.aim import aim_drives_rotation, emit_aim
 from sceneconv.core.axes import Axes
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext, Options
+from sceneconv.core.counts import declared_count
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.errors import (AseSyntaxError, HandlerError, InputError, PluginError,
                                    SceneconvError)
@@ -25,6 +27,7 @@ from sceneconv.core.numeric import by_index, counting, distinct, finite_or_zero
 from sceneconv.core.numeric import rows as parse_rows
 from sceneconv.core.numeric import tagged_rows as parse_tagged_rows
 from sceneconv.core.report import Located, Position, ProblemSink
+from sceneconv.core.sampled import emit_linear_curve, in_animation, store_settings, varies
 from sceneconv.core.transform import (TRS, compose, decompose, decompose_arrays,
                                       decompose_stack, euler_xyz, rotation_xyz)
 from sceneconv.core.writer import MaWriter, NodeBlock
@@ -36,7 +39,7 @@ __all__ = [
     "Block", "ConvertContext", "Options", "Located", "Position", "ProblemSink",
     # bulk-list parses: ctx.parse(block, parse_rows, "MESH_VERTEX", 4) and the like
     "parse_rows", "parse_tagged_rows", "parse_faces", "FaceTable", "by_index",
-    "finite_or_zero", "distinct", "counting",
+    "finite_or_zero", "distinct", "counting", "declared_count",
     # the scene model
     "Scene", "SceneInfo", "Node", "Mesh", "UVSet", "ColorSet", "FaceGroup",
     # geometry helpers
@@ -44,6 +47,9 @@ __all__ = [
     "euler_xyz", "rotation_xyz",
     # writing; the speed thresholds (read them, never change what they produce)
     "MaWriter", "NodeBlock", "mel", "tuning",
+    # what the camera and light plugins share: a target's aim constraint, sampled settings
+    "emit_aim", "aim_drives_rotation", "in_animation", "store_settings", "varies",
+    "emit_linear_curve",
     # errors
     "SceneconvError", "InputError", "AseSyntaxError", "PluginError", "HandlerError",
 ]

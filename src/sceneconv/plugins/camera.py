@@ -14,7 +14,7 @@ Facts this relies on (docs/format-notes.md ASE §8, MA §3.3):
 * ``CAMERA_ANIMATION`` holds full ``CAMERA_SETTINGS`` snapshots (a sampled track): one
   linear key per snapshot, at ``TIMEVALUE / ticks-per-frame``.
 * A Target camera aims at its ``<name>.Target`` node through an aimConstraint
-  (:mod:`sceneconv.plugins._lightcam`) that drives its rotate channels, recorded in
+  (:func:`sceneconv.plugin.emit_aim`) that drives its rotate channels, recorded in
   ``node.extras["camera.aim_constraint"]`` -- unless the camera has its own Max rotation
   track, which the animation plugin then bakes (Max's look-at result, roll included).
 """
@@ -22,19 +22,13 @@ Facts this relies on (docs/format-notes.md ASE §8, MA §3.3):
 from __future__ import annotations
 
 import math
-from dataclasses import replace
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sceneconv.plugin import hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node, MaWriter
-from sceneconv.plugins._lazy import lazy
-
-if TYPE_CHECKING:
-    from sceneconv.plugins import _lightcam as lc
-    from sceneconv.plugins._lightcam import CameraSettings
-else:  # imported when a scene has a camera or a light
-    lc = lazy("sceneconv.plugins._lightcam", __name__, "lc")
+from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Scene,
+                              aim_drives_rotation, emit_aim, emit_linear_curve, hookimpl,
+                              in_animation, store_settings, varies)
 
 #: Film aperture written on every camera: 36 x 24 mm (Maya's default 35mm full aperture,
 #: and Max's default aperture width of 36 mm), in inches.
@@ -45,6 +39,16 @@ _FOV_LIMITS = (math.radians(0.01), math.radians(179.99))
 
 SETTINGS_KEYWORDS = ("TIMEVALUE", "CAMERA_FOV", "CAMERA_TDIST", "CAMERA_HITHER", "CAMERA_YON")
 
+
+@dataclass(frozen=True, slots=True)
+class CameraSettings:
+    """One CAMERA_SETTINGS snapshot (Max units: radians, scene units, ticks)."""
+
+    ticks: float = 0.0
+    fov: float = math.pi / 4  # Max's default 45 degrees
+    tdist: float | None = None
+    hither: float | None = None
+    yon: float | None = None
 
 
 def focal_length(fov: float) -> float:
@@ -90,7 +94,7 @@ def _animation(block: Block, ctx: ConvertContext) -> None:
 
 def _settings(block: Block, ctx: ConvertContext) -> None:
     node = ctx.node
-    s = lc.CameraSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
+    s = CameraSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
     fov = block.get_number("CAMERA_FOV")
     if fov is not None:
         if not (math.isfinite(fov) and _FOV_LIMITS[0] <= fov <= _FOV_LIMITS[1]):
@@ -101,7 +105,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
                            code="camera.bad-fov")
             fov = clamped
         s = replace(s, fov=fov)
-    elif not lc.animated(ctx):
+    elif not in_animation(ctx):
         ctx.problem(f"camera {node.name!r} has no CAMERA_FOV; using 45 degrees", block,
                     code="camera.no-fov")
     for key, kw in (("tdist", "CAMERA_TDIST"), ("hither", "CAMERA_HITHER"), ("yon", "CAMERA_YON")):
@@ -115,7 +119,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
         ctx.problem(f"camera {node.name!r}: CAMERA_YON is not beyond CAMERA_HITHER;"
                        " clip planes ignored", block, code="camera.bad-clip-planes")
         s = replace(s, hither=None, yon=None)
-    lc.store_settings(node, "camera", s, block, ctx)
+    store_settings(node, "camera", s, block, ctx)
 
 
 @hookimpl
@@ -125,7 +129,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
             node.shape_name = ctx.names.claim(node.maya_name + "Shape")
             if "camera.settings" not in node.extras:
                 keys = node.extras.get("camera.keys") or []
-                node.extras["camera.settings"] = keys[0] if keys else lc.CameraSettings()
+                node.extras["camera.settings"] = keys[0] if keys else CameraSettings()
                 if not keys:
                     ctx.problem(f"camera {node.name!r} has no CAMERA_SETTINGS; using a 45 degree"
                                 " field of view", node, code="camera.no-settings")
@@ -157,10 +161,10 @@ def _emit_camera(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     shape.set_string(".hc", "viewSet -p %camera")
     _emit_keys(node, writer, ctx)
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
-    if node.target is not None and lc.aim_drives_rotation(node):
+    if node.target is not None and aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
         node.extras["camera.aim_constraint"] = constraint
-        lc.emit_aim(node, constraint, writer, ctx)
+        emit_aim(node, constraint, writer, ctx)
     ctx.report.count("cameras_written")
 
 
@@ -185,7 +189,7 @@ def _emit_keys(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
         channels.append(("animCurveTL", "farClipPlane", ".fcp",
                          np.array([k.yon for k in keys], dtype=np.float64)))
     for curve_type, long_name, attr, values in channels:
-        if lc.changes(values):
+        if varies(values):
             name = ctx.names.claim(f"{node.shape_name}_{long_name}")
-            lc.emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
+            emit_linear_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
             ctx.report.count("camera_curves")

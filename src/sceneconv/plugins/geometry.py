@@ -23,7 +23,7 @@ import numpy as np
 from sceneconv.plugin import (Axes, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Mesh, Node, NodeBlock, Scene, by_index, counting, finite_or_zero,
                               hookimpl, mel, parse_faces, parse_rows, tuning)
-from sceneconv.plugins._counts import declared_count
+from sceneconv.plugin import declared_count
 
 
 @hookimpl

@@ -26,25 +26,19 @@ Facts this relies on (docs/format-notes.md ASE §9, MA §1.3 and §3.4):
   -> ``:defaultLightSet.dsm``; the default light linker links ``:defaultLightSet`` to the
   default shading groups, so the light lights the scene when the file opens.
 * A light with a ``.Target`` aims at it through an aimConstraint
-  (:mod:`sceneconv.plugins._lightcam`), recorded in ``node.extras["light.aim_constraint"]``.
+  (:func:`sceneconv.plugin.emit_aim`), recorded in ``node.extras["light.aim_constraint"]``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from sceneconv.plugin import hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node, MaWriter
-from sceneconv.plugins._lazy import lazy
-
-if TYPE_CHECKING:
-    from sceneconv.plugins import _lightcam as lc
-    from sceneconv.plugins._lightcam import LightSettings
-else:  # imported when a scene has a camera or a light
-    lc = lazy("sceneconv.plugins._lightcam", __name__, "lc")
+from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Scene,
+                              aim_drives_rotation, emit_aim, emit_linear_curve, hookimpl,
+                              store_settings, varies)
 
 MAYA_TYPES = {"Omni": "pointLight", "Target": "spotLight", "Free": "spotLight",
               "Directional": "directionalLight"}
@@ -54,6 +48,18 @@ SETTINGS_KEYWORDS = ("TIMEVALUE", "LIGHT_COLOR", "LIGHT_INTENS", "LIGHT_HOTSPOT"
 #: Maya's spotLight cone angle range (degrees).
 _CONE = (0.006, 179.994)
 
+
+@dataclass(frozen=True, slots=True)
+class LightSettings:
+    """One LIGHT_SETTINGS snapshot (Max values: colour 0..1, degrees, scene units, ticks)."""
+
+    ticks: float = 0.0
+    color: tuple[float, float, float] = (1.0, 1.0, 1.0)
+    intensity: float = 1.0
+    hotspot: float | None = None
+    falloff: float | None = None
+    atten_start: float | None = None
+    atten_end: float | None = None
 
 
 def spot_cone(hotspot: float, falloff: float) -> tuple[float, float]:
@@ -113,7 +119,7 @@ def _number(block: Block, kw: str, node: Node, ctx: ConvertContext,
 
 def _settings(block: Block, ctx: ConvertContext) -> None:
     node = ctx.node
-    s = lc.LightSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
+    s = LightSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
     color = block.get_numbers("LIGHT_COLOR", 3)
     if color is not None:
         if all(math.isfinite(c) for c in color):
@@ -134,7 +140,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
             c = block.child(kw)
             if c is not None:
                 ctx.unhandled(c)
-    lc.store_settings(node, "light", s, block, ctx)
+    store_settings(node, "light", s, block, ctx)
 
 
 def _maya_type(node: Node, s: LightSettings, ctx: ConvertContext) -> str:
@@ -160,7 +166,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
             continue
         if "light.settings" not in node.extras:
             keys = node.extras.get("light.keys") or []
-            node.extras["light.settings"] = keys[0] if keys else lc.LightSettings()
+            node.extras["light.settings"] = keys[0] if keys else LightSettings()
             if not keys:
                 ctx.problem(f"light {node.name!r} has no LIGHT_SETTINGS; white, intensity 1", node,
                             code="light.no-settings")
@@ -226,10 +232,10 @@ def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     writer.connect(f"{node.shape_name}.ltd", ":lightList1.l", next_available=True)
     writer.connect(f"{node.maya_name}.iog", ":defaultLightSet.dsm", next_available=True)
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
-    if node.target is not None and lc.aim_drives_rotation(node):
+    if node.target is not None and aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
         node.extras["light.aim_constraint"] = constraint
-        lc.emit_aim(node, constraint, writer, ctx)
+        emit_aim(node, constraint, writer, ctx)
     ctx.report.count("lights_written")
 
 
@@ -254,7 +260,7 @@ def _emit_keys(node: Node, maya: str, writer: MaWriter, ctx: ConvertContext) -> 
         channels += [("animCurveTA", "coneAngle", ".ca", cones[:, 0]),
                      ("animCurveTA", "penumbraAngle", ".pa", cones[:, 1])]
     for curve_type, long_name, attr, values in channels:
-        if lc.changes(values):
+        if varies(values):
             name = ctx.names.claim(f"{node.shape_name}_{long_name}")
-            lc.emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
+            emit_linear_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
             ctx.report.count("light_curves")

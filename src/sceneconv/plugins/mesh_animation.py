@@ -29,9 +29,8 @@ from __future__ import annotations
 import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
-                              Mesh, Node, Position, Scene, by_index, finite_or_zero, hookimpl,
-                              mel, parse_faces, parse_rows)
-from sceneconv.plugins._counts import declared_count
+                              Mesh, Node, Position, Scene, by_index, declared_count,
+                              finite_or_zero, hookimpl, mel, parse_faces, parse_rows)
 
 #: What a frame's *MESH holds that this plugin reads; the rest (UVs, normals...) is the
 #: base's and is listed in the unhandled report.

@@ -30,7 +30,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sceneconv.plugin import Block, ConvertContext, MaWriter, Node, Position, Scene
-from sceneconv.plugins._skeleton_pick import make_joint, picking
+
+from .picking import make_joint, picking
 
 _SOFT_TOKEN = re.compile(r'"([^"\n]*)"|(\S+)')
 

@@ -6,7 +6,7 @@ Facts relied on (docs/format-notes.md ASE §10, MA §3.5):
   the scene plugin picks the Maya time unit from SCENE_FRAMESPEED, so frames are Maya times.
 - Values are parent-relative. Positions and scales are absolute; rotations are increments
   accumulated as ``A_k = A_{k-1} @ M(axis_k, angle_k)`` (row vectors, see
-  :mod:`.animation_math`). The exporter writes a sample only if it differs from the
+  :mod:`.controllers`). The exporter writes a sample only if it differs from the
   previous *sample* (``prevQ = ap.q`` / ``prevFac = ap.k`` are updated before the skip), so
   across a gap the value held: a hold key goes one sample step (the file's smallest sample
   spacing) before the next key. Likewise before a late first key (BoxAnim50: tick 1600)
@@ -28,7 +28,7 @@ scene range. Visibility keys become a stepped animCurveTU on ``.v`` (visible whe
 
 Joints (a node whose ``dag_type`` the skeleton plugin set): ``rotate`` is relative to the
 jointOrient, and ``translate`` is solved in the parent's world frame as written, with the
-joints of a keyed tree keyed at the tree's key times (:mod:`.animation_joints`).
+joints of a keyed tree keyed at the tree's key times (:mod:`.joints`).
 """
 
 from __future__ import annotations
@@ -36,23 +36,16 @@ from __future__ import annotations
 import argparse
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Node, NodeBlock, Scene, decompose_arrays, decompose_stack, euler_xyz,
                               distinct, hookimpl, parse_rows)
-from sceneconv.plugins._lazy import lazy
 
-if TYPE_CHECKING:
-    from sceneconv.plugins import animation_eval as ae
-    from sceneconv.plugins import animation_joints as aj
-    from sceneconv.plugins import animation_math as am
-else:  # imported when a scene has animation (a static file's conversion needs none of them)
-    ae = lazy("sceneconv.plugins.animation_eval", __name__, "ae")
-    aj = lazy("sceneconv.plugins.animation_joints", __name__, "aj")
-    am = lazy("sceneconv.plugins.animation_math", __name__, "am")
+from . import controllers as am
+from . import evaluate as ae
+from . import joints as aj
 
 # controller block -> (channel, interpolation, row keyword, numbers per row, bulk?)
 CONTROLLERS: dict[str, tuple[str, str, str, int, bool]] = {

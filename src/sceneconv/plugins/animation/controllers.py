@@ -191,7 +191,7 @@ class Track:
     line: int = 0
     extra: dict = field(default_factory=dict)
     #: Key rows still to convert (rotation increments, or scale axes), as axis x, y, z,
-    #: angle: :func:`~.animation_eval.finish_tracks` turns them into values/axes.
+    #: angle: :func:`~.evaluate.finish_tracks` turns them into values/axes.
     pending: np.ndarray | None = None
 
     @property

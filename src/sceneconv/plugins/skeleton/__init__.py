@@ -2,40 +2,29 @@
 skinCluster; IK joint blocks -> joint limits. The rules and their sources are in
 docs/plugins/skeleton.md.
 
-- Which nodes become joints: :mod:`._skeleton_pick` (decided while the file is read).
+- Which nodes become joints: :mod:`.picking` (decided while the file is read).
 - A joint that has a mesh keeps it on a child transform ``<joint>_geo`` at the same world
   place (``--bone-meshes keep``, the default) or loses it (``drop``).
 - Bind pose: the hierarchy plugin writes a joint's static rotation as ``jointOrient``
   (``rotate`` 0), the animation plugin writes ``rotate`` curves relative to it; this
   plugin writes ``radius``, ``segmentScaleCompensate``, ``bindPose`` (``.bps``), the
   parent's ``.s -> .is`` connection and one ``dagPose`` ``bindPose1``.
-- Skin: :mod:`._skeleton_skin`; IK: :mod:`._skeleton_ik`.
+- Skin: :mod:`.skin`; IK: :mod:`.ik`.
 """
 
 from __future__ import annotations
 
 import argparse
 import re
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Scene,
                               decompose_arrays, hookimpl)
-from sceneconv.plugins._lazy import lazy
-from sceneconv.plugins._skeleton_pick import bone_mesh, inherit_flags, make_joint, picking, reason
 
-if TYPE_CHECKING:
-    from sceneconv.plugins import _skeleton_ik as ik
-    from sceneconv.plugins import _skeleton_skin as skin
-else:  # imported when a file has skin weights, IK blocks or joints
-    ik = lazy("sceneconv.plugins._skeleton_ik", __name__, "ik")
-    skin = lazy("sceneconv.plugins._skeleton_skin", __name__, "skin")
-
-#: The IK flags (no arguments) -> the boolean custom attribute each becomes (long, short).
-IK_FLAGS = {"IK_TERMINATOR": ("maxIkTerminator", "mikt"),
-            "IK_POS_PINNED": ("maxIkPosPinned", "mikp"),
-            "IK_ROT_PINNED": ("maxIkRotPinned", "mikr")}
+from . import ik, skin
+from .ik import IK_FLAGS
+from .picking import bone_mesh, inherit_flags, make_joint, picking, reason
 
 
 @hookimpl

@@ -6,7 +6,7 @@ hundreds of bones). Here every step runs once over all nodes' keys: the key rows
 tracks are converted in one call (:func:`finish_tracks`), and all sampled and linear
 tracks of a channel are interpolated together (:func:`local_matrices`); only Bezier and
 TCB tracks, whose curves have per-key parameters, are evaluated track by track. The
-arithmetic per value is the same as one track at a time (:mod:`.animation_math`).
+arithmetic per value is the same as one track at a time (:mod:`.controllers`).
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from sceneconv.plugin import Node
-from sceneconv.plugins import animation_math as am
+from . import controllers as am
 
 
 def finish_tracks(tracks: Sequence[am.Track]) -> None:

@@ -49,7 +49,8 @@ import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, Position, Scene,
                              Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError, distinct)
-from sceneconv.plugins._material_ase import Material, TexMap, block_index, parse_material
+
+from .parse import Material, TexMap, block_index, parse_material
 
 STATE = "material"
 PLACE2D_TO_FILE = (("c", "c"), ("tf", "tf"), ("rf", "rf"), ("mu", "mu"), ("mv", "mv"),

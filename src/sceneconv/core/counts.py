@@ -7,7 +7,9 @@ repaired (reported, then ignored), never fatal.
 
 from __future__ import annotations
 
-from sceneconv.plugin import Block, ConvertContext, InputError
+from sceneconv.core.blocks import Block
+from sceneconv.core.context import ConvertContext
+from sceneconv.core.errors import InputError
 
 
 def declared_count(block: Block, keyword: str, ctx: ConvertContext) -> int | None:

@@ -6,7 +6,7 @@ A node becomes a joint, as its object block is read, when it is
 * a Character Studio Biped root (``Bip`` + digits: ``Bip01``, ``Bip001``) or a descendant
   of one whose name starts with the root's name and a space (``Bip01 Pelvis``, nubs
   included), helper or mesh alike;
-* named in a skin-weight bone list (:mod:`._skeleton_skin`);
+* named in a skin-weight bone list (:mod:`.skin`);
 * matched by ``--skeleton-match REGEX`` (``re.search`` on the ASE name).
 
 The Biped footsteps node (``Bip01 Footsteps``, or a localised name such as ``Bip01

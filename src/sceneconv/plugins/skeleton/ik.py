@@ -29,8 +29,12 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sceneconv.plugin import AseSyntaxError, Block, ConvertContext, Node, NodeBlock
-from sceneconv.plugins.skeleton import IK_FLAGS as FLAGS
+
 _AXES = "XYZ"
+#: The IK flags (no arguments) -> the boolean custom attribute each becomes (long, short).
+IK_FLAGS = {"IK_TERMINATOR": ("maxIkTerminator", "mikt"),
+            "IK_POS_PINNED": ("maxIkPosPinned", "mikp"),
+            "IK_ROT_PINNED": ("maxIkRotPinned", "mikr")}
 
 
 @dataclass
@@ -116,7 +120,7 @@ def _maya_axes(axes_change: np.ndarray) -> list[tuple[int, float]]:
 
 def emit(node: Node, block: NodeBlock, axes_change: np.ndarray) -> None:
     for flag in sorted(node.extras.get("skeleton.ik_flags", ())):
-        long, short = FLAGS[flag]
+        long, short = IK_FLAGS[flag]
         block.add_attr(long, short, "bool")
         block.set(f".{short}", True)
     mapping = _maya_axes(axes_change)

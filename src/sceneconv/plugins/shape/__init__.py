@@ -12,26 +12,20 @@ Facts this relies on (docs/format-notes.md ASE §5, MA "nurbsCurve"):
 
 The object itself (its transform, hierarchy, ``*TM_ANIMATION``) is the hierarchy and
 animation plugins' work, as for any object: this plugin only adds the curve shapes.
-``--curves cubic`` writes a degree-3 curve through the knots instead (:mod:`._cubic`).
+``--curves cubic`` writes a degree-3 curve through the knots instead (:mod:`.nurbs`).
 """
 
 from __future__ import annotations
 
 import argparse
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
-                              Scene, by_index, finite_or_zero, hookimpl, mel)
-from sceneconv.plugins._counts import declared_count
-from sceneconv.plugins._lazy import lazy
+                              Scene, by_index, declared_count, finite_or_zero, hookimpl, mel)
 
-if TYPE_CHECKING:
-    from sceneconv.plugins import _cubic as fit
-    from sceneconv.plugins._cubic import Curve
-else:  # the curve fitter: imported when a scene has a spline
-    fit = lazy("sceneconv.plugins._cubic", __name__, "fit")
+from . import nurbs as fit
+from .nurbs import Curve
 
 _ROWS = ("SHAPE_VERTEX_KNOT", "SHAPE_VERTEX_INTERP")
 
