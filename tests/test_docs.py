@@ -52,24 +52,6 @@ def test_every_public_name_of_the_plugin_api_is_documented():
     assert not missing, missing
 
 
-def test_no_built_in_plugin_imports_core_internals():
-    """Built-in plugins import only ``sceneconv.plugin`` (and each other's private helper
-    modules), exactly what a third-party plugin has."""
-    import ast
-
-    plugins = Path(api.__file__).parent / "plugins"
-    offenders = []
-    for path in sorted(plugins.glob("*.py")):
-        for node in ast.walk(ast.parse(path.read_text())):
-            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
-                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
-            for name in names:
-                if name.startswith("sceneconv") and not (
-                        name == "sceneconv.plugin" or name.startswith("sceneconv.plugins")):
-                    offenders.append(f"{path.name}: {name}")
-    assert not offenders, offenders
-
-
 def test_every_cli_option_is_documented():
     text = (DOCS / "cli.md").read_text()
     parser = _build_parser(None)

@@ -1,7 +1,8 @@
 """The plugin API: everything a sceneconv plugin needs, in one import.
 
-Built-in plugins import only from here (a test checks it), and so should third-party
-ones; what is not named here is internal and may change. ``docs/writing-plugins.md``
+Built-in plugins import only from here and their own package (tests/test_import_rules.py
+checks it), and so should third-party ones; what is not named here is internal and may
+change. ``docs/writing-plugins.md``
 teaches it, ``docs/hooks.md`` lists the hooks and every name below.
 
 Hooks (:mod:`sceneconv.core.hookspecs`): ``sceneconv_add_options``,
