@@ -177,3 +177,24 @@ def test_an_after_handler_runs_once_its_object_is_complete(tmp_path: Path) -> No
                       tmp_path)
     assert seen == ["tags", "done Tri"]  # after every block inside the object
     assert "GEOMOBJECT" not in report.unhandled  # the hierarchy plugin still handles it
+
+
+def test_node_state_is_one_typed_object_per_plugin_class_and_node():
+    from dataclasses import dataclass, field
+
+    from sceneconv.plugin import Node, Snapshots
+
+    @dataclass
+    class Mine:
+        count: int = 0
+        snapshots: Snapshots[float] = field(default_factory=Snapshots)
+
+    @dataclass
+    class Theirs:
+        count: int = 0
+
+    a, b = Node("a", "LIGHTOBJECT", 1), Node("b", "LIGHTOBJECT", 2)
+    a.state(Mine).count += 2
+    assert a.state(Mine).count == 2 and a.state(Mine) is a.state(Mine)
+    assert a.state(Theirs).count == 0 and b.state(Mine).count == 0
+    assert a.state(Mine).snapshots.static is None and a.extras == {}

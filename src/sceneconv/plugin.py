@@ -2,8 +2,8 @@
 
 Built-in plugins import only from here and their own package (tests/test_import_rules.py
 checks it), and so should third-party ones; what is not named here is internal and may
-change. ``docs/writing-plugins.md``
-teaches it, ``docs/hooks.md`` lists the hooks and every name below.
+change. ``docs/writing-plugins.md`` teaches it, ``docs/hooks.md`` lists the hooks and every
+name below.
 
 Hooks (:mod:`sceneconv.core.hookspecs`): ``sceneconv_add_options``,
 ``sceneconv_register_handlers``, ``sceneconv_scene_built``, ``sceneconv_emit``.
@@ -28,7 +28,7 @@ from sceneconv.core.numeric import by_index, counting, distinct, finite_or_zero
 from sceneconv.core.numeric import rows as parse_rows
 from sceneconv.core.numeric import tagged_rows as parse_tagged_rows
 from sceneconv.core.report import Located, Position, ProblemSink
-from sceneconv.core.sampled import emit_linear_curve, in_animation, store_settings, varies
+from sceneconv.core.sampled import Snapshots, emit_linear_curve, in_animation, varies
 from sceneconv.core.transform import (TRS, compose, decompose, decompose_arrays,
                                       decompose_stack, euler_xyz, rotation_xyz)
 from sceneconv.core.writer import MaWriter, NodeBlock
@@ -49,7 +49,7 @@ __all__ = [
     # writing; the speed thresholds (read them, never change what they produce)
     "MaWriter", "NodeBlock", "mel", "tuning",
     # what the camera and light plugins share: a target's aim constraint, sampled settings
-    "emit_aim", "aim_drives_rotation", "in_animation", "store_settings", "varies",
+    "emit_aim", "aim_drives_rotation", "in_animation", "Snapshots", "varies",
     "emit_linear_curve",
     # errors
     "SceneconvError", "InputError", "AseSyntaxError", "PluginError", "HandlerError",

@@ -12,9 +12,11 @@ Per-face and per-corner arrays of a :class:`Mesh` are indexed like the ASE face 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, TypeVar
 
 import numpy as np
+
+_State = TypeVar("_State")
 
 
 @dataclass(slots=True)
@@ -120,7 +122,19 @@ class Node:
     #: Maya channels (short names, "rx") a plugin drives through a connection, claimed in
     #: ``sceneconv_scene_built``. A plug takes one input: others must leave these alone.
     driven: set[str] = field(default_factory=set)
-    extras: dict[str, Any] = field(default_factory=dict)  # "plugin.key" -> data
+    extras: dict[str, Any] = field(default_factory=dict)  # "plugin.key" -> data, shared
+    #: Each plugin's own typed state (:meth:`state`), by its class.
+    _states: dict[type, Any] = field(default_factory=dict, init=False, repr=False)
+
+    def state(self, kind: type[_State]) -> _State:
+        """The node's instance of ``kind``, a plugin's own state class, made by ``kind()``
+        on first use: what a plugin keeps about a node between its hooks, typed
+        (``node.state(LightState).shadows``) rather than string keys in :attr:`extras`,
+        which stay for data shared with other plugins."""
+        found = self._states.get(kind)
+        if found is None:
+            found = self._states[kind] = kind()
+        return found
 
     @property
     def col(self) -> int:

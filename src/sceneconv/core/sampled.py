@@ -10,16 +10,19 @@ linear key (docs/format-notes.md MA §3.5). Core, not a plugin's helper: the ``c
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Generic, TypeVar
 
 import numpy as np
 
 from sceneconv.core.blocks import Block
 from sceneconv.core.context import ConvertContext
-from sceneconv.core.model import Node
 from sceneconv.core.writer import MaWriter
 
 #: Maya tangent code for linear keys (docs/format-notes.md MA §3.5).
 _LINEAR = 2
+
+_Settings = TypeVar("_Settings")
 
 
 def in_animation(ctx: ConvertContext) -> bool:
@@ -28,17 +31,24 @@ def in_animation(ctx: ConvertContext) -> bool:
     return "_ANIMATION/" in ctx.keyword_path
 
 
-def store_settings(node: Node, prefix: str, settings: object, block: Block,
-                   ctx: ConvertContext) -> None:
-    """Keep one parsed ``*_SETTINGS`` snapshot: inside ``*_ANIMATION`` it is one more key,
-    otherwise the static settings (first wins)."""
-    if in_animation(ctx):
-        node.extras.setdefault(f"{prefix}.keys", []).append(settings)
-    elif f"{prefix}.settings" in node.extras:
-        ctx.problem(f"second {block.keyword} of {node.name!r} ignored", block,
-                    code="lightcam.duplicate-settings")
-    else:
-        node.extras[f"{prefix}.settings"] = settings
+@dataclass(slots=True)
+class Snapshots(Generic[_Settings]):
+    """One node's parsed ``*_SETTINGS`` snapshots: the static one and the keys (a light's
+    or camera's state holds one; ``static`` is None until a static snapshot is read)."""
+
+    static: _Settings | None = None
+    keys: list[_Settings] = field(default_factory=list)
+
+    def add(self, settings: _Settings, block: Block, ctx: ConvertContext) -> None:
+        """Keep ``settings``, parsed from ``block``: inside ``*_ANIMATION`` one more key,
+        otherwise the static settings (the first wins; a second is reported)."""
+        if in_animation(ctx):
+            self.keys.append(settings)
+        elif self.static is not None:
+            ctx.problem(f"second {block.keyword} of {ctx.node.name!r} ignored", block,
+                        code="lightcam.duplicate-settings")
+        else:
+            self.static = settings
 
 
 def varies(values: Sequence[float] | np.ndarray, tol: float = 1e-9) -> bool:

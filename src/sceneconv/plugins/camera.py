@@ -15,20 +15,20 @@ Facts this relies on (docs/format-notes.md ASE §8, MA §3.3):
   linear key per snapshot, at ``TIMEVALUE / ticks-per-frame``.
 * A Target camera aims at its ``<name>.Target`` node through an aimConstraint
   (:func:`sceneconv.plugin.emit_aim`) that drives its rotate channels, recorded in
-  ``node.extras["camera.aim_constraint"]`` -- unless the camera has its own Max rotation
+  ``CameraState.aim_constraint`` -- unless the camera has its own Max rotation
   track, which the animation plugin then bakes (Max's look-at result, roll included).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Scene,
-                              aim_drives_rotation, emit_aim, emit_linear_curve, hookimpl,
-                              in_animation, store_settings, varies)
+                              Snapshots, aim_drives_rotation, emit_aim, emit_linear_curve,
+                              hookimpl, in_animation, varies)
 
 #: Film aperture written on every camera: 36 x 24 mm (Maya's default 35mm full aperture,
 #: and Max's default aperture width of 36 mm), in inches.
@@ -49,6 +49,15 @@ class CameraSettings:
     tdist: float | None = None
     hither: float | None = None
     yon: float | None = None
+
+
+@dataclass(slots=True)
+class CameraState:
+    """What this plugin keeps on a camera's node (``node.state(CameraState)``)."""
+
+    kind: str = ""  # "Target" or "Free", as converted
+    snapshots: Snapshots[CameraSettings] = field(default_factory=Snapshots)
+    aim_constraint: str | None = None  # the aimConstraint written, if any
 
 
 def focal_length(fov: float) -> float:
@@ -81,10 +90,11 @@ def _camera(block: Block, ctx: ConvertContext) -> None:
         kind = "Free"
     elif kind == "Free" and node.target is not None:
         kind = "Target"  # the target transform is there: aim at it as Max did
-    node.extras["camera.type"] = kind
+    state = node.state(CameraState)
+    state.kind = kind
     if node.target is not None:
         node.target.shape_type = "locator"  # Maya's camera aim is a locator users can grab
-    node.extras["camera.keys"] = []
+    state.snapshots.keys = []
     ctx.report.count("cameras")
 
 
@@ -119,7 +129,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
         ctx.problem(f"camera {node.name!r}: CAMERA_YON is not beyond CAMERA_HITHER;"
                        " clip planes ignored", block, code="camera.bad-clip-planes")
         s = replace(s, hither=None, yon=None)
-    store_settings(node, "camera", s, block, ctx)
+    node.state(CameraState).snapshots.add(s, block, ctx)
 
 
 @hookimpl
@@ -127,10 +137,10 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     for node in scene.nodes:
         if node.shape_type == "camera":
             node.shape_name = ctx.names.claim(node.maya_name + "Shape")
-            if "camera.settings" not in node.extras:
-                keys = node.extras.get("camera.keys") or []
-                node.extras["camera.settings"] = keys[0] if keys else CameraSettings()
-                if not keys:
+            snapshots = node.state(CameraState).snapshots
+            if snapshots.static is None:
+                snapshots.static = snapshots.keys[0] if snapshots.keys else CameraSettings()
+                if not snapshots.keys:
                     ctx.problem(f"camera {node.name!r} has no CAMERA_SETTINGS; using a 45 degree"
                                 " field of view", node, code="camera.no-settings")
 
@@ -143,7 +153,9 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
 
 
 def _emit_camera(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
-    s: CameraSettings = node.extras["camera.settings"]
+    state = node.state(CameraState)
+    s = state.snapshots.static
+    assert s is not None  # set in sceneconv_scene_built
     shape = writer.create_node("camera", node.shape_name, node.maya_name)
     shape.set(".v", keyable=False)
     shape.set(".cap", *APERTURE_IN, type="double2")
@@ -163,14 +175,13 @@ def _emit_camera(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
     if node.target is not None and aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
-        node.extras["camera.aim_constraint"] = constraint
+        state.aim_constraint = constraint
         emit_aim(node, constraint, writer, ctx)
     ctx.report.count("cameras_written")
 
 
 def _emit_keys(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
-    keys: list[CameraSettings] = sorted(node.extras.get("camera.keys") or [],
-                                        key=lambda k: k.ticks)
+    keys = sorted(node.state(CameraState).snapshots.keys, key=lambda k: k.ticks)
     # One key per frame time: a later snapshot at the same tick replaces the earlier one.
     by_tick = {k.ticks: k for k in keys}
     keys = list(by_tick.values())

@@ -26,19 +26,19 @@ Facts this relies on (docs/format-notes.md ASE §9, MA §1.3 and §3.4):
   -> ``:defaultLightSet.dsm``; the default light linker links ``:defaultLightSet`` to the
   default shading groups, so the light lights the scene when the file opens.
 * A light with a ``.Target`` aims at it through an aimConstraint
-  (:func:`sceneconv.plugin.emit_aim`), recorded in ``node.extras["light.aim_constraint"]``.
+  (:func:`sceneconv.plugin.emit_aim`), recorded in ``LightState.aim_constraint``.
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Scene,
-                              aim_drives_rotation, emit_aim, emit_linear_curve, hookimpl,
-                              store_settings, varies)
+                              Snapshots, aim_drives_rotation, emit_aim, emit_linear_curve,
+                              hookimpl, varies)
 
 MAYA_TYPES = {"Omni": "pointLight", "Target": "spotLight", "Free": "spotLight",
               "Directional": "directionalLight"}
@@ -62,6 +62,18 @@ class LightSettings:
     atten_end: float | None = None
 
 
+@dataclass(slots=True)
+class LightState:
+    """What this plugin keeps on a light's node (``node.state(LightState)``)."""
+
+    ase_type: str = ""  # LIGHT_TYPE as written
+    shadows: str = "Off"  # one of SHADOWS
+    on: bool = True  # LIGHT_USELIGHT
+    snapshots: Snapshots[LightSettings] = field(default_factory=Snapshots)
+    maya_type: str = ""  # settled in sceneconv_scene_built
+    aim_constraint: str | None = None  # the aimConstraint written, if any
+
+
 def spot_cone(hotspot: float, falloff: float) -> tuple[float, float]:
     """Max hotspot/falloff (full angles, degrees) -> Maya (coneAngle, penumbraAngle)."""
     cone = min(max(falloff, _CONE[0]), _CONE[1])
@@ -82,16 +94,17 @@ def _light(block: Block, ctx: ConvertContext) -> None:
     node = ctx.node
     node.native_axes = True
     kind = (block.get_text("LIGHT_TYPE", "") or "").strip()
-    node.extras["light.ase_type"] = kind
-    node.extras["light.keys"] = []
+    state = node.state(LightState)
+    state.ase_type = kind
+    state.snapshots.keys = []
     shadows = (block.get_text("LIGHT_SHADOWS", "Off") or "Off").strip()
     if shadows not in SHADOWS:
         ctx.problem(f"light {node.name!r}: unknown LIGHT_SHADOWS {shadows!r}; shadows off", block,
                     code="light.unknown-shadows")
         shadows = "Off"
-    node.extras["light.shadows"] = shadows
+    state.shadows = shadows
     use = block.get_text("LIGHT_USELIGHT", "1")
-    node.extras["light.on"] = (use or "1").strip() != "0"
+    state.on = (use or "1").strip() != "0"
     shape = (block.get_text("LIGHT_SPOTSHAPE", "Circle") or "Circle").strip()
     if shape == "Rect" and kind in ("Target", "Free"):
         ctx.problem(f"light {node.name!r}: Maya spot lights are round; the rectangular"
@@ -134,17 +147,18 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
                 falloff=_number(block, "LIGHT_FALLOFF", node, ctx, 0.0),
                 atten_start=_number(block, "LIGHT_ATTNSTART", node, ctx, 0.0),
                 atten_end=_number(block, "LIGHT_ATTNEND", node, ctx, 0.0))
-    if node.extras.get("light.ase_type") == "Directional":
+    state = node.state(LightState)
+    if state.ase_type == "Directional":
         # Beam sizes in scene units: Maya's directional light has nowhere to keep them.
         for kw in ("LIGHT_HOTSPOT", "LIGHT_FALLOFF"):
             c = block.child(kw)
             if c is not None:
                 ctx.unhandled(c)
-    store_settings(node, "light", s, block, ctx)
+    state.snapshots.add(s, block, ctx)
 
 
 def _maya_type(node: Node, s: LightSettings, ctx: ConvertContext) -> str:
-    kind = node.extras.get("light.ase_type", "")
+    kind = node.state(LightState).ase_type
     if kind == "Free" and not s.hotspot and not s.falloff:
         ctx.problem(f"light {node.name!r} is a 'Free' light with a zero cone (a Skylight or another"
                     " non-spot light exported as Free); converted to an ambientLight", node,
@@ -164,14 +178,14 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     for node in scene.nodes:
         if node.shape_type != "light":
             continue
-        if "light.settings" not in node.extras:
-            keys = node.extras.get("light.keys") or []
-            node.extras["light.settings"] = keys[0] if keys else LightSettings()
-            if not keys:
+        state = node.state(LightState)
+        snapshots = state.snapshots
+        if snapshots.static is None:
+            snapshots.static = snapshots.keys[0] if snapshots.keys else LightSettings()
+            if not snapshots.keys:
                 ctx.problem(f"light {node.name!r} has no LIGHT_SETTINGS; white, intensity 1", node,
                             code="light.no-settings")
-        maya = _maya_type(node, node.extras["light.settings"], ctx)
-        node.extras["light.maya_type"] = maya
+        state.maya_type = _maya_type(node, snapshots.static, ctx)
         node.shape_name = ctx.names.claim(node.maya_name + "Shape")
 
 
@@ -189,10 +203,12 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
 
 
 def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
-    s: LightSettings = node.extras["light.settings"]
-    maya = node.extras["light.maya_type"]
+    state = node.state(LightState)
+    s = state.snapshots.static
+    assert s is not None  # set in sceneconv_scene_built
+    maya = state.maya_type
     shape = writer.create_node(maya, node.shape_name, node.maya_name)
-    if node.extras.get("light.on", True):
+    if state.on:
         shape.set(".v", keyable=False)
     else:
         shape.set(".v", False, keyable=False)  # switched off in Max (LIGHT_USELIGHT 0)
@@ -214,7 +230,7 @@ def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
         shape.set(".dro", 0)
     elif maya == "ambientLight":
         shape.set(".as", 0)  # light from every direction, like a sky dome
-    shadows = node.extras.get("light.shadows", "Off")
+    shadows = state.shadows
     if maya != "ambientLight":
         if shadows == "Raytraced":
             shape.set(".urs", True)
@@ -234,13 +250,14 @@ def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
     if node.target is not None and aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
-        node.extras["light.aim_constraint"] = constraint
+        state.aim_constraint = constraint
         emit_aim(node, constraint, writer, ctx)
     ctx.report.count("lights_written")
 
 
 def _emit_keys(node: Node, maya: str, writer: MaWriter, ctx: ConvertContext) -> None:
-    keys: list[LightSettings] = sorted(node.extras.get("light.keys") or [], key=lambda k: k.ticks)
+    snapshots = node.state(LightState).snapshots
+    keys = sorted(snapshots.keys, key=lambda k: k.ticks)
     keys = list({k.ticks: k for k in keys}.values())
     if len(keys) < 2:
         return
@@ -253,7 +270,8 @@ def _emit_keys(node: Node, maya: str, writer: MaWriter, ctx: ConvertContext) -> 
         ("animCurveTU", "intensity", ".in", np.array([k.intensity for k in keys])),
     ]
     if maya == "spotLight":
-        base: LightSettings = node.extras["light.settings"]
+        base = snapshots.static
+        assert base is not None
         cones = np.array([spot_cone(k.hotspot if k.hotspot is not None else (base.hotspot or 43.0),
                                     k.falloff if k.falloff is not None else (base.falloff or 45.0))
                           for k in keys])
