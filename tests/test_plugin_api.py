@@ -202,3 +202,24 @@ def test_the_built_in_handlers_of_a_mesh_run_in_their_declared_order() -> None:
     done = [h.plugin for h in registry._done_of("GEOMOBJECT")]
     assert done.index("skeleton") < done.index("geometry") < done.index("mesh_animation")
     assert [h.plugin for h in registry.lookup("LIGHTOBJECT")][0] == "hierarchy"
+
+
+def test_node_state_is_one_typed_object_per_plugin_class_and_node():
+    from dataclasses import dataclass, field
+
+    from sceneconv.plugin import Node, Snapshots
+
+    @dataclass
+    class Mine:
+        count: int = 0
+        snapshots: Snapshots[float] = field(default_factory=Snapshots)
+
+    @dataclass
+    class Theirs:
+        count: int = 0
+
+    a, b = Node("a", "LIGHTOBJECT", 1), Node("b", "LIGHTOBJECT", 2)
+    a.state(Mine).count += 2
+    assert a.state(Mine).count == 2 and a.state(Mine) is a.state(Mine)
+    assert a.state(Theirs).count == 0 and b.state(Mine).count == 0
+    assert a.state(Mine).snapshots.static is None and a.extras == {}

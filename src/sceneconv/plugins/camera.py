@@ -14,27 +14,21 @@ Facts this relies on (docs/format-notes.md ASE §8, MA §3.3):
 * ``CAMERA_ANIMATION`` holds full ``CAMERA_SETTINGS`` snapshots (a sampled track): one
   linear key per snapshot, at ``TIMEVALUE / ticks-per-frame``.
 * A Target camera aims at its ``<name>.Target`` node through an aimConstraint
-  (:mod:`sceneconv.plugins._lightcam`) that drives its rotate channels, recorded in
-  ``node.extras["camera.aim_constraint"]`` -- unless the camera has its own Max rotation
+  (:func:`sceneconv.plugin.emit_aim`) that drives its rotate channels, recorded in
+  ``CameraState.aim_constraint`` -- unless the camera has its own Max rotation
   track, which the animation plugin then bakes (Max's look-at result, roll included).
 """
 
 from __future__ import annotations
 
 import math
-from dataclasses import replace
-from typing import TYPE_CHECKING
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from sceneconv.plugin import hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node, MaWriter
-from sceneconv.plugins._lazy import lazy
-
-if TYPE_CHECKING:
-    from sceneconv.plugins import _lightcam as lc
-    from sceneconv.plugins._lightcam import CameraSettings
-else:  # imported when a scene has a camera or a light
-    lc = lazy("sceneconv.plugins._lightcam", __name__, "lc")
+from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Scene,
+                              Snapshots, aim_drives_rotation, emit_aim, emit_linear_curve,
+                              hookimpl, in_animation, varies)
 
 #: Film aperture written on every camera: 36 x 24 mm (Maya's default 35mm full aperture,
 #: and Max's default aperture width of 36 mm), in inches.
@@ -45,6 +39,25 @@ _FOV_LIMITS = (math.radians(0.01), math.radians(179.99))
 
 SETTINGS_KEYWORDS = ("TIMEVALUE", "CAMERA_FOV", "CAMERA_TDIST", "CAMERA_HITHER", "CAMERA_YON")
 
+
+@dataclass(frozen=True, slots=True)
+class CameraSettings:
+    """One CAMERA_SETTINGS snapshot (Max units: radians, scene units, ticks)."""
+
+    ticks: float = 0.0
+    fov: float = math.pi / 4  # Max's default 45 degrees
+    tdist: float | None = None
+    hither: float | None = None
+    yon: float | None = None
+
+
+@dataclass(slots=True)
+class CameraState:
+    """What this plugin keeps on a camera's node (``node.state(CameraState)``)."""
+
+    kind: str = ""  # "Target" or "Free", as converted
+    snapshots: Snapshots[CameraSettings] = field(default_factory=Snapshots)
+    aim_constraint: str | None = None  # the aimConstraint written, if any
 
 
 def focal_length(fov: float) -> float:
@@ -77,10 +90,11 @@ def _camera(block: Block, ctx: ConvertContext) -> None:
         kind = "Free"
     elif kind == "Free" and node.target is not None:
         kind = "Target"  # the target transform is there: aim at it as Max did
-    node.extras["camera.type"] = kind
+    state = node.state(CameraState)
+    state.kind = kind
     if node.target is not None:
         node.target.shape_type = "locator"  # Maya's camera aim is a locator users can grab
-    node.extras["camera.keys"] = []
+    state.snapshots.keys = []
     ctx.report.count("cameras")
 
 
@@ -90,7 +104,7 @@ def _animation(block: Block, ctx: ConvertContext) -> None:
 
 def _settings(block: Block, ctx: ConvertContext) -> None:
     node = ctx.node
-    s = lc.CameraSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
+    s = CameraSettings(ticks=block.get_number("TIMEVALUE", 0.0) or 0.0)
     fov = block.get_number("CAMERA_FOV")
     if fov is not None:
         if not (math.isfinite(fov) and _FOV_LIMITS[0] <= fov <= _FOV_LIMITS[1]):
@@ -101,7 +115,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
                            code="camera.bad-fov")
             fov = clamped
         s = replace(s, fov=fov)
-    elif not lc.animated(ctx):
+    elif not in_animation(ctx):
         ctx.problem(f"camera {node.name!r} has no CAMERA_FOV; using 45 degrees", block,
                     code="camera.no-fov")
     for key, kw in (("tdist", "CAMERA_TDIST"), ("hither", "CAMERA_HITHER"), ("yon", "CAMERA_YON")):
@@ -115,7 +129,7 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
         ctx.problem(f"camera {node.name!r}: CAMERA_YON is not beyond CAMERA_HITHER;"
                        " clip planes ignored", block, code="camera.bad-clip-planes")
         s = replace(s, hither=None, yon=None)
-    lc.store_settings(node, "camera", s, block, ctx)
+    node.state(CameraState).snapshots.add(s, block, ctx)
 
 
 @hookimpl
@@ -123,10 +137,10 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     for node in scene.nodes:
         if node.shape_type == "camera":
             node.shape_name = ctx.names.claim(node.maya_name + "Shape")
-            if "camera.settings" not in node.extras:
-                keys = node.extras.get("camera.keys") or []
-                node.extras["camera.settings"] = keys[0] if keys else lc.CameraSettings()
-                if not keys:
+            snapshots = node.state(CameraState).snapshots
+            if snapshots.static is None:
+                snapshots.static = snapshots.keys[0] if snapshots.keys else CameraSettings()
+                if not snapshots.keys:
                     ctx.problem(f"camera {node.name!r} has no CAMERA_SETTINGS; using a 45 degree"
                                 " field of view", node, code="camera.no-settings")
 
@@ -139,7 +153,9 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
 
 
 def _emit_camera(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
-    s: CameraSettings = node.extras["camera.settings"]
+    state = node.state(CameraState)
+    s = state.snapshots.static
+    assert s is not None  # set in sceneconv_scene_built
     shape = writer.create_node("camera", node.shape_name, node.maya_name)
     shape.set(".v", keyable=False)
     shape.set(".cap", *APERTURE_IN, type="double2")
@@ -157,16 +173,15 @@ def _emit_camera(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     shape.set_string(".hc", "viewSet -p %camera")
     _emit_keys(node, writer, ctx)
     # Decided at emit time: the animation plugin's scene_built runs after this plugin's.
-    if node.target is not None and lc.aim_drives_rotation(node):
+    if node.target is not None and aim_drives_rotation(node):
         constraint = ctx.names.claim(node.maya_name + "_aimConstraint1")
-        node.extras["camera.aim_constraint"] = constraint
-        lc.emit_aim(node, constraint, writer, ctx)
+        state.aim_constraint = constraint
+        emit_aim(node, constraint, writer, ctx)
     ctx.report.count("cameras_written")
 
 
 def _emit_keys(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
-    keys: list[CameraSettings] = sorted(node.extras.get("camera.keys") or [],
-                                        key=lambda k: k.ticks)
+    keys = sorted(node.state(CameraState).snapshots.keys, key=lambda k: k.ticks)
     # One key per frame time: a later snapshot at the same tick replaces the earlier one.
     by_tick = {k.ticks: k for k in keys}
     keys = list(by_tick.values())
@@ -185,7 +200,7 @@ def _emit_keys(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
         channels.append(("animCurveTL", "farClipPlane", ".fcp",
                          np.array([k.yon for k in keys], dtype=np.float64)))
     for curve_type, long_name, attr, values in channels:
-        if lc.changes(values):
+        if varies(values):
             name = ctx.names.claim(f"{node.shape_name}_{long_name}")
-            lc.emit_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
+            emit_linear_curve(writer, curve_type, name, frames, values, f"{node.shape_name}{attr}")
             ctx.report.count("camera_curves")

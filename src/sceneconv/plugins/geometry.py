@@ -23,7 +23,7 @@ import numpy as np
 from sceneconv.plugin import (Axes, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Mesh, Node, NodeBlock, Scene, by_index, counting, finite_or_zero,
                               hookimpl, mel, parse_faces, parse_rows)
-from sceneconv.plugins._counts import declared_count
+from sceneconv.plugin import declared_count
 
 #: Meshes are written in batches of about this many faces, each spilled out of memory
 #: (``MaWriter.spill``) before the next is built, when a scene has more than one batch:
