@@ -9,8 +9,10 @@ start of a run the journal is compacted (the newest record of each output, writt
 temporary file, flushed, then ``os.replace``): never a half-written manifest.
 
 Several processes may work on one folder at once (two users, two farm jobs): every read,
-append and compaction holds an exclusive ``flock`` on ``OUT/.sceneconv/lock`` for as long
-as it takes (never for the whole batch, so shards of one batch run side by side).
+append and compaction holds an exclusive lock on ``OUT/.sceneconv/lock`` for as long as it
+takes (never for the whole batch, so shards of one batch run side by side). The lock is
+:mod:`filelock`'s (as tox and virtualenv use): ``flock`` on Linux and macOS, ``msvcrt``
+locking on Windows, both released by the OS when a process dies.
 """
 
 from __future__ import annotations
@@ -20,6 +22,7 @@ import hashlib
 import json
 import os
 import tempfile
+import warnings
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
@@ -27,6 +30,19 @@ from typing import Any
 
 MANIFEST_VERSION = 1
 DIRNAME = ".sceneconv"
+
+
+def _file_lock(path: Path) -> contextlib.AbstractContextManager[Any]:
+    """An exclusive, inter-process lock on ``path`` (imported when first needed: a run
+    without ``--out-dir`` never loads filelock)."""
+    with warnings.catch_warnings():
+        # Where the OS offers neither fcntl nor msvcrt, filelock warns at import that it
+        # falls back to a lock file's existence; that is still a lock, and a library does
+        # not print.
+        warnings.simplefilter("ignore")
+        import filelock
+
+    return filelock.FileLock(str(path))
 
 
 def file_hash(path: Path) -> str:
@@ -66,15 +82,10 @@ class Manifest:
 
     @contextlib.contextmanager
     def locked(self) -> Iterator[None]:
-        import fcntl
-
+        """Hold the folder's lock (waiting for it as long as another process holds it)."""
         self.dir.mkdir(parents=True, exist_ok=True)
-        with open(self.dir / "lock", "a+b") as lock:
-            fcntl.flock(lock.fileno(), fcntl.LOCK_EX)
-            try:
-                yield
-            finally:
-                fcntl.flock(lock.fileno(), fcntl.LOCK_UN)
+        with _file_lock(self.dir / "lock"):
+            yield
 
     def load(self, compact: bool = True) -> None:
         """Read the journal (under the lock); with ``compact``, rewrite it atomically with
