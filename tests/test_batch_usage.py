@@ -132,3 +132,32 @@ def test_shard_takes_every_nth_input(tmp_path, capsys):
     doc, _ = _json(capsys)
     assert [Path(f["input"]).name for f in doc["files"]] == ["f1.ase", "f3.ase"]
     assert main(["convert", str(GOOD), "--shard", "3/2"]) == 2
+
+
+@pytest.mark.parametrize("first, second", [
+    ("d1/Foo.ase", "d2/foo.ASE"),          # case: one file on Windows and macOS
+    ("d1/Caf\u00e9.ase", "d2/Cafe\u0301.ase"),  # NFC and NFD: one file on macOS
+    ("d1/\u00c9t\u00e9.ase", "d2/e\u0301T\u00c9.ase"),  # both at once
+])
+def test_outputs_one_file_on_windows_or_macos_collide_on_every_os(first, second, tmp_path,
+                                                                  capsys):
+    srcs = [tmp_path / "in" / first, tmp_path / "in" / second]
+    for src, data in zip(srcs, (GOOD, OTHER)):
+        src.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(data, src)
+    out = tmp_path / "out"
+    code = main(["convert", str(srcs[0]), str(srcs[1]), "--out-dir", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2 and "outputs collide" in err
+    assert str(srcs[0]) in err and str(srcs[1]) in err  # both inputs named
+    assert not out.exists() or not list(out.rglob("*.ma"))
+
+
+def test_names_that_differ_otherwise_do_not_collide(tmp_path, capsys):
+    srcs = [tmp_path / "d1" / "Foo.ase", tmp_path / "d2" / "Foo2.ase"]
+    for src in srcs:
+        src.parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(GOOD, src)
+    out = tmp_path / "out"
+    assert main(["convert", str(srcs[0]), str(srcs[1]), "--out-dir", str(out), "-q"]) == 0
+    assert sorted(p.name for p in out.glob("*.ma")) == ["Foo.ma", "Foo2.ma"]

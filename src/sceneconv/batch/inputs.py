@@ -1,7 +1,8 @@
 """The inputs of a batch (files, folders, globs) and the outputs they get.
 
 Everything here is checked before any file is converted: a glob that matches nothing, a
-path that is not a regular file, two inputs that would write the same output.
+path that is not a regular file, two inputs that would write the same output (on any OS:
+names that differ only in case or Unicode form are one file on Windows and macOS).
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ from __future__ import annotations
 import os
 import re
 import stat
+import unicodedata
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -141,16 +143,36 @@ def plan_outputs(files: list[tuple[Path, Path]], output: str | None,
     return pairs
 
 
+def same_file_key(path: Path) -> str:
+    """The key under which two output paths are one file on some OS sceneconv runs on:
+    absolute, NFC-normalised and case-folded. Windows (NTFS) and macOS (APFS, HFS+) ignore
+    case, and macOS also the Unicode normal form (``é`` composed or not), so a batch that
+    would overwrite one output with another there is refused everywhere, Linux included:
+    the same command gives the same outputs on every OS. (Case folding is a little wider
+    than either file system's: ``ß`` and ``ss`` count as one name. Refusing is the safe
+    side: nothing is ever lost.)"""
+    text = unicodedata.normalize("NFC", os.path.abspath(path))
+    return unicodedata.normalize("NFC", text.casefold())
+
+
 def check_collisions(pairs: list[tuple[Path, Path]]) -> None:
     """UsageError listing every output two or more inputs would write (an output is never
-    overwritten by another input of the same run), or that would replace an input."""
-    by_output: dict[str, list[Path]] = {}
+    overwritten by another input of the same run), or that would replace an input, by
+    :func:`same_file_key`: names that differ only in case or Unicode form collide."""
+    by_key: dict[str, list[tuple[Path, Path]]] = {}
     for src, dst in pairs:
-        by_output.setdefault(os.path.normcase(os.path.abspath(dst)), []).append(src)
-    inputs = {os.path.normcase(os.path.abspath(src)) for src, _ in pairs}
-    lines = [f"  {dst}: " + ", ".join(str(s) for s in srcs)
-             for dst, srcs in by_output.items() if len(srcs) > 1]
-    lines += [f"  {dst}: would replace an input" for dst in by_output if dst in inputs]
+        by_key.setdefault(same_file_key(dst), []).append((src, dst))
+    inputs = {same_file_key(src) for src, _ in pairs}
+    lines = []
+    for key, group in by_key.items():
+        if len(group) > 1:
+            spellings = list(dict.fromkeys(str(dst) for _, dst in group))
+            where = " = ".join(spellings) + (
+                " (one file where case or Unicode form is ignored: Windows, macOS)"
+                if len(spellings) > 1 else "")
+            lines.append(f"  {where}: " + ", ".join(str(src) for src, _ in group))
+        if key in inputs:
+            lines.append(f"  {group[0][1]}: would replace an input")
     if lines:
         raise UsageError("outputs collide (give the inputs distinct names or folders, or "
                          "convert them in separate runs):\n" + "\n".join(lines))
