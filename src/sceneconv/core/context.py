@@ -46,6 +46,9 @@ class Options:
     preview: bool = False
     #: Problem codes that ``strict`` lets through (reported as warnings): ``--ignore``.
     ignore: frozenset[str] = frozenset()
+    #: The code page of inputs without byte-order mark (``--encoding cp949``); None:
+    #: UTF-8, bytes that are not UTF-8 read as cp1252 (:mod:`sceneconv.core.source`).
+    encoding: str | None = None
 
     def get(self, name: str, default: Any = None) -> Any:
         """A plugin option by its argparse ``dest`` name (``default`` when not given)."""
