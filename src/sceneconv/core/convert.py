@@ -68,7 +68,7 @@ def _options(options: Options | dict[str, Any] | None) -> Options:
         return options
     opts = dict(options)
     return Options(up_axis=opts.pop("up_axis", "y"), strict=bool(opts.pop("strict", False)),
-                   parallel=opts.pop("parallel", None),
+                   parallel=opts.pop("parallel", None), encoding=opts.pop("encoding", None),
                    ignore=frozenset(opts.pop("ignore", ())), plugin=opts)
 
 
@@ -138,7 +138,7 @@ def read_scene(
         blocks = ctx._ahead = readahead.ReadAhead(path, ctx.problem, registry.grammar,
                                                   registry.parses, position)
     else:
-        blocks = read_blocks(path, ctx.problem, registry.grammar, position)
+        blocks = read_blocks(path, ctx.problem, registry.grammar, position, opts.encoding)
     try:
         for block in blocks:
             dispatch(block, registry, ctx)

@@ -89,9 +89,11 @@ class ReadPosition:
 
 def read_blocks(path: str | Path, problem: ProblemSink = _ignore,
                 grammar: Grammar = Grammar(),
-                position: ReadPosition | None = None) -> Iterator[Block]:
-    """Yield the top-level blocks of the ASE file at ``path``, in file order."""
-    with open_ase(path) as stream:
+                position: ReadPosition | None = None,
+                encoding: str | None = None) -> Iterator[Block]:
+    """Yield the top-level blocks of the ASE file at ``path``, in file order (``encoding``:
+    see :func:`~sceneconv.core.source.open_ase`)."""
+    with open_ase(path, encoding, problem) as stream:
         yield from read_stream(stream, str(path), problem, grammar, position)
 
 
