@@ -57,6 +57,17 @@ def _codes(text: str) -> list[str]:
     return [c.strip() for c in text.split(",") if c.strip()]
 
 
+def _encoding(text: str) -> str:
+    """argparse type of --encoding: a text codec Python knows, by its canonical name."""
+    from sceneconv.core.source import check_encoding  # (only when the option is given)
+
+    try:
+        return check_encoding(text)
+    except LookupError:
+        raise argparse.ArgumentTypeError(
+            f"unknown encoding {text!r} (e.g. cp1252, cp949, cp932, cp936, cp1251)") from None
+
+
 def _names(values: list[str] | None) -> list[str]:
     out: list[str] = []
     for v in values or ():
@@ -353,6 +364,9 @@ def _build_parser(pm: SceneconvPluginManager | None, lazy: bool = False) -> argp
     conv.add_argument("--ignore", action="append", metavar="CODE", type=_codes,
                       help="with --strict, let problems of this code through (repeatable, "
                            "or comma-separated; codes: docs/problems.md)")
+    conv.add_argument("--encoding", metavar="NAME", type=_encoding,
+                      help="the code page of inputs without byte-order mark (cp949, cp932, "
+                           "cp936, cp1251, ...); default: UTF-8, other bytes read as cp1252")
     conv.add_argument("--skip-existing", action="store_true", help="leave existing outputs alone")
     conv.add_argument("--force", action="store_true",
                       help="convert every input, even those the --out-dir manifest says "

@@ -82,9 +82,12 @@ def settings(pm: SceneconvPluginManager, options: Options) -> dict[str, Any]:
         if info.source != "built-in" and where and Path(where).is_file():
             version = f"{version} {file_hash(Path(where))}".strip()
         plugins[name] = version
-    return {"sceneconv": __version__, "plugins": plugins, "up_axis": options.up_axis,
+    conf = {"sceneconv": __version__, "plugins": plugins, "up_axis": options.up_axis,
             "strict": options.strict, "ignore": sorted(options.ignore),
             "plugin_options": {k: v for k, v in sorted(options.plugin.items())}}
+    if options.encoding is not None:  # (only then: the manifests of runs without it hold)
+        conf["encoding"] = options.encoding
+    return conf
 
 
 def plan(args: argparse.Namespace) -> list[Item]:
@@ -107,7 +110,8 @@ def options_of(args: argparse.Namespace, jobs: int) -> Options:
     return Options(up_axis=args.up_axis, strict=args.strict, parallel=parallel,
                    ignore=frozenset(c for group in args.ignore or () for c in group),
                    plugin=plugin_opts, check=getattr(args, "check", False),
-                   preview=getattr(args, "preview", False))
+                   preview=getattr(args, "preview", False),
+                   encoding=getattr(args, "encoding", None))
 
 
 def decide(batch: Batch, args: argparse.Namespace, conf: dict[str, Any]) -> None:
