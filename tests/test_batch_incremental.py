@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from sceneconv.cli import main
+from support import posix
 from support.batch import SLOW, SOURCES, make_library, outputs
 
 
@@ -145,6 +146,7 @@ def test_sigkill_mid_batch_then_a_rerun_finishes_with_cleanoutputs(library, tmp_
     assert all(json.loads(line) for line in lines)  # compacted: the torn line is gone
 
 
+@posix.signals
 @pytest.mark.parametrize("sig, code, jobs", [(signal.SIGTERM, 143, "1"), (signal.SIGINT, 130, "2")])
 def test_a_signal_stops_cleanly_with_a_summary(sig, code, jobs, library, tmp_path):
     out = tmp_path / "out"

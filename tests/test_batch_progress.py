@@ -6,7 +6,6 @@ from __future__ import annotations
 
 import json
 import os
-import pty
 import re
 import select
 import subprocess
@@ -14,6 +13,9 @@ import sys
 from pathlib import Path
 
 from support.corpus import corpus
+from support.posix import import_or_skip
+
+pty = import_or_skip("pty")  # (a real pseudo-terminal: POSIX only)
 
 GOLDEN = Path(__file__).parent / "data" / "golden"
 SLOW = Path(__file__).parent / "data" / "plugins" / "slow"

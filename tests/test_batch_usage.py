@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 
 from sceneconv.cli import main
+from support import posix
 
 GOLDEN = Path(__file__).parent / "data" / "golden"
 GOOD = GOLDEN / "group.ase"
@@ -112,9 +113,13 @@ def test_skip_existing_reports_what_it_skipped(tmp_path, capsys):
     assert out.read_text() == "kept"
 
 
-def test_dev_null_and_a_fifo_are_described_as_what_they_are(tmp_path, capsys):
+def test_dev_null_is_described_as_what_it_is(capsys):
     assert main(["convert", os.devnull]) == 2
     assert "character device" in capsys.readouterr().err
+
+
+@posix.mkfifo
+def test_a_fifo_is_described_as_what_it_is(tmp_path, capsys):
     fifo = tmp_path / "pipe.ase"
     os.mkfifo(fifo)
     assert main(["convert", str(fifo)]) == 2
