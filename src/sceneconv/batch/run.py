@@ -83,9 +83,12 @@ def settings(pm: SceneconvPluginManager, options: Options) -> dict[str, Any]:
         if info.source != "built-in" and where and Path(where).is_file():
             version = f"{version} {file_hash(Path(where))}".strip()
         plugins[name] = version
-    return {"sceneconv": __version__, "plugins": plugins, "up_axis": options.up_axis,
+    conf = {"sceneconv": __version__, "plugins": plugins, "up_axis": options.up_axis,
             "strict": options.strict, "ignore": sorted(options.ignore),
             "plugin_options": {k: v for k, v in sorted(options.plugin.items())}}
+    if options.encoding is not None:  # (only then: the manifests of runs without it hold)
+        conf["encoding"] = options.encoding
+    return conf
 
 
 def plan(args: argparse.Namespace) -> list[Item]:
@@ -105,7 +108,7 @@ def options_of(args: argparse.Namespace, jobs: int) -> Options:
                    if k in getattr(args, "plugin_dests", ())}
     return Options(up_axis=args.up_axis, strict=args.strict,
                    ignore=frozenset(c for group in args.ignore or () for c in group),
-                   plugin=plugin_opts)
+                   plugin=plugin_opts, encoding=getattr(args, "encoding", None))
 
 
 def decide(batch: Batch, args: argparse.Namespace, conf: dict[str, Any]) -> None:

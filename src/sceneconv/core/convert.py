@@ -70,6 +70,7 @@ def _options(options: Options | dict[str, Any] | None) -> Options:
         return options
     opts = dict(options)
     return Options(up_axis=opts.pop("up_axis", "y"), strict=bool(opts.pop("strict", False)),
+                   encoding=opts.pop("encoding", None),
                    ignore=frozenset(opts.pop("ignore", ())), plugin=opts)
 
 
@@ -120,7 +121,7 @@ def read_scene(
     # Without a callback there is no meter, and the reader does no bookkeeping for one.
     meter = _Meter(path, progress) if progress is not None else None
     blocks = read_blocks(path, ctx.problem, reader_grammar(registry),
-                         meter.position if meter is not None else None)
+                         meter.position if meter is not None else None, opts.encoding)
     try:
         for block in blocks:
             dispatch(block, registry, ctx)
