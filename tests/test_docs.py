@@ -72,6 +72,8 @@ def test_writing_plugins_shows_the_tested_example_verbatim():
     assert (example / "sceneconv_shadows.py").read_text() in page
     assert (example / "pyproject.toml").read_text() in page
     assert len((example / "sceneconv_shadows.py").read_text().splitlines()) <= 30
+    light = DOCS / "examples" / "sceneconv-arealights" / "sceneconv_arealights.py"
+    assert light.read_text() in page
 
 
 def test_the_readme_picture_is_what_make_preview_draws_now():

@@ -76,10 +76,13 @@ def test_third_party_plugin_loads_and_runs(shadows, tmp_path):
     report = sceneconv.convert(src, tmp_path / "out.ma", pm)
     assert "GEOMOBJECT/PROP_CASTSHADOW" not in report.unhandled
     assert "GEOMOBJECT/PROP_RECVSHADOW" not in report.unhandled
-    fin = parse_file(tmp_path / "out.ma").node("Fin")
-    assert fin.get("mcsh") is True and fin.get("mrsh") is True
-    assert "maxCastShadow" in str(fin.added_attrs)  # declared with addAttr before use
+    ma = parse_file(tmp_path / "out.ma")
+    shapes = [n for n in ma.nodes_of_type("mesh") if n.parent == ma.node("Fin").key]
+    assert len(shapes) == 1, shapes
+    fin = shapes[0]
+    assert fin.get("csh") is True and fin.get("rcsh") is True  # on the mesh shape
     assert sorted(pm.infos["shadows"].claims) == ["GEOMOBJECT/PROP_CASTSHADOW",
+                                                   "GEOMOBJECT/PROP_MOTIONBLUR",
                                                    "GEOMOBJECT/PROP_RECVSHADOW"]
 
 

@@ -1,9 +1,9 @@
-"""sceneconv-shadows: keep 3ds Max's per-object shadow flags as attributes on the Maya transform."""
+"""sceneconv-shadows: 3ds Max's per-object shadow and motion-blur flags on the Maya mesh shape."""
 
 from sceneconv.plugin import hookimpl
 
-# ASE keyword (a 0/1 line inside *GEOMOBJECT) -> user attribute (long name, short name)
-FLAGS = {"PROP_CASTSHADOW": ("maxCastShadow", "mcsh"), "PROP_RECVSHADOW": ("maxReceiveShadow", "mrsh")}
+# ASE keyword (a 0/1 line inside *GEOMOBJECT) -> the mesh shape's attribute (Maya's short name)
+FLAGS = {"PROP_CASTSHADOW": ".csh", "PROP_RECVSHADOW": ".rcsh", "PROP_MOTIONBLUR": ".mb"}
 
 
 @hookimpl
@@ -13,15 +13,7 @@ def sceneconv_register_handlers(register):
 
 
 def read_flag(block, ctx):
-    # ctx.node: the object this block belongs to (made by the hierarchy plugin)
-    ctx.node.extras[f"shadows.{block.keyword}"] = block.integer() == 1
-
-
-@hookimpl
-def sceneconv_emit(scene, writer, ctx):
-    for node in scene.nodes:
-        for keyword, (long_name, short_name) in FLAGS.items():
-            if f"shadows.{keyword}" in node.extras:
-                transform = writer.node(node.maya_name)  # written by the hierarchy plugin
-                transform.add_attr(long_name, short_name, "bool")
-                transform.set(f".{short_name}", node.extras[f"shadows.{keyword}"])
+    # ctx.node: the object this line belongs to (made by the hierarchy plugin). The core
+    # writes the value onto the node's shape once a plugin has written that shape, wherever
+    # it went (a Biped part's mesh moves to a child node).
+    ctx.node.set_shape_attr(FLAGS[block.keyword], block.integer() == 1)
