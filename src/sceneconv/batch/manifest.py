@@ -170,8 +170,9 @@ class Manifest:
         with self.locked():
             fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)
             try:
+                # (not forced to disk: a record lost to a power cut only means that file
+                # is converted again; a torn line is skipped when read)
                 os.write(fd, line)
-                os.fsync(fd)
             finally:
                 os.close(fd)
         self.records[rec["output"]] = rec

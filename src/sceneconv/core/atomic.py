@@ -2,7 +2,12 @@
 
 :func:`write_atomic` writes beside the target into a temporary file of its own (made by
 :func:`tempfile.mkstemp`: created exclusively, never an existing file or a link's
-target), flushes it to disk and moves it over the target in one :func:`os.replace`.
+target) and moves it over the target in one :func:`os.replace`: a process that fails or is
+killed leaves the target as it was. The file is not forced to disk (``fsync``) before the
+move: that wait is most of a small file's conversion on a common disk, and what it
+protects against, a power cut losing the newest data, a batch repairs by itself (an
+``--out-dir`` run records each output's size and hash, and converts again an output that
+no longer matches).
 The temporary file's name is short whatever the target's (``.sceneconv-PID-XXXXXXXX.tmp``,
 so that a long output name does not pass the OS's name limit) and carries the writer's
 process id: one left behind by a process that was killed is removed by the next process
@@ -65,8 +70,6 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
                 f.write(text)
             else:
                 text(f)
-            f.flush()
-            os.fsync(f.fileno())
         if verify is not None:
             verify(Path(tmp))
         os.replace(tmp, target)
