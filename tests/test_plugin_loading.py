@@ -122,7 +122,9 @@ def test_p_name_clashing_with_an_installed_plugin_is_a_usage_error(on_path, tmp_
 
 def test_p_of_an_installed_plugin_module_is_a_usage_error(capsys):
     assert main(["plugins", "-p", "sceneconv.plugins.light"]) == 2
-    assert "same module as plugin 'light'" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "plugin 'sceneconv.plugins.light' (-p)" in err
+    assert "the file of the installed plugin 'light' (built-in)" in err
 
 
 def test_jobs_2_workers_load_p_plugins(on_path, tmp_path):

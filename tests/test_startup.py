@@ -57,11 +57,11 @@ def test_version_loads_no_plugin_and_imports_nothing_heavy():
                    "sceneconv.core.manager", "sceneconv.plugins") == []
 
 
-def test_a_conversion_needs_no_rich_json_or_importlib_metadata(tmp_path):
+def test_a_conversion_off_a_terminal_needs_no_rich(tmp_path):
     code, _, after, err = _run("convert", str(GOOD), "-o", str(tmp_path / "out.ma"))
     assert code == 0 and err.startswith("wrote ")
     assert "numpy" in after and "sceneconv.plugins.geometry" in after
-    assert _loaded(after, "rich", "json", "email", "importlib.metadata", "hashlib") == []
+    assert _loaded(after, "rich") == []
 
 
 def test_the_lazy_package_attributes():
@@ -112,14 +112,11 @@ cli.run()
 # -- what one small conversion leaves unimported, and what the options that need it load ---
 
 #: What converting one small file needs none of: the batch's worker pool and the Dask farm,
-#: the read-ahead helper process (multiprocessing, and threading for its check), the
-#: .ma reader of --check, the renderer of --preview, rich (nothing to style or draw), the
-#: read-ahead module, tempfile (the output's temporary file is made by
-#: sceneconv.core.temporary) and the shutil that argparse's help formatter imports.
-NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "threading", "dask", "distributed",
+#: the read-ahead helper process, the .ma reader of --check, the renderer of --preview and
+#: rich (nothing to style or draw).
+NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "dask", "distributed",
                         "sceneconv.batch.farm", "sceneconv.batch.manifest", "sceneconv.maya",
-                        "sceneconv.core.readahead", "tempfile", "shutil", "random",
-                        "sceneconv.preview", "PIL", "rich")
+                        "sceneconv.core.readahead", "sceneconv.preview", "PIL", "rich")
 
 
 def _grid_ase(path: Path, n: int) -> int:
@@ -197,7 +194,7 @@ def test_a_big_file_loads_the_read_ahead_process(tmp_path):
     code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "one.ma"),
                                "--one-process")
     assert code == 0 and f"{faces} faces" in err
-    assert _loaded(after, "multiprocessing", "threading") == []
+    assert _loaded(after, "multiprocessing") == []
     assert (tmp_path / "one.ma").read_bytes() == (tmp_path / "grid.ma").read_bytes().replace(
         b"grid.ma", b"one.ma")
 
@@ -231,54 +228,6 @@ def test_one_small_file_on_a_terminal_starts_no_live_display(tmp_path):
     after = on_a_terminal("convert", str(GOOD), str(GOOD.with_name("hierarchy_mirror.ase")),
                           "--out-dir", str(tmp_path / "two"))
     assert {"rich.live", "rich.progress"} <= after
-
-
-def test_the_hook_search_shortcut_finds_what_pluggy_finds():
-    """SceneconvPluginManager.parse_hookimpl_opts skips, without pluggy's static lookup,
-    what cannot be a hook implementation; on every built-in plugin and on a module holding
-    each kind of value pluggy may take, it answers as pluggy does."""
-    import functools
-    import types
-
-    import pluggy
-
-    from sceneconv.core.hookspecs import hookimpl
-    from sceneconv.core.manager import make_plugin_manager
-
-    odd = types.ModuleType("odd_plugin")
-
-    def emit(scene, writer, ctx):  # noqa: ARG001
-        pass
-
-    def helper():
-        pass
-
-    class Holder:
-        pass
-
-    marked_instance = Holder()
-    marked_instance.sceneconv_impl = {}  # a marker on something no pluggy binds
-    odd.__dict__.update({
-        "renamed": hookimpl(specname="sceneconv_emit")(emit),
-        "sceneconv_scene_built": staticmethod(hookimpl(lambda scene, ctx: None)),
-        "as_classmethod": classmethod(hookimpl(lambda cls: None)),
-        "partial": functools.partial(helper), "helper": helper, "Holder": Holder,
-        "marked_instance": marked_instance, "number": 3, "np": __import__("numpy"),
-    })
-    pm = make_plugin_manager()
-    plugins = [plugin for _, plugin in pm.list_name_plugin()] + [odd]
-    for plugin in plugins:
-        for name in dir(plugin):
-            assert pm.parse_hookimpl_opts(plugin, name) == \
-                pluggy.PluginManager.parse_hookimpl_opts(pm, plugin, name), (plugin, name)
-    found = {name for name in dir(odd) if pm.parse_hookimpl_opts(odd, name) is not None}
-    # (whether a staticmethod's marker is seen depends on pluggy's version: 1.5 no, 1.6 yes)
-    assert "renamed" in found and found == {
-        name for name in dir(odd)
-        if pluggy.PluginManager.parse_hookimpl_opts(pm, odd, name) is not None}
-    assert not found & {"helper", "partial", "Holder", "marked_instance", "number", "np"}
-    assert sum(1 for name in dir(pm.get_plugin("geometry"))
-               if pm.parse_hookimpl_opts(pm.get_plugin("geometry"), name)) >= 2
 
 
 def test_animated_and_multi_material_files_do_not_import_numpy_ma(tmp_path):

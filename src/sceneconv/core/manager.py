@@ -1,32 +1,30 @@
 """Building the plugin manager: entry points, ``-p``, ``--plugins-dir``, ``--disable``,
 ``--enable``.
 
-Installed plugins, built-in or not, come from the ``sceneconv`` entry-point group. A plugin
-can also be loaded without packaging it: by module name (``-p MODULE``, named after the
-module's dotted name) or from a folder (``--plugins-dir DIR``: every ``*.py`` file directly
-in it whose name does not start with ``_``, named after the file's stem). Blocked plugins
-are never imported. A plugin module that sets ``SCENECONV_OPT_IN = True`` is imported but
-only registered when ``--enable``-d. Unknown names, missing modules or folders and name
-clashes are usage errors (pluggy would silently ignore or replace them).
-
-The entry points are found by :func:`_scan_entry_points`, which reads what
-``importlib.metadata`` reads, the same way, without importing it (about 15 ms with the
-``email`` package it needs) and without parsing every installed distribution's
-``entry_points.txt``; anything it does not handle exactly as ``importlib.metadata``
-does sends the whole search there.
+Installed plugins, built-in or not, come from the ``sceneconv`` entry-point group
+(``importlib.metadata``). A plugin can also be loaded without packaging it: by module name
+(``-p MODULE``, named after the module's dotted name) or from a folder (``--plugins-dir
+DIR``: every ``*.py`` file directly in it whose name does not start with ``_``, named after
+the file's stem). Blocked plugins are never imported. A plugin module that sets
+``SCENECONV_OPT_IN = True`` is imported but only registered when ``--enable``-d. Unknown
+names, missing modules or folders, name clashes and a plugin file loaded twice (installed
+and given again with ``-p`` or ``--plugins-dir``) are usage errors: pluggy would silently
+ignore, replace or run twice what they name.
 """
 
 from __future__ import annotations
 
+import hashlib
 import importlib
-import os
+import importlib.metadata as md
 import re
 import sys
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from importlib.util import module_from_spec, spec_from_file_location
 from pathlib import Path
-from types import FunctionType, ModuleType
-from typing import TYPE_CHECKING, Any
+from types import ModuleType
+from typing import Any
 
 import pluggy
 
@@ -34,15 +32,9 @@ from sceneconv.core import hookspecs
 from sceneconv.core.dispatch import HandlerRegistry
 from sceneconv.core.errors import PluginError, UsageError
 
-if TYPE_CHECKING:
-    import importlib.metadata as md
-
 GROUP = "sceneconv"
 #: Plugins the others build on; they cannot be disabled.
 ESSENTIAL = ("scene", "hierarchy")
-#: The attribute ``hookimpl`` marks a function with (SceneconvPluginManager.parse_hookimpl_opts).
-_IMPL = GROUP + "_impl"
-_ABSENT = object()
 
 
 @dataclass(slots=True)
@@ -79,26 +71,6 @@ class SceneconvPluginManager(pluggy.PluginManager):
                                       opt_in=bool(getattr(plugin, "SCENECONV_OPT_IN", False)))
         self._registry = None
 
-    def parse_hookimpl_opts(self, plugin: Any, name: str) -> Any:
-        """pluggy's answer, with a shortcut for what is certainly no hook implementation.
-
-        ``register`` asks this of every name in the plugin's ``dir()``: a plugin module's
-        imports and helpers, hundreds of names for the built-ins, each looked up through
-        ``inspect.getattr_static`` (about 5 ms of a small file's conversion). A module's
-        own value pluggy cannot take is skipped here: one whose type binds nothing (no
-        ``__get__``: a module, a class, a number, a builtin - every pluggy version sees
-        no routine there, or none that can carry a marker), and a plain function without
-        the ``sceneconv_impl`` marker (a function's attributes live in its ``__dict__``).
-        Anything else, and every plugin that is not a plain module, goes to pluggy.
-        """
-        if type(plugin) is ModuleType:
-            value = plugin.__dict__.get(name, _ABSENT)
-            if value is not _ABSENT and (
-                    not hasattr(type(value), "__get__")
-                    or (type(value) is FunctionType and _IMPL not in value.__dict__)):
-                return None
-        return super().parse_hookimpl_opts(plugin, name)
-
     def handler_registry(self) -> HandlerRegistry:
         """Ask every plugin for its claims (once) and return the registry."""
         if self._registry is None:
@@ -113,216 +85,33 @@ class SceneconvPluginManager(pluggy.PluginManager):
         return self._registry
 
 
-class _Unusual(Exception):
-    """Something :func:`_scan_entry_points` does not read exactly as importlib.metadata
-    does: the search goes there instead."""
-
-
-def _read_text(path: str, filename: str) -> str | None:
-    """``PathDistribution(path).read_text(filename)``: the file's text, or None when
-    there is no such file."""
-    try:
-        with open(os.path.join(path, filename) if filename else path, encoding="utf-8") as f:
-            return f.read()
-    except (FileNotFoundError, IsADirectoryError, NotADirectoryError, PermissionError):
-        return None
-    except (OSError, ValueError) as exc:  # (importlib.metadata raises these: let it)
-        raise _Unusual from exc
-
-
-def _normalize(name: str) -> str:
-    """``importlib.metadata.Prepared.normalize``: PEP 503, with underscores."""
-    return re.sub(r"[-_.]+", "-", name).lower().replace("-", "_")
-
-
-# importlib.metadata.EntryPoint.pattern
-_EP_VALUE = re.compile(r"(?P<module>[\w.]+)\s*(:\s*(?P<attr>[\w.]+)\s*)?((?P<extras>\[.*\])\s*)?$")
-# email's header line (compat32 feedparser headerRE), less the "From " and continuation cases
-_HEADER = re.compile(r"[\041-\071\073-\176]*:")
-
-
-class _EntryPoint:
-    """An entry point of the group, as :func:`_scan_entry_points` finds it: what sceneconv
-    uses of an ``importlib.metadata.EntryPoint`` (``name``, ``value``, ``group``,
-    ``load()``, ``dist``), and its distribution's folder."""
-
-    __slots__ = ("name", "value", "group", "path")
-
-    def __init__(self, name: str, value: str, group: str, path: str) -> None:
-        self.name, self.value, self.group, self.path = name, value, group, path
-
-    def __repr__(self) -> str:
-        return f"EntryPoint(name={self.name!r}, value={self.value!r}, group={self.group!r})"
-
-    def load(self) -> Any:
-        """``EntryPoint.load()``: import the module, follow the attribute path."""
-        match = _EP_VALUE.match(self.value)
-        if match is None:  # whatever importlib.metadata makes of it
-            import importlib.metadata as md
-
-            return md.EntryPoint(self.name, self.value, self.group).load()
-        module = importlib.import_module(match.group("module"))
-        for attr in filter(None, (match.group("attr") or "").split(".")):
-            module = getattr(module, attr)
-        return module
-
-    @property
-    def dist(self) -> md.Distribution:
-        import importlib.metadata as md
-
-        return md.PathDistribution(Path(self.path))
-
-    def source(self) -> tuple[str, str]:
-        """(metadata Name, Version) of the distribution, as ``dist.metadata`` reads them."""
-        text = (_read_text(self.path, "METADATA") or _read_text(self.path, "PKG-INFO")
-                or _read_text(self.path, ""))
-        if not text:
-            raise _Unusual
-        found: dict[str, str] = {}
-        last = ""
-        for line in text.split("\n"):
-            if not line:
-                break  # the end of the headers
-            if "\r" in line:
-                raise _Unusual  # (email ends lines there too)
-            if line[0] in " \t":  # a header's continuation
-                if last in ("name", "version"):
-                    raise _Unusual
-                continue
-            if line.startswith("From ") or not _HEADER.match(line):
-                raise _Unusual  # (email reads these otherwise)
-            key, value = line.split(":", 1)
-            if not key:
-                raise _Unusual  # (email skips the line, a defect)
-            last = key.lower()
-            found.setdefault(last, value.lstrip(" \t"))
-        if "name" not in found or "version" not in found:
-            raise _Unusual  # (importlib.metadata warns)
-        return found["name"] or "unknown", found["version"]
-
-
-def _scan_entry_points() -> list[_EntryPoint]:
-    """``importlib.metadata.entry_points(group=GROUP)``, found the way it finds them.
-
-    The distributions are the ``*.dist-info`` and ``*.egg-info`` entries of each folder
-    on ``sys.path``, in order, grouped by normalized name within a folder; a name seen
-    before hides a later distribution of that name. Only the ``entry_points.txt`` that
-    mention the group are parsed. :class:`_Unusual` for what this does not handle: a
-    finder of distributions other than the standard one, a zip file or an ``.egg``
-    folder on the path, a name the folder's name does not give.
-    """
-    import importlib.machinery
-
-    for finder in sys.meta_path:
-        if (getattr(finder, "find_distributions", None) is not None
-                and finder is not importlib.machinery.PathFinder):
-            raise _Unusual
-    seen: set[str] = set()
-    found: list[_EntryPoint] = []
-    for root in sys.path:
-        if not isinstance(root, str) or os.path.basename(root).lower().endswith(".egg"):
-            raise _Unusual
-        try:
-            children = os.listdir(root or ".")
-        except OSError as exc:
-            if os.path.exists(root):  # (a zip file: importlib.metadata reads it)
-                raise _Unusual from exc
-            continue
-        infos: dict[str, list[str]] = {}
-        for child in children:
-            low = child.lower()
-            if low.endswith((".dist-info", ".egg-info")):
-                infos.setdefault(_normalize(low.rpartition(".")[0].partition("-")[0]),
-                                 []).append(child)
-        for group in infos.values():
-            for child in group:
-                stem, ext = os.path.splitext(child)
-                key = _normalize(stem.partition("-")[0])
-                if ext not in (".dist-info", ".egg-info") or not key:
-                    raise _Unusual  # (the name would come from the metadata)
-                if key in seen:
-                    continue
-                seen.add(key)
-                path = os.path.join(root, child)
-                text = _read_text(path, "entry_points.txt")
-                if text and GROUP in text:  # (a section [sceneconv] holds the name)
-                    found.extend(_group_of(text, path))
-    return found
-
-
-def _group_of(text: str, path: str) -> list[_EntryPoint]:
-    """The group's entry points in an ``entry_points.txt`` (importlib.metadata's
-    ``Sectioned`` parse: stripped lines, ``#`` comments, ``[section]``, ``name = value``)."""
-    section = None
-    found = []
-    for line in text.splitlines():
-        line = line.strip()
-        if not line or line.startswith("#"):
-            continue
-        if line.startswith("[") and line.endswith("]"):
-            section = line.strip("[]")
-            continue
-        if section is None:
-            continue
-        if "=" not in line:
-            raise _Unusual  # (importlib.metadata raises)
-        name, value = (part.strip() for part in line.split("=", 1))
-        if section == GROUP:
-            found.append(_EntryPoint(name, value, section, path))
-    return found
-
-
-def _entry_points() -> list[Any]:
-    """The group's entry points (``importlib.metadata.EntryPoint`` or the same found by
-    :func:`_scan_entry_points`), one per name - the first found wins - sorted by name."""
-    try:
-        eps: Iterable[Any] = _scan_entry_points()
-    except _Unusual:
-        import importlib.metadata as md
-
-        eps = md.entry_points(group=GROUP)
-    seen: dict[str, Any] = {}
-    for ep in eps:
-        seen.setdefault(ep.name, ep)  # first distribution wins on a name clash
+def _entry_points() -> list[md.EntryPoint]:
+    """The group's entry points, one per name - the first distribution found on the path
+    wins, as Python's own import would - sorted by name."""
+    seen: dict[str, md.EntryPoint] = {}
+    for ep in md.entry_points(group=GROUP):
+        seen.setdefault(ep.name, ep)
     return sorted(seen.values(), key=lambda e: e.name)
 
 
-def _source(ep: Any, _cache: dict[Any, tuple[Any, tuple[str, str]]] | None = None
-            ) -> tuple[str, str]:
-    """(source, version) of the distribution ``ep`` comes from. ``_cache`` (one call's,
-    keyed by the distribution) reads each distribution's metadata once, not once per
-    entry point: the built-ins are ten entry points of one distribution."""
-    if isinstance(ep, _EntryPoint):
-        key: Any = ep.path
-        if _cache is not None and key in _cache:
-            return _cache[key][1]
-        try:
-            name, version = ep.source()
-        except _Unusual:
-            name, version = _dist_source(ep.dist)
-    else:
-        dist = getattr(ep, "dist", None)
+def _sources(eps: Iterable[md.EntryPoint]) -> dict[str, tuple[str, str]]:
+    """(source, version) of each entry point's distribution, by entry-point name: the
+    distribution's metadata Name ("built-in" for sceneconv itself) and Version. Each
+    distribution's metadata is read once (the built-ins are a dozen entry points of one)."""
+    by_dist: dict[int, tuple[str, str]] = {}
+    found: dict[str, tuple[str, str]] = {}
+    for ep in eps:
+        dist = ep.dist
         if dist is None:
-            return "unknown", ""
-        key = id(dist)
-        if _cache is not None and key in _cache:
-            return _cache[key][1]
-        name, version = _dist_source(dist)
-    found = ("built-in" if name == "sceneconv" else name), version or ""
-    if _cache is not None:
-        _cache[key] = (ep, found)  # (ep keeps its distribution, so its id, alive)
+            found[ep.name] = ("unknown", "")
+            continue
+        if id(dist) not in by_dist:  # (eps holds each dist: its id stays its own)
+            meta = dist.metadata
+            name = meta["Name"] or "unknown"
+            by_dist[id(dist)] = ("built-in" if name == "sceneconv" else name,
+                                 meta["Version"] or "")
+        found[ep.name] = by_dist[id(dist)]
     return found
-
-
-def _dist_source(dist: Any) -> tuple[str, str]:
-    """(metadata Name or "unknown", version) of an importlib.metadata distribution."""
-    import importlib.metadata as md
-
-    meta = dist.metadata
-    name = meta["Name"] or "unknown"
-    # (Distribution.version is metadata['Version']; the metadata is parsed once here.)
-    version = meta["Version"] if type(dist).version is md.Distribution.version else dist.version
-    return name, version
 
 
 def available_plugin_names() -> list[str]:
@@ -387,9 +176,6 @@ def _import_local(plugin: _LocalPlugin) -> ModuleType:
         except (Exception, SystemExit) as exc:
             raise PluginError(f"plugin {plugin.name!r} (-p {plugin.module}) failed to import: "
                               f"{type(exc).__name__}: {exc}") from exc
-    import hashlib  # (only --plugins-dir needs these)
-    from importlib.util import module_from_spec, spec_from_file_location
-
     # A module name unique per folder: two folders' plugin.py never replace each other.
     folder = str(plugin.path.resolve().parent)
     digest = hashlib.sha1(folder.encode()).hexdigest()[:12]
@@ -409,16 +195,40 @@ def _import_local(plugin: _LocalPlugin) -> ModuleType:
     return module
 
 
-def _register(pm: SceneconvPluginManager, plugin: Any, name: str, source: str,
-              version: str) -> None:
-    other = pm.get_name(plugin)
-    if other is not None:
-        raise UsageError(f"plugin {name!r} ({source}) is the same module as plugin {other!r}, "
-                         "already loaded")
-    try:
-        pm.add_plugin(plugin, name, source, version)
-    except pluggy.PluginValidationError as exc:
-        raise PluginError(f"plugin {name!r} ({source}): {exc}") from exc
+def _file_of(plugin: Any) -> Path | None:
+    """A plugin module's file. (Only modules: one file may well define several plugin
+    objects - classes, instances - each its own plugin.)"""
+    where = getattr(plugin, "__file__", None) if isinstance(plugin, ModuleType) else None
+    return Path(where).resolve() if where else None
+
+
+class _Loaded:
+    """The plugin modules registered so far, by file: the same file given twice (installed, and
+    again with ``-p`` or ``--plugins-dir``) would run every hook twice - every line of
+    the output written twice - so the second time is a usage error naming both."""
+
+    def __init__(self, pm: SceneconvPluginManager) -> None:
+        self.pm = pm
+        self.files: dict[Path, str] = {}
+
+    def check(self, what: str, file: Path | None) -> None:
+        if file is not None and file in self.files:
+            raise UsageError(f"{what} is {file}, the file of {self.files[file]}, already "
+                             "loaded: a plugin is loaded once, so give it one way only")
+
+    def register(self, plugin: Any, name: str, source: str, version: str,
+                 what: str) -> None:
+        file = _file_of(plugin)
+        self.check(what, file)
+        other = self.pm.get_name(plugin)
+        if other is not None:  # (the same module object, even one without a file)
+            raise UsageError(f"{what} is the same module as plugin {other!r}, already loaded")
+        try:
+            self.pm.add_plugin(plugin, name, source, version)
+        except pluggy.PluginValidationError as exc:
+            raise PluginError(f"plugin {name!r} ({source}): {exc}") from exc
+        if file is not None:
+            self.files[file] = what
 
 
 def make_plugin_manager(
@@ -451,10 +261,10 @@ def make_plugin_manager(
         if missing:
             raise UsageError(NOT_INSTALLED.format(missing=" or ".join(map(repr, missing))))
     local = _local_plugins(modules, plugins_dirs)
-    dists: dict[Any, tuple[Any, tuple[str, str]]] = {}
+    sources = _sources(eps)
     owners: dict[str, str] = {}
     for ep in eps:
-        owners[ep.name] = f"the installed plugin {ep.name!r} ({_source(ep, dists)[0]})"
+        owners[ep.name] = f"the installed plugin {ep.name!r} ({sources[ep.name][0]})"
     for name, _ in plugins:
         owners.setdefault(name, f"the in-process plugin {name!r}")
     for lp in local:
@@ -474,10 +284,11 @@ def make_plugin_manager(
             raise UsageError(f"plugin {name!r} is both enabled and disabled")
 
     pm = SceneconvPluginManager()
+    loaded = _Loaded(pm)
     for name in disable:
         pm.set_blocked(name)
     for ep in eps:
-        source, version = _source(ep, dists)
+        source, version = sources[ep.name]
         if ep.name in disable:
             pm.infos[ep.name] = PluginInfo(ep.name, source, version, enabled=False,
                                            reason="disabled")
@@ -490,19 +301,22 @@ def make_plugin_manager(
             pm.infos[ep.name] = PluginInfo(ep.name, source, version, enabled=False,
                                            opt_in=True, reason="opt-in (use --enable)")
             continue
-        _register(pm, module, ep.name, source, version)
+        loaded.register(module, ep.name, source, version, owners[ep.name])
     for lp in local:
         if lp.name in disable:  # never imported
             pm.infos[lp.name] = PluginInfo(lp.name, lp.source, "", enabled=False,
                                            reason="disabled")
             continue
+        what = f"plugin {lp.name!r} ({lp.source})"
+        if lp.path is not None:  # (before running the file a second time)
+            loaded.check(what, lp.path.resolve())
         module = _import_local(lp)
         version = str(getattr(module, "__version__", "") or "")
         if getattr(module, "SCENECONV_OPT_IN", False) and lp.name not in enable:
             pm.infos[lp.name] = PluginInfo(lp.name, lp.source, version, enabled=False,
                                            opt_in=True, reason="opt-in (use --enable)")
             continue
-        _register(pm, module, lp.name, lp.source, version)
+        loaded.register(module, lp.name, lp.source, version, what)
     for name, plugin in plugins:
         if name in disable:
             continue
