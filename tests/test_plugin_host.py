@@ -104,6 +104,21 @@ def test_disable_blocks_before_import(shadows, tmp_path, capsys):
     assert "mcsh" not in out.read_text()
 
 
+@pytest.mark.parametrize("jobs", ["1", "2"])
+def test_json_lists_only_the_plugins_that_ran(shadows, opt_in, tmp_path, capsys, jobs):
+    """files[].plugins: not a --disable-d plugin, nor an opt-in one left off (in this
+    process and in -j worker processes alike)."""
+    two = [str(GOLDEN / "hierarchy_mirror.ase"), str(GOLDEN / "group.ase")]
+    code = main(["convert", *two, "--out-dir", str(tmp_path / "out"), "--json", "-j", jobs,
+                 "--disable", "shadows,light"])
+    assert code == 0
+    doc = json.loads(capsys.readouterr().out)
+    for entry in doc["files"]:
+        assert set(SPINE) <= set(entry["plugins"])
+        assert not {"shadows", "light", "blur"} & set(entry["plugins"]), entry["plugins"]
+        assert entry["plugins"] == sorted(entry["plugins"])
+
+
 def test_disabled_plugin_is_listed_as_disabled(shadows):
     pm = make_plugin_manager(disable=["shadows"])
     assert pm.infos["shadows"].enabled is False

@@ -111,8 +111,9 @@ def convert_one(src: Path, dst: Path, options: Options,
     processes can run it. ``progress``: ``convert_file``'s (bytes read, total)."""
     from sceneconv.core.convert import convert_file, failure_report
 
+    pm = pm or _WORKER_PM
     try:
-        return convert_file(src, dst, pm or _WORKER_PM, options, progress=progress), "ok", ""
+        report = convert_file(src, dst, pm, options, progress=progress)
     except InputError as exc:
         return failure_report(src, exc), "input", str(exc)
     except PluginError as exc:
@@ -125,6 +126,11 @@ def convert_one(src: Path, dst: Path, options: Options,
         return failure_report(src, exc), "plugin", message
     except OSError as exc:
         return failure_report(src, exc), "os", f"{src}: cannot write {dst}: {exc.strerror or exc}"
+    # The report names every plugin the manager knows; the batch lists those that ran (not
+    # a --disable-d one, nor an opt-in one left off).
+    if pm is not None:
+        report.plugins = [n for n in report.plugins if n in pm.infos and pm.infos[n].enabled]
+    return report, "ok", ""
 
 
 def run_local(pairs: list[tuple[Path, Path]], options: Options, pm: SceneconvPluginManager,
