@@ -109,31 +109,6 @@ def _big_enough() -> Path:
     return Path(__file__).resolve().parents[1] / "src" / "sceneconv" / "samples" / "sample_scene.ase"
 
 
-def test_cli_one_process_flag_and_jobs_use_no_helper(tmp_path: Path,
-                                                     monkeypatch: pytest.MonkeyPatch) -> None:
-    from sceneconv.cli import main
-
-    monkeypatch.setattr(tuning, "READ_AHEAD_MIN_BYTES", 0)  # every file counts as big
-    started: list[object] = []
-    real_child = forking.Child
-
-    def counting_child(work, **kwargs):  # type: ignore[no-untyped-def]
-        started.append(work)
-        return real_child(work, **kwargs)
-
-    monkeypatch.setattr(forking, "Child", counting_child)
-    src = _big_enough()
-    (tmp_path / "a").mkdir()
-    (tmp_path / "b").mkdir()
-    assert main(["convert", str(src), "-o", str(tmp_path / "a" / "s.ma"), "-q"]) == 0
-    assert started, "a big file on a multi-core Linux machine uses the read-ahead helper"
-    started.clear()
-    assert main(["convert", str(src), "-o", str(tmp_path / "b" / "s.ma"), "-q",
-                 "--one-process"]) == 0
-    assert not started
-    assert (tmp_path / "a" / "s.ma").read_bytes() == (tmp_path / "b" / "s.ma").read_bytes()
-
-
 def test_no_helper_is_forked_beside_other_threads() -> None:
     import threading
 

@@ -191,12 +191,6 @@ def test_a_big_file_loads_the_read_ahead_process(tmp_path):
     assert code == 0 and f"{faces} faces" in err
     assert "multiprocessing" in after  # (threading too, unless the interpreter's start had it)
     assert "sceneconv.core.readahead" in after
-    code, _, after, err = _run("convert", str(big), "-o", str(tmp_path / "one.ma"),
-                               "--one-process")
-    assert code == 0 and f"{faces} faces" in err
-    assert _loaded(after, "multiprocessing") == []
-    assert (tmp_path / "one.ma").read_bytes() == (tmp_path / "grid.ma").read_bytes().replace(
-        b"grid.ma", b"one.ma")
 
 
 def test_one_small_file_on_a_terminal_starts_no_live_display(tmp_path):

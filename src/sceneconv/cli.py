@@ -366,9 +366,6 @@ def _build_parser(pm: SceneconvPluginManager | None, lazy: bool = False) -> argp
     conv.add_argument("--scheduler", metavar="ADDRESS",
                       help="convert on a Dask cluster: tcp://HOST:8786 (a running scheduler) "
                            "or local:N (N local worker processes); needs sceneconv[farm]")
-    conv.add_argument("--one-process", action="store_true",
-                      help="never use a helper process for a big file (by default one file "
-                           "of 2 MB or more uses a second core on Linux)")
     conv.add_argument("--json", action="store_true", help="one JSON document on stdout")
     conv.add_argument("-q", "--quiet", action="store_true", help="only errors on stderr")
     _plugin_flags(conv)

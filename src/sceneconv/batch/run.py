@@ -96,15 +96,13 @@ def plan(args: argparse.Namespace) -> list[Item]:
     return [Item(src, dst) for src, dst in pairs]
 
 
-def options_of(args: argparse.Namespace, jobs: int) -> Options:
+def options_of(args: argparse.Namespace) -> Options:
     from sceneconv.core.context import Options
 
     # the options plugins added (the parser lists their dests in ``plugin_dests``)
     plugin_opts = {k: v for k, v in vars(args).items()
                    if k in getattr(args, "plugin_dests", ())}
-    # Several files at a time already keep the cores busy: no helper processes then.
-    parallel = False if args.one_process or jobs > 1 else None
-    return Options(up_axis=args.up_axis, strict=args.strict, parallel=parallel,
+    return Options(up_axis=args.up_axis, strict=args.strict,
                    ignore=frozenset(c for group in args.ignore or () for c in group),
                    plugin=plugin_opts, check=getattr(args, "check", False),
                    preview=getattr(args, "preview", False))
@@ -161,11 +159,11 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
 
         batch.manifest = Manifest(Path(args.out_dir))
         batch.manifest.load(compact=not args.dry_run)
-        conf = settings(pm, options_of(args, 1))  # (the helper processes change no byte)
+        conf = settings(pm, options_of(args))
     decide(batch, args, conf)
     todo = [item for item in items if item.status == "planned"]
     jobs = max(1, min(args.jobs or 1, len(todo) or 1))
-    options = options_of(args, 2 if farm else jobs)  # (no helper processes on workers)
+    options = options_of(args)
     if args.dry_run:
         batch.seconds = time.perf_counter() - started
         return batch
