@@ -53,7 +53,7 @@ def test_importing_sceneconv_imports_no_core():
 def test_version_loads_no_plugin_and_imports_nothing_heavy():
     code, _, after, _ = _run("--version")
     assert code == 0
-    assert _loaded(after, "numpy", "pluggy", "rich", "json", "email", "importlib.metadata",
+    assert _loaded(after, "numpy", "pluggy", "rich", "email", "importlib.metadata",
                    "sceneconv.core.manager", "sceneconv.plugins") == []
 
 
@@ -308,19 +308,6 @@ def test_the_lazy_stand_in_becomes_the_module():
         assert ns.tw is textwrap
     finally:
         del sys.modules[ns.__name__]
-
-
-def test_the_help_formatter_measures_the_terminal_as_shutil_does(monkeypatch):
-    import shutil
-
-    from sceneconv.cli import _columns
-
-    for columns in ("100", "37", "0", "-3", "junk", None):
-        if columns is None:
-            monkeypatch.delenv("COLUMNS", raising=False)
-        else:
-            monkeypatch.setenv("COLUMNS", columns)
-        assert _columns() == shutil.get_terminal_size().columns, columns
 
 
 def test_make_temporary_makes_a_new_private_file_the_writer_can_clean_up(tmp_path):

@@ -1,12 +1,14 @@
-"""``sceneconv`` command line: convert, info, plugins.
+"""``sceneconv`` command line: convert, info, plugins, check, preview.
 
-Only this module prints and chooses exit codes; everything else raises. Progress and
-messages go to stderr, ``--json`` documents to stdout.
+Only this module (with the verbs' own ``cli_check``, ``cli_preview`` and
+``sceneconv.batch``) prints and chooses exit codes; everything else raises. Progress and
+messages go to stderr (:mod:`sceneconv.console`), ``--json`` documents to stdout
+(:mod:`sceneconv.jsonout`).
 
-Start-up time matters (a batch of small files pays it per file), so what a run does not
-need is imported when it is needed: the core and numpy when a file is converted, rich
-only to print a table or a line rich would style (see :class:`_Console`), json for
-``--json``. ``sceneconv --version`` imports none of them and loads no plugin.
+What only some runs need is imported when they need it, where that spares the others a
+measurable start-up (docs/benchmarks.md): the plugin manager (and with it numpy and the
+plugins) after ``--version`` is answered, the batch and the reader in their verbs, rich's
+tables when one is printed.
 """
 
 from __future__ import annotations
@@ -14,23 +16,20 @@ from __future__ import annotations
 import argparse
 import enum
 import functools
+import gc
 import os
 import sys
+import traceback
 from collections.abc import Sequence
+from typing import TYPE_CHECKING, Any
 
 from sceneconv import __version__, cli_check, cli_preview
+from sceneconv.console import Console, never_fail_on_encoding
 from sceneconv.core.errors import InputError, PluginError, SceneconvError, UsageError
+from sceneconv.jsonout import error_document, header, print_json
 
-TYPE_CHECKING = False  # (typing.TYPE_CHECKING, without importing typing or pathlib)
 if TYPE_CHECKING:
-    from pathlib import Path
-    from typing import Any
-
-    from sceneconv.core.context import Options
     from sceneconv.core.manager import SceneconvPluginManager
-    from sceneconv.core.report import ConversionReport
-
-JSON_VERSION = 2  # (sceneconv.batch.summary.SCHEMA: the --json documents' version)
 
 
 class ExitCode(enum.IntEnum):
@@ -68,168 +67,11 @@ def _debug() -> bool:
     return bool(os.environ.get("SCENECONV_DEBUG"))
 
 
-def _traceback(exc: BaseException) -> str:
-    import traceback
-
-    return "".join(traceback.format_exception(type(exc), exc, exc.__traceback__))
-
-
-def escape(text: str) -> str:
-    """``rich.markup.escape(text)``; without importing rich when there is nothing to
-    escape (no ``[``, no backslash), where it returns ``text`` itself."""
-    if "[" not in text and "\\" not in text:
-        return text
-    from rich.markup import escape as rich_escape
-
-    return rich_escape(text)
-
-
-# rich strips these control characters from what it prints (rich.control.STRIP_CONTROL_CODES:
-# bell, backspace, vertical tab, form feed, carriage return).
-_STRIP_CONTROL = {7: None, 8: None, 11: None, 12: None, 13: None}
-# The tags of the CLI's own markup; their text is printed as is when nothing is styled.
-_STYLES = frozenset({"red", "green", "yellow"})
-# Environment variables that make rich treat a stream as a terminal (or not) whatever it
-# is, or otherwise change how it prints (COLUMNS only sets the width: _console_width).
-_RICH_ENV = ("FORCE_COLOR", "TTY_COMPATIBLE", "TTY_INTERACTIVE", "JUPYTER_COLUMNS",
-             "JUPYTER_LINES")
-
-
-class _Console:
-    """Prints what ``rich.console.Console(stderr=stderr, emoji=False).print`` prints.
-
-    rich costs about 25 ms to import, a good part of converting a small file. So when
-    rich would style nothing - the stream is not a terminal (a batch, a log, a pipe) and
-    no environment variable says otherwise - a line of the CLI's own markup (``[red]``,
-    ``[green]``, ``[yellow]`` around plain text) is written directly: its text, without
-    the tags and the control characters rich strips. Anything else (a terminal, a table,
-    an escaped bracket or backslash, a tab, a line rich would wrap) goes to a real rich
-    console, made on first use. tests/test_cli_console.py checks the two agree.
-    """
-
-    def __init__(self, stderr: bool = False) -> None:
-        self.stderr = stderr
-        self._rich: Any = None
-        self._quiet = False
-        self._plain = self._styles_nothing()
-
-    @property
-    def file(self) -> Any:
-        """The stream, looked up at each use as rich does (tests swap sys.stderr)."""
-        file = sys.stderr if self.stderr else sys.stdout
-        return getattr(file, "rich_proxied_file", file)
-
-    def _styles_nothing(self) -> bool:
-        """True when rich would find no colour system for this stream: not Windows (its
-        console API), not Jupyter, no variable forcing a terminal, not a TTY."""
-        if sys.platform == "win32" or any(k in os.environ for k in _RICH_ENV):
-            return False
-        import builtins
-
-        if hasattr(builtins, "get_ipython"):  # (IPython, Jupyter: rich looks closer)
-            return False
-        stdin_module = getattr(sys.stdin, "__module__", "") or ""
-        if stdin_module.startswith("idlelib"):
-            return False
-        file = self.file
-        isatty = getattr(file, "isatty", None)
-        if file is None or isatty is None:
-            return False
-        try:
-            return not isatty()
-        except ValueError:  # a closed stream: rich says "not a terminal" too
-            return True
-
-    def rich(self) -> Any:
-        if self._rich is None:
-            from rich.console import Console
-
-            self._rich = Console(stderr=self.stderr, emoji=False)
-            self._rich.quiet = self._quiet
-        return self._rich
-
-    def print(self, obj: Any = "", *, highlight: bool | None = None,
-              soft_wrap: bool | None = None) -> None:
-        text = self._plain_text(obj, bool(soft_wrap)) if self._plain else None
-        if text is None:
-            self.rich().print(obj, highlight=highlight, soft_wrap=soft_wrap)
-            return
-        if self._quiet:
-            return
-        file = self.file
-        try:
-            try:
-                file.write(text + "\n")
-            except UnicodeEncodeError as error:  # (rich's own words)
-                error.reason = (f"{error.reason}\n*** You may need to add "
-                                "PYTHONIOENCODING=utf-8 to your environment ***")
-                raise
-            file.flush()
-        except BrokenPipeError:  # what rich's Console.on_broken_pipe does
-            self._quiet = True
-            if self._rich is not None:
-                self._rich.quiet = True
-            devnull = os.open(os.devnull, os.O_WRONLY)
-            os.dup2(devnull, sys.stdout.fileno())
-            raise SystemExit(1) from None
-
-    def _plain_text(self, markup: Any, soft_wrap: bool) -> str | None:
-        """What rich prints for ``markup`` when it styles nothing, if that is certain."""
-        if not isinstance(markup, str) or "\\" in markup or "\t" in markup:
-            return None
-        text = markup
-        if "[" in markup:
-            import re
-
-            pieces, open_tag, at = [], None, 0
-            # rich.markup.RE_TAGS, less the backslashes (there are none)
-            for m in re.finditer(r"\[([a-z#/@][^[]*?)]", markup):
-                tag = m.group(1)
-                if open_tag is None and tag in _STYLES:
-                    open_tag = tag
-                elif open_tag is not None and tag == "/" + open_tag:
-                    open_tag = None
-                else:  # any other tag: rich knows what it means
-                    return None
-                pieces.append(markup[at:m.start()])
-                at = m.end()
-            if open_tag is not None:
-                return None
-            pieces.append(markup[at:])
-            text = "".join(pieces)
-        text = text.translate(_STRIP_CONTROL)
-        if not soft_wrap:
-            # Without soft_wrap rich wraps and crops at the console width: only lines of
-            # printable ASCII that fit are certain to come out unchanged.
-            width = _console_width()
-            if not all(line.isascii() and line.isprintable() and len(line) < width
-                       for line in text.split("\n")):
-                return None
-        return text
-
-
-def _console_width() -> int:
-    """rich's console width when it styles nothing: COLUMNS if it is a number, else the
-    first standard stream that is a terminal gives it, else 80."""
-    columns = os.environ.get("COLUMNS")
-    if columns is not None and columns.isdigit():
-        try:
-            return int(columns)
-        except ValueError:  # (a digit that is not 0-9: no width is certain)
-            return 0
-    for fd in (0, 1, 2):
-        try:
-            return os.get_terminal_size(fd).columns or 80
-        except (AttributeError, ValueError, OSError):
-            pass
-    return 80
-
-
-def _print_error(err: _Console, text: str, exc: BaseException | None = None) -> None:
+def _print_error(err: Console, text: str, exc: BaseException | None = None) -> None:
     """One error line on stderr; with ``SCENECONV_DEBUG`` set, ``exc``'s traceback after it."""
-    err.print(escape(text), highlight=False, soft_wrap=True)
+    err.line(text)
     if exc is not None and _debug():
-        sys.stderr.write(_traceback(exc))
+        sys.stderr.write("".join(traceback.format_exception(type(exc), exc, exc.__traceback__)))
         sys.stderr.flush()
 
 
@@ -246,37 +88,8 @@ def _plugin_flags(p: argparse.ArgumentParser) -> None:
                         "named after the file (repeatable)")
 
 
-def _columns() -> int:
-    """The terminal's width as ``shutil.get_terminal_size().columns`` gives it: $COLUMNS,
-    else stdout's terminal, else 80."""
-    try:
-        columns = int(os.environ["COLUMNS"])
-    except (KeyError, ValueError):
-        columns = 0
-    if columns <= 0:
-        try:
-            columns = os.get_terminal_size(sys.__stdout__.fileno()).columns  # type: ignore[union-attr]
-        except (AttributeError, ValueError, OSError):
-            columns = 0
-    return columns or 80
-
-
-class _Formatter(argparse.HelpFormatter):
-    """argparse's help formatter, without its ``import shutil`` (for the terminal's width):
-    argparse makes one for every ``add_argument``, and shutil brings bz2, lzma and fnmatch
-    to every start."""
-
-    def __init__(self, prog: str, indent_increment: int = 2, max_help_position: int = 24,
-                 width: int | None = None) -> None:
-        super().__init__(prog, indent_increment, max_help_position,
-                         _columns() - 2 if width is None else width)
-
-
 class _PreParser(argparse.ArgumentParser):
     """Pass 1 of the command line: it never prints or exits; pass 2 reports every error."""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        super().__init__(*args, formatter_class=_Formatter, **kwargs)
 
     def error(self, message: str):  # type: ignore[override]
         raise argparse.ArgumentError(None, message)
@@ -293,10 +106,6 @@ class _ArgumentParser(argparse.ArgumentParser):
     document; it prints the message and exits as usual)."""
 
     last_error = ""
-
-    def __init__(self, *args: Any, **kwargs: Any) -> None:
-        kwargs.setdefault("formatter_class", _Formatter)
-        super().__init__(*args, **kwargs)
 
     def error(self, message: str):  # type: ignore[override]
         _ArgumentParser.last_error = f"{self.prog}: error: {message}"
@@ -402,8 +211,8 @@ def _plugins_arguments(plugins: argparse.ArgumentParser) -> None:
     _plugin_flags(plugins)
 
 
-def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: _Console,
-             out: _Console) -> int:
+def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console,
+             out: Console) -> int:
     """``sceneconv convert``: the batch (sceneconv.batch), its messages and exit code."""
     from sceneconv.batch import progress, run, summary
 
@@ -412,9 +221,7 @@ def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: _Console
     bar = None
     if progress.wanted(args):
         bar = progress.Bar(err.rich())
-        # the per-file lines go through the bar's console, above the bar
-        err = _Console(stderr=True)
-        err._plain, err._rich = False, bar.console
+        err = Console(stderr=True, rich_console=bar.console)  # (lines above the bars)
 
     def on_done(item: run.Item, total: int) -> None:
         if bar is not None:
@@ -440,19 +247,13 @@ def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: _Console
     elif not args.quiet and (len(batch.items) > 1 or batch.stopped):
         summary.print_summary(batch, err)
     elif batch.stopped:
-        err.print("interrupted")
+        err.line("interrupted")
     if args.json:
-        _print_json(summary.document(batch, int(code)))
+        print_json(summary.document(batch, int(code)))
     return int(code)
 
 
-def _print_json(doc: dict[str, Any]) -> None:
-    import json
-
-    print(json.dumps(doc, indent=2))
-
-
-def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: _Console) -> int:
+def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) -> int:
     from sceneconv.batch.inputs import one_file
     from sceneconv.core.convert import read_scene
 
@@ -465,8 +266,7 @@ def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: _Console) -
     claims = pm.handler_registry().claims()
     report = ctx.report
     doc: dict[str, Any] = {
-        "schema": JSON_VERSION, "format": JSON_VERSION, "sceneconv": __version__,
-        "command": "info", "input": args.input,
+        **header("info"), "input": args.input,
         "scene": {"first_frame": scene.info.first_frame, "last_frame": scene.info.last_frame,
                   "frame_speed": scene.info.frame_speed,
                   "ticks_per_frame": scene.info.ticks_per_frame},
@@ -476,52 +276,52 @@ def _info(args: argparse.Namespace, pm: SceneconvPluginManager, out: _Console) -
         "problems": [p.to_dict() for p in report.problems],
     }
     if args.json:
-        _print_json(doc)
+        print_json(doc)
         return 0
     from rich.table import Table
+    from rich.text import Text
 
-    table = Table(title=escape(f"{args.input}: {len(nodes)} nodes"))
+    # Cells and titles are Text: a node name or a path is never read as rich markup.
+    table = Table(title=Text(f"{args.input}: {len(nodes)} nodes"))
     for col in ("node", "kind", "parent", "shape", "vertices", "faces"):
         table.add_column(col)
     for n in nodes:
-        table.add_row(escape(n["name"]), n["kind"], escape(n["parent"] or ""), n["shape"] or "",
+        table.add_row(Text(n["name"]), n["kind"], Text(n["parent"] or ""), n["shape"] or "",
                       str(n["vertices"]), str(n["faces"]))
-    out.print(table)
+    out.table(table)
     t2 = Table(title="keyword paths and their plugins")
     t2.add_column("path")
     t2.add_column("plugin")
     for p, pl in claims:
-        t2.add_row(p, pl)
-    out.print(t2)
+        t2.add_row(Text(p), Text(pl))
+    out.table(t2)
     if report.unhandled:
         t3 = Table(title="not handled by any plugin")
         for col in ("path", "count", "first line"):
             t3.add_column(col)
         for u in report.unhandled.values():
-            t3.add_row(escape(u.path), str(u.count), escape(f"{args.input}:{u.first_line}"))
-        out.print(t3)
+            t3.add_row(Text(u.path), str(u.count), Text(f"{args.input}:{u.first_line}"))
+        out.table(t3)
     return 0
 
 
-def _plugins(args: argparse.Namespace, pm: SceneconvPluginManager, out: _Console) -> int:
+def _plugins(args: argparse.Namespace, pm: SceneconvPluginManager, out: Console) -> int:
     pm.handler_registry()
     infos = sorted(pm.infos.values(), key=lambda i: i.name)
     if args.json:
-        import json
-
-        print(json.dumps({"schema": JSON_VERSION, "format": JSON_VERSION,
-                          "sceneconv": __version__, "command": "plugins",
-                          "plugins": [i.to_dict() for i in infos]}, indent=2))
+        print_json({**header("plugins"), "plugins": [i.to_dict() for i in infos]})
         return 0
     from rich.table import Table
+    from rich.text import Text
 
     table = Table(title="sceneconv plugins")
     for col in ("name", "source", "version", "status", "keyword paths"):
         table.add_column(col)
     for i in infos:
         status = "enabled" if i.enabled else i.reason or "disabled"
-        table.add_row(i.name, i.source, i.version, status, "\n".join(i.claims))
-    out.print(table)
+        table.add_row(Text(i.name), Text(i.source), Text(i.version), status,
+                      Text("\n".join(i.claims)))
+    out.table(table)
     return 0
 
 
@@ -533,8 +333,8 @@ def _version_only(argv: list[str]) -> bool:
 
 
 # run() pauses the cyclic garbage collector while the CLI starts: importing numpy, pluggy
-# and the plugins makes tens of thousands of objects and, with them, some forty
-# collections (about 5 % of a small file's conversion) that find next to nothing.
+# and the plugins makes tens of thousands of objects and, with them, dozens of collections
+# that find next to nothing.
 _GC_PAUSED = False
 
 
@@ -544,8 +344,6 @@ def _resume_gc() -> None:
     forked workers' copy-on-write pages), then collection resumes, before any file is read."""
     global _GC_PAUSED
     if _GC_PAUSED:
-        import gc
-
         _GC_PAUSED = False
         gc.freeze()
         gc.enable()
@@ -553,14 +351,14 @@ def _resume_gc() -> None:
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
+    never_fail_on_encoding()
     if _version_only(argv):
         try:
             _build_parser(None, lazy=True).parse_args(argv)
         except SystemExit as stop:
             return int(stop.code or 0)
-    # Messages quote the input (names, tokens): never let rich read them as markup/emoji.
-    err = _Console(stderr=True)
-    out = _Console()
+    err = Console(stderr=True)
+    out = Console()
     hint = "" if _debug() else " (set SCENECONV_DEBUG=1 for a traceback)"
     # With --json, stdout holds one JSON document whatever happens: an error document
     # when the run stops before its verb could write one.
@@ -571,9 +369,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         if text:
             _print_error(err, text, exc)
         if json_mode:
-            from sceneconv.batch.summary import error_document
-
-            _print_json(error_document(verb, int(code), text or _ArgumentParser.last_error))
+            print_json(error_document(verb, int(code), text or _ArgumentParser.last_error))
         return int(code)
 
     # Pass 1: only the plugin-selecting flags, so plugins can add their own options.
@@ -584,6 +380,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     except argparse.ArgumentError:  # e.g. --disable without a name: pass 2 reports it
         known = pre.parse_known_args([])[0]
     try:
+        # (imported here: --version, answered above, needs no plugin, nor numpy)
         from sceneconv.core.manager import make_plugin_manager
 
         pm = make_plugin_manager(**_plugin_kwargs(known))
@@ -620,16 +417,14 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UsageError as exc:
         return fail(ExitCode.USAGE_ERROR, f"sceneconv: error: {exc}")
     except InputError as exc:
-        err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
+        err.line(("error", "red"), f" {exc}")
         if json_mode:
-            from sceneconv.batch.summary import error_document
-
-            _print_json(error_document(verb, int(ExitCode.CONVERSION_FAILED), str(exc)))
+            print_json(error_document(verb, int(ExitCode.CONVERSION_FAILED), str(exc)))
         return int(ExitCode.CONVERSION_FAILED)
     except PluginError as exc:
         return fail(ExitCode.INTERNAL_ERROR, f"sceneconv: plugin error: {exc}{hint}", exc)
     except KeyboardInterrupt:
-        err.print("interrupted")
+        err.line("interrupted")
         return fail(ExitCode.INTERRUPTED, "")
     except Exception as exc:  # noqa: BLE001 - the CLI's last line: a traceback only on request
         return fail(ExitCode.INTERNAL_ERROR,
@@ -640,11 +435,9 @@ def run() -> None:
     """The console script: :func:`main`, then exit without the interpreter's teardown.
 
     Everything is written and flushed by then; freeing a big scene object by object at
-    exit only costs time (about 0.1 s on a 70 MB file), so the process ends at once.
-    The garbage collector waits until the start-up is done (see _resume_gc).
+    exit only costs time, so the process ends at once. The garbage collector waits until
+    the start-up is done (see _resume_gc).
     """
-    import gc
-
     global _GC_PAUSED
     if gc.isenabled():
         gc.disable()

@@ -7,10 +7,16 @@ as ``path:line: error: message`` on stderr), 2 for a usage error (no such file).
 from __future__ import annotations
 
 import argparse
+from importlib.util import find_spec
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-TYPE_CHECKING = False  # (as in cli.py: start-up imports neither typing nor anything else)
+from sceneconv import __version__
+from sceneconv.core.errors import UsageError
+from sceneconv.jsonout import JSON_VERSION, print_json
+
 if TYPE_CHECKING:
-    from typing import Any
+    from sceneconv.console import Console
 
 
 def add_parser(sub: Any) -> None:
@@ -43,19 +49,13 @@ class _NeedsPillow(argparse.Action):
 
     def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,
                  values: Any, option_string: str | None = None) -> None:
-        from importlib.util import find_spec
-
         if find_spec("PIL") is None:
             raise argparse.ArgumentError(self, "needs Pillow: pip install 'sceneconv[preview]'")
         setattr(namespace, self.dest, True)
 
 
-def ma_files(inputs: list[str], suffix: str = ".ma") -> list[Any]:
+def ma_files(inputs: list[str], suffix: str = ".ma") -> list[Path]:
     """Files as given, folders searched recursively for ``*suffix`` (any case)."""
-    from pathlib import Path
-
-    from sceneconv.core.errors import UsageError
-
     out: list[Path] = []
     for arg in inputs:
         p = Path(arg)
@@ -70,10 +70,9 @@ def ma_files(inputs: list[str], suffix: str = ".ma") -> list[Any]:
     return out
 
 
-def run(args: argparse.Namespace, err: Any) -> int:
-    from sceneconv import __version__
-    from sceneconv.cli import JSON_VERSION, escape
-    from sceneconv.maya.check import CheckResult, check_file
+def run(args: argparse.Namespace, err: Console) -> int:
+    # (imported here: the .ma reader and its numpy are for this verb alone)
+    from sceneconv.maya.check import CheckProblem, CheckResult, check_file
 
     results: list[CheckResult] = []
     code = 0
@@ -81,26 +80,20 @@ def run(args: argparse.Namespace, err: Any) -> int:
         try:
             result = check_file(path, strict=args.strict)
         except OSError as exc:
-            from sceneconv.maya.check import CheckProblem
-
             result = CheckResult(str(path), [CheckProblem(str(path), 0, f"cannot read: {exc.strerror or exc}")])
         results.append(result)
         for p in result.problems:
             colour = "red" if p.severity == "error" else "yellow"
-            err.print(f"{escape(p.path)}:{p.line}: [{colour}]{p.severity}[/{colour}]: {escape(p.message)}",
-                      highlight=False, soft_wrap=True)
+            err.line(f"{p.path}:{p.line}: ", (p.severity, colour), f": {p.message}")
         if not result.ok:
             code = 1
         elif not args.quiet:
             warnings = len(result.problems)
-            err.print(f"[green]ok[/green] {escape(result.path)}  ({result.nodes} nodes, "
-                      f"{result.connections} connections"
-                      + (f", {warnings} warning(s)" if warnings else "") + ")",
-                      highlight=False, soft_wrap=True)
+            err.line(("ok", "green"), f" {result.path}  ({result.nodes} nodes, "
+                     f"{result.connections} connections"
+                     + (f", {warnings} warning(s)" if warnings else "") + ")")
     if args.json:
-        import json
-
-        print(json.dumps({"sceneconv": __version__, "format": JSON_VERSION, "command": "check",
-                          "ok": code == 0, "exit_code": code, "strict": args.strict,
-                          "files": [r.to_dict() for r in results]}, indent=2))
+        print_json({"sceneconv": __version__, "format": JSON_VERSION, "command": "check",
+                    "ok": code == 0, "exit_code": code, "strict": args.strict,
+                    "files": [r.to_dict() for r in results]})
     return code

@@ -7,10 +7,14 @@ Exit 0 when every picture was written, 1 when a file could not be drawn (its mes
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
-TYPE_CHECKING = False  # (as in cli.py: start-up imports neither typing nor anything else)
+from sceneconv.cli_check import ma_files
+from sceneconv.core.errors import InputError, UsageError
+
 if TYPE_CHECKING:
-    from typing import Any
+    from sceneconv.console import Console
 
 
 def _size(text: str) -> int:
@@ -71,11 +75,8 @@ def _arguments(p: argparse.ArgumentParser, plugin_flags: Any) -> None:
     plugin_flags(p)
 
 
-def run(args: argparse.Namespace, pm: Any, err: Any) -> int:
-    from pathlib import Path
-
-    from sceneconv.cli import escape
-    from sceneconv.core.errors import InputError, UsageError
+def run(args: argparse.Namespace, pm: Any, err: Console) -> int:
+    # (imported here: the renderer, numpy and Pillow are for this verb alone)
     from sceneconv.preview import DEFAULT_BACKGROUND, Look, compare, load, picture
     from sceneconv.preview.image import pillow, save_png
 
@@ -99,23 +100,19 @@ def run(args: argparse.Namespace, pm: Any, err: Any) -> int:
                 raise UsageError(f"no such file: {ma}")
             image, count = compare(src, look, ma, pm, options)
             save_png(image, out)
-            err.print(f"[green]wrote[/green] {escape(str(out))}  ({count} pixels differ)",
-                      highlight=False, soft_wrap=True)
+            err.line(("wrote", "green"), f" {out}  ({count} pixels differ)")
             return 0
         out = Path(args.output) if args.output else src.with_suffix(".png")
         (image,) = picture([load(src, look.frame, pm, options)], look)
         save_png(image, out)
     except InputError as exc:
-        err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
+        err.line(("error", "red"), f" {exc}")
         return 1
-    err.print(f"[green]wrote[/green] {escape(str(out))}", highlight=False, soft_wrap=True)
+    err.line(("wrote", "green"), f" {out}")
     return 0
 
 
-def _sheet(src: Any, out: Any, look: Any, pm: Any, options: Any, err: Any) -> int:
-    from sceneconv.cli import escape
-    from sceneconv.cli_check import ma_files
-    from sceneconv.core.errors import InputError, UsageError
+def _sheet(src: Path, out: Path, look: Any, pm: Any, options: Any, err: Console) -> int:
     from sceneconv.preview import load, picture
     from sceneconv.preview.image import contact_sheet, save_png
 
@@ -131,11 +128,11 @@ def _sheet(src: Any, out: Any, look: Any, pm: Any, options: Any, err: Any) -> in
         try:
             (image,) = picture([load(f, look.frame, pm, options)], look)
         except InputError as exc:
-            err.print(f"[red]error[/red] {escape(str(exc))}", highlight=False, soft_wrap=True)
+            err.line(("error", "red"), f" {exc}")
             image, code = None, 1
         items.append((str(f.relative_to(src)), image))
     save_png(contact_sheet(items, look.size, look.background), out)
     failed = sum(1 for _, i in items if i is None)
-    err.print(f"[green]wrote[/green] {escape(str(out))}  ({len(items)} files"
-              + (f", {failed} failed" if failed else "") + ")", highlight=False, soft_wrap=True)
+    err.line(("wrote", "green"), f" {out}  ({len(items)} files"
+             + (f", {failed} failed" if failed else "") + ")")
     return code

@@ -7,33 +7,26 @@ from __future__ import annotations
 import signal
 from typing import TYPE_CHECKING, Any
 
-from sceneconv import __version__
+from sceneconv.jsonout import header
 
 if TYPE_CHECKING:
     from sceneconv.batch.run import Batch, Item
+    from sceneconv.console import Console
 
-#: The version of the ``--json`` documents (``"schema"``); see docs/cli.md.
-SCHEMA = 2
 _WARNINGS_SHOWN = 20
+_RED, _GREEN, _YELLOW = "red", "green", "yellow"
 
 
-def _escape(text: str) -> str:
-    from sceneconv.cli import escape
-
-    return escape(text)
-
-
-def print_item(item: Item, err: Any, quiet: bool, batch: bool, debug_hint: str) -> None:
+def print_item(item: Item, err: Console, quiet: bool, batch: bool, debug_hint: str) -> None:
     """One file's lines on stderr: what was written and its warnings, or its error. For
     one file alone, also its unhandled keywords (a batch aggregates them at the end)."""
-    e = _escape
     if item.status == "failed":
         if item.outcome == "plugin":
-            err.print(f"[red]plugin error[/red] {e(item.message)}{debug_hint}",
-                      highlight=False, soft_wrap=True)
+            err.line(("plugin error", _RED), f" {item.message}{debug_hint}")
+        elif item.outcome == "input":
+            err.line(("error", _RED), f" {item.message}")
         else:
-            label = "[red]error[/red] " if item.outcome == "input" else "error "
-            err.print(label + e(item.message), highlight=False, soft_wrap=True)
+            err.line(f"error {item.message}")
         return
     if quiet:
         return
@@ -41,27 +34,23 @@ def print_item(item: Item, err: Any, quiet: bool, batch: bool, debug_hint: str) 
         return  # (counted in the summary table: a re-run of thousands prints no wall)
     if item.status in ("unchanged", "skipped"):
         why = "output up to date" if item.status == "unchanged" else item.reason
-        err.print(f"{item.status} {e(str(item.dst))}  ({e(why or '')})", highlight=False,
-                  soft_wrap=True)
+        err.line(f"{item.status} {item.dst}  ({why or ''})")
         return
     report = item.report
     if report is None:
         return
     s = report.stats
-    err.print(f"[green]wrote[/green] {e(str(report.output))}  ({s.get('nodes', 0)} nodes, "
-              f"{s.get('meshes', 0)} meshes, {s.get('faces', 0)} faces, {report.seconds:.2f} s)",
-              highlight=False, soft_wrap=True)
+    err.line(("wrote", _GREEN), f" {report.output}  ({s.get('nodes', 0)} nodes, "
+             f"{s.get('meshes', 0)} meshes, {s.get('faces', 0)} faces, {report.seconds:.2f} s)")
     for p in report.problems[:_WARNINGS_SHOWN]:
-        err.print(f"  [yellow]warning[/yellow] {e(str(p))} ({p.code})", highlight=False,
-                  soft_wrap=True)
+        err.line("  ", ("warning", _YELLOW), f" {p} ({p.code})")
     if len(report.problems) > _WARNINGS_SHOWN:
-        err.print(f"  ... and {len(report.problems) - _WARNINGS_SHOWN} more warnings (see --json)")
+        err.line(f"  ... and {len(report.problems) - _WARNINGS_SHOWN} more warnings (see --json)")
     roots = report.unhandled_roots()
     if roots and not batch:
-        err.print(f"  {len(report.unhandled)} keyword path(s) no plugin handled:")
+        err.line(f"  {len(report.unhandled)} keyword path(s) no plugin handled:")
         for u in roots:
-            err.print(e(f"    {u.path}  x{u.count}  (first {report.input}:{u.first_line})"),
-                      highlight=False, soft_wrap=True)
+            err.line(f"    {u.path}  x{u.count}  (first {report.input}:{u.first_line})")
 
 
 def counts(batch: Batch) -> dict[str, int]:
@@ -88,9 +77,9 @@ def unhandled(batch: Batch) -> list[dict[str, Any]]:
     return sorted(agg.values(), key=lambda d: (-d["files"], d["path"]))
 
 
-def print_summary(batch: Batch, err: Any) -> None:
+def print_summary(batch: Batch, err: Console) -> None:
     """The table after a batch of more than one file, then the unhandled keywords."""
-    from rich.table import Table
+    from rich.table import Table  # (rich: only for a batch's table, see sceneconv.console)
 
     c = counts(batch)
     table = Table(title=f"sceneconv: {len(batch.items)} files in {batch.seconds:.1f} s")
@@ -98,48 +87,35 @@ def print_summary(batch: Batch, err: Any) -> None:
         table.add_column(col, justify="right")
     table.add_row(*(str(c[k]) for k in ("converted", "unchanged", "skipped", "failed",
                                          "cancelled", "problems")))
-    err.print(table)
+    err.table(table)
     slow = sorted((i for i in batch.items if i.report and i.status == "converted"),
                   key=lambda i: -i.report.seconds)[:3]  # type: ignore[union-attr]
     if slow:
-        err.print("slowest: " + ", ".join(f"{_escape(str(i.src))} ({i.report.seconds:.2f} s)"
-                                          for i in slow if i.report),
-                  highlight=False, soft_wrap=True)
+        err.line("slowest: " + ", ".join(f"{i.src} ({i.report.seconds:.2f} s)"
+                                         for i in slow if i.report))
     agg = unhandled(batch)
     if agg:
-        err.print(f"{len(agg)} keyword path(s) no plugin handled:")
+        err.line(f"{len(agg)} keyword path(s) no plugin handled:")
         for u in agg:
-            err.print(_escape(f"  {u['path']}  x{u['count']} in {u['files']} file(s)  "
-                              f"(first {u['first']})"), highlight=False, soft_wrap=True)
+            err.line(f"  {u['path']}  x{u['count']} in {u['files']} file(s)  (first {u['first']})")
     if batch.stopped:
-        err.print(f"stopped by {signal.Signals(batch.stopped).name}: "
-                  f"{c['cancelled']} file(s) not converted")
+        err.line(f"stopped by {signal.Signals(batch.stopped).name}: "
+                 f"{c['cancelled']} file(s) not converted")
 
 
-def print_plan(batch: Batch, out: Any) -> None:
+def print_plan(batch: Batch, out: Console) -> None:
     """``--dry-run``: what would be converted and why, on stdout."""
     for item in batch.items:
         if item.status == "planned":
-            out.print(_escape(f"convert {item.src} -> {item.dst}  ({item.reason})"),
-                      highlight=False, soft_wrap=True)
+            out.line(f"convert {item.src} -> {item.dst}  ({item.reason})")
         else:
-            out.print(_escape(f"{item.status} {item.dst}"), highlight=False, soft_wrap=True)
+            out.line(f"{item.status} {item.dst}")
 
 
 def document(batch: Batch, code: int) -> dict[str, Any]:
     """The ``--json`` document of a batch."""
-    return {"schema": SCHEMA, "format": SCHEMA, "sceneconv": __version__,
-            "command": "convert", "ok": code == 0, "exit_code": code,
+    return {**header("convert"), "ok": code == 0, "exit_code": code,
             "dry_run": batch.dry_run,
             "stopped": signal.Signals(batch.stopped).name if batch.stopped else None,
             "summary": {**counts(batch), "seconds": round(batch.seconds, 4)},
             "files": [i.to_dict() for i in batch.items], "unhandled": unhandled(batch)}
-
-
-def error_document(command: str | None, code: int, message: str) -> dict[str, Any]:
-    """The ``--json`` document of a run that stopped before doing anything (a usage
-    error, a plugin that failed to load): stdout still holds one JSON document."""
-    return {"schema": SCHEMA, "format": SCHEMA, "sceneconv": __version__,
-            "command": command, "ok": False, "exit_code": code,
-            "error": {"kind": {2: "usage", 3: "internal"}.get(code, "error"),
-                      "message": message}}
