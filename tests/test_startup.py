@@ -111,12 +111,10 @@ cli.run()
 
 # -- what one small conversion leaves unimported, and what the options that need it load ---
 
-#: What converting one small file needs none of: the batch's worker pool and the Dask farm,
-#: the read-ahead helper process, the .ma reader of --check, the renderer of --preview and
-#: rich (nothing to style or draw).
-NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "dask", "distributed",
-                        "sceneconv.batch.farm", "sceneconv.batch.manifest", "sceneconv.maya",
-                        "sceneconv.core.readahead", "sceneconv.preview", "PIL", "rich")
+#: What converting one small file needs none of: Dask, the read-ahead helper process, the
+#: .ma reader of --check, the renderer of --preview and rich (nothing to style or draw).
+NOT_FOR_A_SMALL_FILE = ("dask", "distributed", "sceneconv.maya", "sceneconv.core.readahead",
+                        "sceneconv.preview", "PIL", "rich")
 
 
 def _grid_ase(path: Path, n: int) -> int:
@@ -139,7 +137,7 @@ def _grid_ase(path: Path, n: int) -> int:
     return len(faces)
 
 
-def test_a_small_conversion_imports_no_batch_farm_helper_process_ma_reader_or_preview(tmp_path):
+def test_a_small_conversion_imports_no_dask_helper_process_ma_reader_or_preview(tmp_path):
     code, _, after, err = _run("convert", str(GOOD), "-o", str(tmp_path / "out.ma"))
     assert code == 0 and err.startswith("wrote ")
     assert (tmp_path / "out.ma").read_text().startswith("//Maya ASCII")
@@ -149,16 +147,8 @@ def test_a_small_conversion_imports_no_batch_farm_helper_process_ma_reader_or_pr
 def test_the_options_that_need_them_import_them(tmp_path):
     """The same laziness seen from the other side: each of those modules is loaded when
     an option (or the input) needs it, so the test above can fail."""
-    two = [str(GOOD), str(GOOD.with_name("hierarchy_mirror.ase"))]
-    code, _, after, _ = _run("convert", *two, "-j", "2", "--out-dir", str(tmp_path / "j"))
-    assert code == 0 and len(list((tmp_path / "j").glob("*.ma"))) == 2
-    assert {"concurrent.futures", "multiprocessing", "sceneconv.batch.manifest"} <= after
-    # (and tempfile, for the manifest's temporary file, unless the interpreter's start had it)
     code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "c.ma"), "--check")
     assert code == 0 and "sceneconv.maya.check" in after
-    code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "d.ma"),
-                             "--scheduler", "local:1", "--dry-run")
-    assert code == 0 and "sceneconv.batch.farm" in after
     code, _, after, _ = _run("info", str(GOOD))
     assert code == 0 and "rich.table" in after  # a table to draw
 

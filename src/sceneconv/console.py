@@ -66,8 +66,9 @@ class Console:
                 or bool(os.environ.get("FORCE_COLOR")))
 
     def rich(self) -> RichConsole:
-        """The rich console, made on first use. (Imported here: rich costs a small
-        conversion's start-up more than 10 ms, and off a terminal only a table needs it.)"""
+        """The rich console, made on first use. (Imported here: rich is a measurable part
+        of a small conversion's start-up, docs/benchmarks.md, and off a terminal only a
+        table needs it.)"""
         if self._rich is None:
             from rich.console import Console as RichConsole
 

@@ -13,19 +13,23 @@ outputs are renamed into place whole, so a retried file leaves no partial output
 
 from __future__ import annotations
 
+import json
 import os
 import re
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from sceneconv import __version__
+from sceneconv.batch.runner import Result, Stopped, convert_one
+from sceneconv.core.convert import failure_report
 from sceneconv.core.errors import UsageError
+from sceneconv.core.manager import make_plugin_manager
 
 # Worker death is handled by Dask itself: a task whose worker dies runs again on another
 # (distributed.scheduler.allowed-failures, 3 by default), then fails as KilledWorker.
 
 if TYPE_CHECKING:
-    from sceneconv.batch.runner import Result
     from sceneconv.core.context import Options
 
 INSTALL_HINT = "install it with: pip install 'sceneconv[farm]'"
@@ -72,9 +76,6 @@ def close(client: Any) -> None:
 def probe(plugin_kwargs: dict[str, list[str]], inputs: list[str],
           out_dirs: list[str]) -> dict[str, Any]:
     """Run on each worker: what it has and what it sees."""
-    from sceneconv import __version__
-    from sceneconv.core.manager import make_plugin_manager
-
     try:
         pm = make_plugin_manager(**plugin_kwargs)
         plugins = {n: i.version for n, i in sorted(pm.infos.items()) if i.enabled}
@@ -136,11 +137,6 @@ def convert_task(src: str, dst: str, options: Options,
     """Run on a worker: convert one file. Paths are made absolute against the client's
     folder ``cwd`` and the report names them as the client gave them, so that reports
     are those of ``-j 1``."""
-    import json
-
-    from sceneconv.batch.runner import convert_one
-    from sceneconv.core.manager import make_plugin_manager
-
     key = json.dumps(plugin_kwargs, sort_keys=True)
     pm = _PMS.get(key)
     if pm is None:
@@ -162,8 +158,6 @@ def run_dask(client: Any, pairs: list[tuple[Path, Path]], options: Options,
              plugin_kwargs: dict[str, list[str]], done: Callable[[int, Result], None]) -> None:
     """Submit one task per pair; ``done(index, result)`` in input order. On
     :class:`~sceneconv.batch.runner.Stopped` the tasks not finished are cancelled."""
-    from sceneconv.batch.runner import Stopped
-
     cwd = os.getcwd()
     futures = [client.submit(convert_task, str(s), str(d), options, plugin_kwargs, cwd,
                              key=f"sceneconv-convert-{i}-{os.getpid()}-{id(pairs)}",
@@ -175,8 +169,6 @@ def run_dask(client: Any, pairs: list[tuple[Path, Path]], options: Options,
             try:
                 result = fut.result()
             except Exception as exc:  # noqa: BLE001 - e.g. KilledWorker: the file failed
-                from sceneconv.core.convert import failure_report
-
                 message = f"{src}: the Dask task failed: {type(exc).__name__}: {exc}"
                 result = (failure_report(src, RuntimeError(message)), "os", message)
             done(reported, result)

@@ -6,6 +6,7 @@ path that is not a regular file, two inputs that would write the same output.
 
 from __future__ import annotations
 
+import glob
 import os
 import re
 import stat
@@ -100,8 +101,6 @@ def expand_inputs(inputs: Sequence[str]) -> list[tuple[Path, Path]]:
             raise UsageError(f"{arg} is {describe(p)}, not a regular file: sceneconv reads "
                              "files it can seek in and read again")
         elif _MAGIC.search(arg):
-            import glob  # (only a pattern needs it)
-
             head, tail = os.path.split(arg)
             pattern = os.path.join(head, _any_case(tail)) if tail else arg
             matches = [Path(m) for m in sorted(glob.glob(pattern, recursive=True))]

@@ -15,14 +15,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sceneconv import __version__
+from sceneconv.batch import farm as dask_farm
 from sceneconv.batch import inputs, runner
+from sceneconv.batch.manifest import Manifest, file_hash, settings_hash
+from sceneconv.core.context import Options
 from sceneconv.core.errors import UsageError
+from sceneconv.core.report import ConversionReport
 
 if TYPE_CHECKING:
-    from sceneconv.batch.manifest import Manifest
-    from sceneconv.core.context import Options
     from sceneconv.core.manager import SceneconvPluginManager
-    from sceneconv.core.report import ConversionReport
 
 @dataclass(slots=True)
 class Item:
@@ -41,8 +42,6 @@ class Item:
     message: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        from sceneconv.core.report import ConversionReport
-
         report = self.report or ConversionReport(input=str(self.src), output=str(self.dst),
                                                  ok=self.status != "failed")
         doc = {"status": self.status, "reason": self.reason, **report.to_dict(),
@@ -61,8 +60,8 @@ class Batch:
     stopped: int = 0  # the signal that stopped it, 0 if none
     dry_run: bool = False
     manifest: Manifest | None = field(default=None)
-    #: Hash inputs and outputs (for the manifest, for --json); a plain run does not, so
-    #: that converting one small file imports neither hashlib nor json.
+    #: Hash inputs and outputs (for the manifest, for --json); a plain run has no use for
+    #: the hashes and reads no file twice for them.
     hashes: bool = False
 
 
@@ -70,8 +69,6 @@ def settings(pm: SceneconvPluginManager, options: Options) -> dict[str, Any]:
     """What, besides the input's bytes, decides an output's bytes: the manifest's record
     of a conversion's settings. A plugin loaded from a file (``-p``, ``--plugins-dir``)
     counts by its file's hash, since it may have no version."""
-    from sceneconv.batch.manifest import file_hash
-
     plugins: dict[str, str] = {}
     for name, info in sorted(pm.infos.items()):
         if not info.enabled:
@@ -97,8 +94,6 @@ def plan(args: argparse.Namespace) -> list[Item]:
 
 
 def options_of(args: argparse.Namespace) -> Options:
-    from sceneconv.core.context import Options
-
     # the options plugins added (the parser lists their dests in ``plugin_dests``)
     plugin_opts = {k: v for k, v in vars(args).items()
                    if k in getattr(args, "plugin_dests", ())}
@@ -112,8 +107,6 @@ def decide(batch: Batch, args: argparse.Namespace, conf: dict[str, Any]) -> None
     """Mark what needs no conversion (unchanged, skipped) and why the rest needs one."""
     digest = ""
     if batch.manifest is not None:
-        from sceneconv.batch.manifest import settings_hash
-
         digest = settings_hash(conf)
     for item in batch.items:
         if args.skip_existing and item.dst.exists():
@@ -145,8 +138,6 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     started = time.perf_counter()
     farm = getattr(args, "scheduler", None)
     if farm:
-        from sceneconv.batch import farm as dask_farm
-
         dask_farm.parse(farm)  # (usage errors before anything else)
         if args.jobs and args.jobs > 1:
             raise UsageError("-j/--jobs and --scheduler contradict each other: the Dask "
@@ -155,8 +146,6 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     batch = Batch(items, dry_run=args.dry_run, hashes=bool(args.out_dir or args.json))
     conf: dict[str, Any] = {}
     if args.out_dir:
-        from sceneconv.batch.manifest import Manifest
-
         batch.manifest = Manifest(Path(args.out_dir))
         batch.manifest.load(compact=not args.dry_run)
         conf = settings(pm, options_of(args))
@@ -168,8 +157,6 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
         batch.seconds = time.perf_counter() - started
         return batch
     if batch.hashes:
-        from sceneconv.batch.manifest import file_hash, settings_hash
-
         digest = settings_hash(conf)
 
     shown = 0  # items[:shown] were passed to on_done: in input order, each once

@@ -11,19 +11,20 @@ from __future__ import annotations
 
 import os
 import signal
+import traceback
 from collections.abc import Callable, Iterator
+from concurrent.futures import Future, ProcessPoolExecutor
 from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from sceneconv.core.convert import convert_file, failure_report
 from sceneconv.core.errors import InputError, PluginError
+from sceneconv.core.manager import SceneconvPluginManager, make_plugin_manager
 
 if TYPE_CHECKING:
-    from concurrent.futures import Future  # (and logging, threading...: only with -j)
-
     from sceneconv.core.context import Options
-    from sceneconv.core.manager import SceneconvPluginManager
     from sceneconv.core.report import ConversionReport
 
 #: (report, outcome, message): outcome "ok", "input", "plugin" or "os".
@@ -96,8 +97,6 @@ _WORKER_PM: SceneconvPluginManager | None = None
 def init_worker(plugin_kwargs: dict[str, list[str]]) -> None:
     """A worker process: its own plugin manager (one cannot be pickled), built from the
     same names; the main process alone answers SIGINT/SIGTERM."""
-    from sceneconv.core.manager import make_plugin_manager
-
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_IGN)
     global _WORKER_PM
@@ -109,8 +108,6 @@ def convert_one(src: Path, dst: Path, options: Options,
                 progress: Callable[[int, int], None] | None = None) -> Result:
     """Convert one file; returns (report, outcome, message). Module level so that worker
     processes can run it. ``progress``: ``convert_file``'s (bytes read, total)."""
-    from sceneconv.core.convert import convert_file, failure_report
-
     pm = pm or _WORKER_PM
     try:
         report = convert_file(src, dst, pm, options, progress=progress)
@@ -119,8 +116,6 @@ def convert_one(src: Path, dst: Path, options: Options,
     except PluginError as exc:
         # A traceback cannot cross from a worker process: with SCENECONV_DEBUG it travels
         # as text in the message.
-        import traceback
-
         message = str(exc) + ("\n" + "".join(traceback.format_exception(exc)).rstrip()
                               if _debug() else "")
         return failure_report(src, exc), "plugin", message
@@ -146,8 +141,6 @@ def run_local(pairs: list[tuple[Path, Path]], options: Options, pm: SceneconvPlu
             progress = None if on_bytes is None else partial(on_bytes, i)
             done(i, convert_one(src, dst, options, pm, progress))
         return
-    from concurrent.futures import ProcessPoolExecutor
-
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=init_worker,
                                initargs=(plugin_kwargs,))
     futures: list[Future[Result]] = []
