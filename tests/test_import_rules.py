@@ -16,9 +16,7 @@ functions included.
 ``importlib.import_module`` calls (the entry points, ``sceneconv``'s lazy attributes) are not
 statements and are not read.
 
-Known violations that their owners are removing are named in :data:`KNOWN_CIRCLES` and
-:data:`KNOWN_CORE_IMPORTS`; delete an entry when its fix lands. Anything else fails, naming
-the file, the line and the import.
+A violation fails, naming the file, the line and the import.
 """
 
 from __future__ import annotations
@@ -32,16 +30,6 @@ from pathlib import Path
 import sceneconv
 
 SRC = Path(sceneconv.__file__).resolve().parent  # src/sceneconv
-
-#: Import circles known today: a circle passes if all its modules are in one of these sets.
-KNOWN_CIRCLES: dict[frozenset[str], str] = {
-    frozenset({"sceneconv.cli", "sceneconv.cli_check", "sceneconv.cli_preview",
-               "sceneconv.batch.summary"}):
-        "cli_check, cli_preview and batch.summary import cli back; the CLI owner is fixing it",
-}
-
-#: ``(core module, what it imports)`` known today, being removed by the core owner.
-KNOWN_CORE_IMPORTS: dict[tuple[str, str], str] = {}
 
 #: What rule 3 keeps out of the core (a name, and every module under it).
 NOT_FOR_CORE = ("sceneconv.preview", "sceneconv.maya", "sceneconv.batch")
@@ -242,15 +230,14 @@ def test_built_in_plugins_import_only_the_plugin_api_and_their_own_package():
 
 
 def test_the_import_graph_has_no_circle():
-    unknown = [(members, circle) for members, circle in circles(imports())
-               if not any(members <= known for known in KNOWN_CIRCLES)]
-    assert not unknown, "import circles:" + "".join(
+    found = circles(imports())
+    assert not found, "import circles:" + "".join(
         f"\n{', '.join(sorted(members))} import each other, e.g.{_listing(circle)}"
-        for members, circle in unknown)
+        for members, circle in found)
 
 
 def test_the_core_imports_no_preview_maya_batch_or_cli():
-    bad = [i for i in core_violations(imports()) if (i.importer, i.target) not in KNOWN_CORE_IMPORTS]
+    bad = core_violations(imports())
     assert not bad, f"sceneconv.core imports a layer built on it:{_listing(bad)}"
 
 

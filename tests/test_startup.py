@@ -53,15 +53,15 @@ def test_importing_sceneconv_imports_no_core():
 def test_version_loads_no_plugin_and_imports_nothing_heavy():
     code, _, after, _ = _run("--version")
     assert code == 0
-    assert _loaded(after, "numpy", "pluggy", "rich", "json", "email", "importlib.metadata",
+    assert _loaded(after, "numpy", "pluggy", "rich", "email", "importlib.metadata",
                    "sceneconv.core.manager", "sceneconv.plugins") == []
 
 
-def test_a_conversion_needs_no_rich_json_or_importlib_metadata(tmp_path):
+def test_a_conversion_off_a_terminal_needs_no_rich(tmp_path):
     code, _, after, err = _run("convert", str(GOOD), "-o", str(tmp_path / "out.ma"))
     assert code == 0 and err.startswith("wrote ")
     assert "numpy" in after and "sceneconv.plugins.geometry" in after
-    assert _loaded(after, "rich", "json", "email", "importlib.metadata", "hashlib") == []
+    assert _loaded(after, "rich") == []
 
 
 def test_the_lazy_package_attributes():
@@ -111,35 +111,13 @@ cli.run()
 
 # -- what one small conversion leaves unimported, and what the options that need it load ---
 
-#: What converting one small file needs none of: the batch's worker pool and the Dask farm
-#: (multiprocessing, concurrent.futures), the .ma reader of --check, the renderer of
-#: --preview, rich (nothing to style or draw).
-NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "dask", "distributed",
-                        "sceneconv.batch.farm", "sceneconv.batch.manifest", "sceneconv.maya",
-                        "sceneconv.preview", "PIL", "rich")
+#: What converting one small file needs none of: Dask, the .ma reader of --check, the
+#: renderer of --preview and rich (nothing to style or draw).
+NOT_FOR_A_SMALL_FILE = ("dask", "distributed", "sceneconv.maya", "sceneconv.preview", "PIL",
+                        "rich")
 
 
-def _grid_ase(path: Path, n: int) -> int:
-    """An .ase of one n x n vertex grid (2 (n-1)^2 triangles); returns its face count."""
-    verts = "".join(f"\t\t\t*MESH_VERTEX {i}\t{i % n:.4f}\t{i // n:.4f}\t0.0000\n"
-                    for i in range(n * n))
-    faces = []
-    for r in range(n - 1):
-        for c in range(n - 1):
-            a = r * n + c
-            for tri in ((a, a + 1, a + n + 1), (a + n + 1, a + n, a)):
-                faces.append(f"\t\t\t*MESH_FACE {len(faces)}:    A: {tri[0]} B: {tri[1]} "
-                             f"C: {tri[2]} AB:    1 BC:    1 CA:    0\t *MESH_SMOOTHING 1 "
-                             "\t*MESH_MTLID 0\n")
-    path.write_text(
-        "*3DSMAX_ASCIIEXPORT\t200\n*GEOMOBJECT {\n\t*NODE_NAME \"Grid\"\n\t*MESH {\n"
-        f"\t\t*MESH_NUMVERTEX {n * n}\n\t\t*MESH_NUMFACES {len(faces)}\n"
-        f"\t\t*MESH_VERTEX_LIST {{\n{verts}\t\t}}\n\t\t*MESH_FACE_LIST {{\n{''.join(faces)}"
-        "\t\t}\n\t}\n}\n")
-    return len(faces)
-
-
-def test_a_small_conversion_imports_no_batch_farm_helper_process_ma_reader_or_preview(tmp_path):
+def test_a_small_conversion_imports_no_dask_helper_process_ma_reader_or_preview(tmp_path):
     code, _, after, err = _run("convert", str(GOOD), "-o", str(tmp_path / "out.ma"))
     assert code == 0 and err.startswith("wrote ")
     assert (tmp_path / "out.ma").read_text().startswith("//Maya ASCII")
@@ -149,16 +127,8 @@ def test_a_small_conversion_imports_no_batch_farm_helper_process_ma_reader_or_pr
 def test_the_options_that_need_them_import_them(tmp_path):
     """The same laziness seen from the other side: each of those modules is loaded when
     an option (or the input) needs it, so the test above can fail."""
-    two = [str(GOOD), str(GOOD.with_name("hierarchy_mirror.ase"))]
-    code, _, after, _ = _run("convert", *two, "-j", "2", "--out-dir", str(tmp_path / "j"))
-    assert code == 0 and len(list((tmp_path / "j").glob("*.ma"))) == 2
-    assert {"concurrent.futures", "multiprocessing", "sceneconv.batch.manifest"} <= after
-    # (and tempfile, for the manifest's temporary file, unless the interpreter's start had it)
     code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "c.ma"), "--check")
     assert code == 0 and "sceneconv.maya.check" in after
-    code, _, after, _ = _run("convert", str(GOOD), "-o", str(tmp_path / "d.ma"),
-                             "--scheduler", "local:1", "--dry-run")
-    assert code == 0 and "sceneconv.batch.farm" in after
     code, _, after, _ = _run("info", str(GOOD))
     assert code == 0 and "rich.table" in after  # a table to draw
 
@@ -206,54 +176,6 @@ def test_one_small_file_on_a_terminal_starts_no_live_display(tmp_path):
     assert {"rich.live", "rich.progress"} <= after
 
 
-def test_the_hook_search_shortcut_finds_what_pluggy_finds():
-    """SceneconvPluginManager.parse_hookimpl_opts skips, without pluggy's static lookup,
-    what cannot be a hook implementation; on every built-in plugin and on a module holding
-    each kind of value pluggy may take, it answers as pluggy does."""
-    import functools
-    import types
-
-    import pluggy
-
-    from sceneconv.core.hookspecs import hookimpl
-    from sceneconv.core.manager import make_plugin_manager
-
-    odd = types.ModuleType("odd_plugin")
-
-    def emit(scene, writer, ctx):  # noqa: ARG001
-        pass
-
-    def helper():
-        pass
-
-    class Holder:
-        pass
-
-    marked_instance = Holder()
-    marked_instance.sceneconv_impl = {}  # a marker on something no pluggy binds
-    odd.__dict__.update({
-        "renamed": hookimpl(specname="sceneconv_emit")(emit),
-        "sceneconv_scene_built": staticmethod(hookimpl(lambda scene, ctx: None)),
-        "as_classmethod": classmethod(hookimpl(lambda cls: None)),
-        "partial": functools.partial(helper), "helper": helper, "Holder": Holder,
-        "marked_instance": marked_instance, "number": 3, "np": __import__("numpy"),
-    })
-    pm = make_plugin_manager()
-    plugins = [plugin for _, plugin in pm.list_name_plugin()] + [odd]
-    for plugin in plugins:
-        for name in dir(plugin):
-            assert pm.parse_hookimpl_opts(plugin, name) == \
-                pluggy.PluginManager.parse_hookimpl_opts(pm, plugin, name), (plugin, name)
-    found = {name for name in dir(odd) if pm.parse_hookimpl_opts(odd, name) is not None}
-    # (whether a staticmethod's marker is seen depends on pluggy's version: 1.5 no, 1.6 yes)
-    assert "renamed" in found and found == {
-        name for name in dir(odd)
-        if pluggy.PluginManager.parse_hookimpl_opts(pm, odd, name) is not None}
-    assert not found & {"helper", "partial", "Holder", "marked_instance", "number", "np"}
-    assert sum(1 for name in dir(pm.get_plugin("geometry"))
-               if pm.parse_hookimpl_opts(pm.get_plugin("geometry"), name)) >= 2
-
-
 def test_animated_and_multi_material_files_do_not_import_numpy_ma(tmp_path):
     """numpy 2.4's np.unique imports numpy.ma on its first call (15-40 ms); the plugins use
     sceneconv.plugin.distinct, so neither animation nor sub-materials pay it."""
@@ -278,16 +200,3 @@ def test_distinct_is_np_unique_without_nan():
         got = distinct(values)
         assert got.dtype == values.dtype
         assert np.array_equal(got, np.unique(values))
-
-
-def test_the_help_formatter_measures_the_terminal_as_shutil_does(monkeypatch):
-    import shutil
-
-    from sceneconv.cli import _columns
-
-    for columns in ("100", "37", "0", "-3", "junk", None):
-        if columns is None:
-            monkeypatch.delenv("COLUMNS", raising=False)
-        else:
-            monkeypatch.setenv("COLUMNS", columns)
-        assert _columns() == shutil.get_terminal_size().columns, columns

@@ -15,15 +15,16 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sceneconv import __version__
+from sceneconv.batch import farm as dask_farm
 from sceneconv.batch import inputs, runner
+from sceneconv.batch.manifest import Manifest, file_hash, settings_hash
+from sceneconv.core.context import Options
 from sceneconv.batch.steps import Steps
 from sceneconv.core.errors import UsageError
+from sceneconv.core.report import ConversionReport
 
 if TYPE_CHECKING:
-    from sceneconv.batch.manifest import Manifest
-    from sceneconv.core.context import Options
     from sceneconv.core.manager import SceneconvPluginManager
-    from sceneconv.core.report import ConversionReport
 
 @dataclass(slots=True)
 class Item:
@@ -42,8 +43,6 @@ class Item:
     message: str = ""
 
     def to_dict(self) -> dict[str, Any]:
-        from sceneconv.core.report import ConversionReport
-
         report = self.report or ConversionReport(input=str(self.src), output=str(self.dst),
                                                  ok=self.status != "failed")
         doc = {"status": self.status, "reason": self.reason, **report.to_dict(),
@@ -62,8 +61,8 @@ class Batch:
     stopped: int = 0  # the signal that stopped it, 0 if none
     dry_run: bool = False
     manifest: Manifest | None = field(default=None)
-    #: Hash inputs and outputs (for the manifest, for --json); a plain run does not, so
-    #: that converting one small file imports neither hashlib nor json.
+    #: Hash inputs and outputs (for the manifest, for --json); a plain run has no use for
+    #: the hashes and reads no file twice for them.
     hashes: bool = False
 
 
@@ -71,8 +70,6 @@ def settings(pm: SceneconvPluginManager, options: Options) -> dict[str, Any]:
     """What, besides the input's bytes, decides an output's bytes: the manifest's record
     of a conversion's settings. A plugin loaded from a file (``-p``, ``--plugins-dir``)
     counts by its file's hash, since it may have no version."""
-    from sceneconv.batch.manifest import file_hash
-
     plugins: dict[str, str] = {}
     for name, info in sorted(pm.infos.items()):
         if not info.enabled:
@@ -100,9 +97,7 @@ def plan(args: argparse.Namespace) -> list[Item]:
     return [Item(src, dst) for src, dst in pairs]
 
 
-def options_of(args: argparse.Namespace, jobs: int) -> Options:
-    from sceneconv.core.context import Options
-
+def options_of(args: argparse.Namespace) -> Options:
     # the options plugins added (the parser lists their dests in ``plugin_dests``)
     plugin_opts = {k: v for k, v in vars(args).items()
                    if k in getattr(args, "plugin_dests", ())}
@@ -115,8 +110,6 @@ def decide(batch: Batch, args: argparse.Namespace, conf: dict[str, Any]) -> None
     """Mark what needs no conversion (unchanged, skipped) and why the rest needs one."""
     digest = ""
     if batch.manifest is not None:
-        from sceneconv.batch.manifest import settings_hash
-
         digest = settings_hash(conf)
     for item in batch.items:
         if args.skip_existing and item.dst.exists():
@@ -148,8 +141,6 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     started = time.perf_counter()
     farm = getattr(args, "scheduler", None)
     if farm:
-        from sceneconv.batch import farm as dask_farm
-
         dask_farm.parse(farm)  # (usage errors before anything else)
         if args.jobs and args.jobs > 1:
             raise UsageError("-j/--jobs and --scheduler contradict each other: the Dask "
@@ -158,22 +149,18 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     batch = Batch(items, dry_run=args.dry_run, hashes=bool(args.out_dir or args.json))
     conf: dict[str, Any] = {}
     if args.out_dir:
-        from sceneconv.batch.manifest import Manifest
-
         batch.manifest = Manifest(Path(args.out_dir))
         batch.manifest.load(compact=not args.dry_run)
-        conf = settings(pm, options_of(args, 1))  # (the helper processes change no byte)
+        conf = settings(pm, options_of(args))
     decide(batch, args, conf)
     todo = [item for item in items if item.status == "planned"]
     jobs = max(1, min(args.jobs or 1, len(todo) or 1))
-    options = options_of(args, 2 if farm else jobs)  # (no helper processes on workers)
+    options = options_of(args)
     steps = Steps(check=getattr(args, "check", False), preview=getattr(args, "preview", False))
     if args.dry_run:
         batch.seconds = time.perf_counter() - started
         return batch
     if batch.hashes:
-        from sceneconv.batch.manifest import file_hash, settings_hash
-
         digest = settings_hash(conf)
 
     shown = 0  # items[:shown] were passed to on_done: in input order, each once

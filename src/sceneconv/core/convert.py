@@ -114,7 +114,9 @@ def read_scene(
     pm = pm or make_plugin_manager()
     opts = _options(options)
     where = str(path)
-    report = ConversionReport(input=where, plugins=sorted(pm.infos))
+    # (the plugins that run: not a --disable-d one, nor an opt-in one left off)
+    report = ConversionReport(input=where, plugins=sorted(
+        name for name, info in pm.infos.items() if info.enabled))
     ctx = ConvertContext(where, opts, report)
     ctx.writer = writer(ctx) if writer is not None else None
     registry = pm.handler_registry()
