@@ -450,8 +450,13 @@ def run() -> None:
 
     Everything is written and flushed by then; freeing a big scene object by object at
     exit only costs time, so the process ends at once. The garbage collector waits until
-    the start-up is done (see _resume_gc).
+    the start-up is done (see _resume_gc). Inside a host application's Python (Maya: its
+    ``maya`` package is loaded) the process is the host's: :func:`run` only returns, and
+    the code is :func:`main`'s; ``sceneconv.convert`` is the library's call.
     """
+    if "maya" in sys.modules:
+        main()
+        return
     global _GC_PAUSED
     if gc.isenabled():
         gc.disable()

@@ -1,5 +1,5 @@
 """Converting the files of a batch: in this process or in worker processes, in input
-order, stopping cleanly on SIGINT/SIGTERM.
+order, stopping cleanly on SIGINT/SIGTERM (and Ctrl-Break on Windows).
 
 A signal raises :class:`Stopped` in the main process. With one process the file in
 flight is abandoned (its temporary file is removed: ``write_atomic``); with worker
@@ -9,24 +9,29 @@ and the ones not started are cancelled.
 
 from __future__ import annotations
 
+import multiprocessing
 import os
 import signal
+import sys
 import traceback
 from collections.abc import Callable, Iterator
 from concurrent.futures import Future, ProcessPoolExecutor
+from concurrent.futures import TimeoutError as FuturesTimeout
 from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 from sceneconv.batch.steps import Steps
 from sceneconv.core.convert import convert_file, failure_report
-from sceneconv.core.errors import InputError, PluginError
+from sceneconv.core.errors import InputError, PluginError, UsageError
 from sceneconv.core.manager import SceneconvPluginManager, make_plugin_manager
 
 if TYPE_CHECKING:
     from sceneconv.core.context import Options
     from sceneconv.core.report import ConversionReport
+
+T = TypeVar("T")
 
 #: (report, outcome, message): outcome "ok", "input", "plugin" or "os".
 Result = tuple["ConversionReport", str, str]
@@ -49,6 +54,24 @@ class _Signals:
     pending: int | None = None
 
 
+#: The signals that stop a batch: Ctrl-C, a kill, and on Windows Ctrl-Break.
+STOP_SIGNALS = tuple(getattr(signal, name) for name in ("SIGINT", "SIGTERM", "SIGBREAK")
+                     if hasattr(signal, name))
+#: How long the main process waits on a worker's result before it looks at signals again.
+#: Why: on Windows before Python 3.14 a wait without a timeout cannot be interrupted, so a
+#: Ctrl-C would only be seen once the file in flight finished.
+RESULT_POLL_SECONDS = 0.2
+
+
+def wait_result(fut: Future[T]) -> T:
+    """``fut.result()``, waiting in short steps so that a signal handler runs meanwhile."""
+    while True:
+        try:
+            return fut.result(timeout=RESULT_POLL_SECONDS)
+        except FuturesTimeout:
+            continue
+
+
 @contextmanager
 def stop_on_signals() -> Iterator[None]:
     """SIGINT and SIGTERM raise :class:`Stopped` (once: a second signal acts as if no
@@ -56,14 +79,14 @@ def stop_on_signals() -> Iterator[None]:
     :func:`signals_deferred` they raise it when that block ends."""
 
     def handler(signum: int, frame: Any) -> None:
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
-        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        for s in STOP_SIGNALS:
+            signal.signal(s, signal.SIG_DFL)
         if _Signals.depth:
             _Signals.pending = signum
             return
         raise Stopped(signum)
 
-    old = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    old = {s: signal.signal(s, handler) for s in STOP_SIGNALS}
     try:
         yield
     finally:
@@ -95,11 +118,38 @@ def _debug() -> bool:
 _WORKER_PM: SceneconvPluginManager | None = None
 
 
+def worker_python(executable: str = sys.executable) -> str | None:
+    """The Python a worker process must run when this process is not one: inside Maya's
+    GUI ``sys.executable`` is Maya itself (``maya.exe``, ``Maya.app/Contents/MacOS/Maya``),
+    and starting workers with it would open Maya again; its ``mayapy`` beside it is the
+    Python to use. None: ``sys.executable`` is a Python."""
+    exe = Path(executable)
+    if not exe.stem.lower().startswith("maya") or exe.stem.lower().startswith("mayapy"):
+        return None
+    for folder in (exe.parent, exe.parent.parent / "bin"):  # (macOS keeps mayapy in bin/)
+        for name in ("mayapy.exe", "mayapy"):
+            if (folder / name).is_file():
+                return str(folder / name)
+    raise UsageError(f"-j: this Python is {executable}, which is not a Python; no mayapy"
+                     " found beside it to run the worker processes (use -j 1)")
+
+
+def worker_context() -> multiprocessing.context.BaseContext:
+    """The multiprocessing context the worker pool starts its processes with: the
+    platform's default, run by :func:`worker_python` inside Maya."""
+    context = multiprocessing.get_context()
+    python = worker_python()
+    if python is not None:
+        context = multiprocessing.get_context("spawn")
+        context.set_executable(python)
+    return context
+
+
 def init_worker(plugin_kwargs: dict[str, list[str]]) -> None:
     """A worker process: its own plugin manager (one cannot be pickled), built from the
     same names; the main process alone answers SIGINT/SIGTERM."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-    signal.signal(signal.SIGTERM, signal.SIG_IGN)
+    for s in STOP_SIGNALS:
+        signal.signal(s, signal.SIG_IGN)
     global _WORKER_PM
     _WORKER_PM = make_plugin_manager(**plugin_kwargs)
 
@@ -140,13 +190,13 @@ def run_local(pairs: list[tuple[Path, Path]], options: Options, steps: Steps,
             done(i, convert_one(src, dst, options, steps, pm, progress))
         return
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=init_worker,
-                               initargs=(plugin_kwargs,))
+                               initargs=(plugin_kwargs,), mp_context=worker_context())
     futures: list[Future[Result]] = []
     reported = 0
     try:
         futures = [pool.submit(convert_one, s, d, options, steps) for s, d in pairs]
         for fut in futures:
-            result = fut.result()
+            result = wait_result(fut)
             with signals_deferred():  # a signal in between would report this file twice
                 done(reported, result)
                 reported += 1
