@@ -166,3 +166,22 @@ def test_names_that_differ_otherwise_do_not_collide(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["convert", str(srcs[0]), str(srcs[1]), "--out-dir", str(out), "-q"]) == 0
     assert sorted(p.name for p in out.glob("*.ma")) == ["Foo.ma", "Foo2.ma"]
+
+
+def test_a_read_only_output_fails_that_input_clearly_and_is_kept(tmp_path, capsys) -> None:
+    import stat
+
+    from sceneconv.cli import main
+
+    src = Path(__file__).parent / "data" / "golden" / "group.ase"
+    out = tmp_path / "group.ma"
+    out.write_text("checked in")
+    out.chmod(0o444)
+    assert main(["convert", str(src), "-o", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert "read-only" in err and "--replace-read-only" in err
+    assert out.read_text() == "checked in"
+    assert main(["convert", str(src), "-o", str(out), "--replace-read-only", "-q"]) == 0
+    assert out.read_text().startswith("//Maya ASCII")
+    assert stat.S_IMODE(out.stat().st_mode) == 0o444
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["group.ma"]

@@ -260,3 +260,25 @@ def test_small_tables_formatted_together_read_as_each_formatted_alone() -> None:
             expected.append(f'\tsetAttr -s {n} "{attr}[0:{n - 1}]"\n\t\t'
                             f"{mel.table(clean, integer=integer)};")
         assert body.split("\n// End")[0].rstrip("\n") == "\n".join(expected), i
+
+
+def test_a_read_only_target_is_left_alone_unless_asked(tmp_path) -> None:
+    """A Perforce file not checked out is read-only: Windows refuses to replace it, POSIX
+    would replace it silently. Everywhere alike: refused, named, nothing left behind; with
+    replace_read_only it is replaced and stays read-only."""
+    import stat
+
+    from sceneconv.core.atomic import ReadOnlyTarget, write_atomic
+
+    target = tmp_path / "out.ma"
+    target.write_text("checked in")
+    target.chmod(0o444)
+    with pytest.raises(ReadOnlyTarget, match="read-only") as info:
+        write_atomic(target, "new")
+    assert info.value.filename == str(target)
+    assert target.read_text() == "checked in"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.ma"]
+    write_atomic(target, "new", replace_read_only=True)
+    assert target.read_text() == "new"
+    assert stat.S_IMODE(target.stat().st_mode) == 0o444
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["out.ma"]

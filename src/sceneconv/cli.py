@@ -177,6 +177,9 @@ def _build_parser(pm: SceneconvPluginManager | None, lazy: bool = False) -> argp
                       help="the code page of inputs without byte-order mark (cp949, cp932, "
                            "cp936, cp1251, ...); default: UTF-8, other bytes read as cp1252")
     conv.add_argument("--skip-existing", action="store_true", help="leave existing outputs alone")
+    conv.add_argument("--replace-read-only", action="store_true",
+                      help="replace outputs that are read-only (by default such a file, e.g. a"
+                           " Perforce file not checked out, is left alone and that input fails)")
     conv.add_argument("--force", action="store_true",
                       help="convert every input, even those the --out-dir manifest says "
                            "are up to date")

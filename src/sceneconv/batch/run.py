@@ -103,7 +103,8 @@ def options_of(args: argparse.Namespace) -> Options:
                    if k in getattr(args, "plugin_dests", ())}
     return Options(up_axis=args.up_axis, strict=args.strict,
                    ignore=frozenset(c for group in args.ignore or () for c in group),
-                   plugin=plugin_opts, encoding=getattr(args, "encoding", None))
+                   plugin=plugin_opts, encoding=getattr(args, "encoding", None),
+                   replace_read_only=getattr(args, "replace_read_only", False))
 
 
 def decide(batch: Batch, args: argparse.Namespace, conf: dict[str, Any]) -> None:

@@ -16,8 +16,10 @@ that writes into the folder (:func:`remove_stale_temporaries`).
 
 from __future__ import annotations
 
+import errno
 import os
 import re
+import stat
 import tempfile
 import time
 from collections.abc import Callable
@@ -40,8 +42,14 @@ _TEMPORARY = re.compile(r"\.(?:sceneconv-(\d+)-|.+\.(\d+)\.)[A-Za-z0-9_]{6,}\.tm
 _SCANNED: dict[str, float] = {}
 
 
+class ReadOnlyTarget(PermissionError):
+    """The target exists and is read-only: left as it was (Perforce keeps files that are
+    not checked out read-only; Windows refuses to replace them, POSIX would not)."""
+
+
 def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
-                 verify: Callable[[Path], None] | None = None) -> None:
+                 verify: Callable[[Path], None] | None = None,
+                 replace_read_only: bool = False) -> None:
     """Write ``text`` (a string, or a function writing to a text stream, e.g.
     :meth:`~sceneconv.core.writer.MaWriter.write`) to ``path``, UTF-8 with ``\\n`` line
     ends, so that a failure never leaves a partial or clobbered file and no temporary
@@ -49,8 +57,18 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
 
     ``verify``, when given, is called with the finished temporary file before it replaces
     the target; if it raises, the target is left as it was (``convert --check``).
+
+    A read-only target raises :class:`ReadOnlyTarget` before anything is written, on every
+    OS alike, unless ``replace_read_only``: then it is replaced (keeping its mode).
     """
     target = Path(path)
+    try:
+        read_only = not (target.stat().st_mode & stat.S_IWUSR)
+    except FileNotFoundError:
+        read_only = False
+    if read_only and not replace_read_only:
+        raise ReadOnlyTarget(errno.EACCES, "the file is read-only (checked in? give"
+                             " --replace-read-only to replace it)", str(target))
     target.parent.mkdir(parents=True, exist_ok=True)
     _clean_folder(target.parent)
     fd, tmp = tempfile.mkstemp(suffix=".tmp", prefix=f".sceneconv-{os.getpid()}-",
@@ -64,7 +82,7 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
             umask = os.umask(0)
             os.umask(umask)
             mode = 0o666 & ~umask
-        os.chmod(tmp, mode)
+        os.chmod(tmp, mode | stat.S_IWUSR)  # (read-only only once in place: see below)
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
             if isinstance(text, str):
                 f.write(text)
@@ -72,7 +90,11 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
                 text(f)
         if verify is not None:
             verify(Path(tmp))
+        if read_only:  # (Windows refuses to replace a read-only file)
+            os.chmod(target, mode | stat.S_IWUSR)
         os.replace(tmp, target)
+        if not mode & stat.S_IWUSR:  # a read-only file replaced stays read-only
+            os.chmod(target, mode)
     except BaseException:
         try:
             os.unlink(tmp)

@@ -41,6 +41,9 @@ class Options:
     #: The code page of inputs without byte-order mark (``--encoding cp949``); None:
     #: UTF-8, bytes that are not UTF-8 read as cp1252 (:mod:`sceneconv.core.source`).
     encoding: str | None = None
+    #: Replace an output file that is read-only (``--replace-read-only``); by default such
+    #: a file (a Perforce file not checked out) is left alone and the write fails.
+    replace_read_only: bool = False
 
     def get(self, name: str, default: Any = None) -> Any:
         """A plugin option by its argparse ``dest`` name (``default`` when not given)."""

@@ -71,6 +71,7 @@ def _options(options: Options | dict[str, Any] | None) -> Options:
     opts = dict(options)
     return Options(up_axis=opts.pop("up_axis", "y"), strict=bool(opts.pop("strict", False)),
                    encoding=opts.pop("encoding", None),
+                   replace_read_only=bool(opts.pop("replace_read_only", False)),
                    ignore=frozenset(opts.pop("ignore", ())), plugin=opts)
 
 
@@ -213,7 +214,8 @@ def convert_file(
         writer = emit(ctx, pm, Path(dst).name)
         ctx.scene.nodes = []  # what the writer holds is all that is left to write
         write_atomic(dst, writer.write,
-                     verify=None if verify is None else lambda tmp: verify(tmp, Path(dst)))
+                     verify=None if verify is None else lambda tmp: verify(tmp, Path(dst)),
+                     replace_read_only=ctx.options.replace_read_only)
         if then is not None:
             then(Path(dst))
     except (SceneconvError, OSError):
