@@ -17,15 +17,76 @@ from sceneconv.preview.view import Projector
 #: Fragments handled at once (memory: ~40 bytes each).
 CHUNK = 1 << 21
 AMBIENT = 0.3
+#: The least difference, in one channel at least, between anything drawn and the background:
+#: 32 of 255 levels. A face shaded into the background's own grey would vanish and break up the
+#: outline (a grey figure on the default dark grey, seen from above, has whole grazing faces
+#: there), so every colour is kept at least this far from the background.
+CONTRAST = 32 / 255
 
 
-def shade(tris: np.ndarray, colors: np.ndarray, light: np.ndarray) -> np.ndarray:
+def shade(tris: np.ndarray, colors: np.ndarray, light: np.ndarray,
+          background: np.ndarray | tuple[float, float, float] | None = None) -> np.ndarray:
     """Flat shading with a head light: colour x (ambient + (1 - ambient) |n . l|), both
-    sides lit (Maya draws meshes double-sided by default)."""
+    sides lit (Maya draws meshes double-sided by default); with ``background``, that factor
+    remapped per face so that the face stays clear of the background (:func:`clear_of`)."""
     n = np.cross(tris[:, 1] - tris[:, 0], tris[:, 2] - tris[:, 0])
     length = np.linalg.norm(n, axis=1)
     cos = np.abs(n @ light) / np.where(length > 0, length, 1.0)
-    return colors * (AMBIENT + (1 - AMBIENT) * cos)[:, None]
+    k = AMBIENT + (1 - AMBIENT) * cos
+    if background is None:
+        return colors * k[:, None]
+    bg = np.asarray(background, dtype=float)
+    return distinct(colors * clear_of(colors, bg, k)[:, None], bg)
+
+
+def clear_of(colors: np.ndarray, background: np.ndarray, k: np.ndarray) -> np.ndarray:
+    """The shading factors ``k`` (each in [AMBIENT, 1]) of faces of ``colors``, remapped so
+    that ``colors * k`` differs from ``background`` by at least :data:`CONTRAST` in a channel.
+
+    ``colour * k`` is within CONTRAST of the background, channel by channel, for ``k`` in an
+    open interval ``(lo, hi)`` (each channel's interval is ``(b - C, b + C) / c``; all of them
+    at once is their intersection). A face whose shading range [AMBIENT, 1] misses it keeps
+    its shade. Otherwise the whole range is moved, linearly and keeping the order of shades,
+    to one side of the interval: above it, ``[hi, 1]`` (an ambient floor raised just enough),
+    or below it, ``[AMBIENT lo, lo]``, whichever is wider; failing both (a colour as dark as a
+    dark background) above it past the colour itself, ``[hi, hi / AMBIENT]``. What still
+    lands too close (a clipped top, a black face on black) is left to :func:`distinct`.
+    """
+    c = colors
+    b = background[None, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        # a channel the face does not have (c = 0) is the face's 0 whatever k: it constrains
+        # nothing when 0 is close to the background there, and rules every k clear when not
+        close = np.abs(b) < CONTRAST
+        lo = np.where(c > 0, (b - CONTRAST) / c, np.where(close, -np.inf, np.inf)).max(axis=1)
+        hi = np.where(c > 0, (b + CONTRAST) / c, np.where(close, np.inf, -np.inf)).min(axis=1)
+    hit = (lo < hi) & (lo < 1) & (hi > AMBIENT)
+    up_room, down_room = 1 - hi, lo * (1 - AMBIENT)
+    up = hit & (hi < 1) & (up_room >= down_room)
+    down = hit & ~up & (lo > 0)
+    past = hit & ~up & ~down & np.isfinite(hi)
+    t = (k - AMBIENT) / (1 - AMBIENT)  # 0 at the darkest shade, 1 facing the light
+    # each branch is computed for every face; infinite bounds (faces a branch does not take)
+    # are replaced by 0 so that they give no NaNs
+    lo_f, hi_f = np.where(np.isfinite(lo), lo, 0.0), np.where(np.isfinite(hi), hi, 0.0)
+    out = np.where(up, hi_f + t * (1 - hi_f), k)
+    out = np.where(down, lo_f * k, out)
+    top = 1 / np.maximum(c.max(axis=1), 1e-12)  # white in the brightest channel
+    return np.where(past, np.minimum(hi_f * k / AMBIENT, top), out)
+
+
+def distinct(colors: np.ndarray, background: np.ndarray) -> np.ndarray:
+    """``colors`` (N, 3), those closer than :data:`CONTRAST` to ``background`` in every
+    channel replaced by the background moved by CONTRAST in each channel (lighter where there
+    is room, else darker): the last resort for faces, and the rule for lines, which have no
+    shade to move."""
+    b = np.asarray(background, dtype=float)
+    near = (np.abs(colors - b) < CONTRAST - 1e-9).all(axis=1)
+    if not near.any():
+        return colors
+    out = colors.copy()
+    out[near] = np.where(b + CONTRAST <= 1, b + CONTRAST, b - CONTRAST)
+    return out
 
 
 def triangle_fragments(px: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -128,7 +189,7 @@ def render(drawing: Drawing, proj: Projector, background: tuple[float, float, fl
     if len(drawing.tris) and not wireframe:
         px, ok = proj.project(drawing.tris)
         keep = ok.all(axis=1)
-        colors = shade(drawing.tris[keep], drawing.colors[keep], proj.light)
+        colors = shade(drawing.tris[keep], drawing.colors[keep], proj.light, background)
         pix, depth, tri = triangle_fragments(px[keep], size)
         win = nearest(pix, depth)
         image[pix[win]] = colors[tri[win]]
@@ -150,8 +211,9 @@ def render(drawing: Drawing, proj: Projector, background: tuple[float, float, fl
         visible = depth >= zbuf[p] - bias
         p, depth, seg = p[visible], depth[visible], seg[visible]
         win = nearest(p, depth)
-        image[p[win]] = (colors[keep][seg[win]] if colors is not None
-                         else np.array([0.9, 0.9, 0.3]))
+        drawn = colors[keep] if colors is not None else np.array([[0.9, 0.9, 0.3]])
+        drawn = distinct(drawn, np.asarray(background, dtype=float))
+        image[p[win]] = drawn[seg[win]] if colors is not None else drawn[0]
         zbuf[p[win]] = np.maximum(zbuf[p[win]], depth[win])
     out = image.reshape(size, size, 3)
     if gizmo:
