@@ -198,3 +198,62 @@ def test_bulk_arrays_are_held_to_the_readers_rules(statement: str, message: str)
     got = _problems(text)
     assert [(line, sev) for line, sev, _ in got] == [(9, "error"), (10, "error")], got
     assert message in got[0][2]
+
+
+# Every time unit Maya's currentUnit takes (its MEL reference, and MTime::Unit for 90 and
+# 119.88 fps), written out here rather than taken from the reader so that a unit dropped
+# from the reader fails.
+MAYA_TIME_UNITS = (
+    "hour min sec millisec game film pal ntsc show palf ntscf "
+    "2fps 3fps 4fps 5fps 6fps 8fps 10fps 12fps 16fps 20fps 40fps 75fps 80fps 100fps 120fps "
+    "125fps 150fps 200fps 240fps 250fps 300fps 375fps 400fps 500fps 600fps 750fps 1200fps "
+    "1500fps 2000fps 3000fps 6000fps "
+    "23.976fps 29.97fps 29.97df 47.952fps 59.94fps 44100fps 48000fps 90fps 119.88fps").split()
+
+# a file as sceneconv writes one: the units, then a keyed channel whose key times are frames
+# of that unit
+UNIT_TEMPLATE = HEAD + (
+    "currentUnit -l centimeter -a degree -t {unit};\n"                     # 3
+    'createNode transform -n "box";\n'
+    'createNode animCurveTL -n "box_translateX";\n'
+    '\tsetAttr -s 2 ".ktv[0:1]"  1 0 24 10;\n'
+    'connectAttr "box_translateX.o" "box.tx";\n')
+
+
+@pytest.mark.parametrize("unit", MAYA_TIME_UNITS)
+def test_every_time_unit_maya_takes_passes(unit: str) -> None:
+    result = check_text(UNIT_TEMPLATE.format(unit=unit), "t.ma", strict=True)
+    assert result.ok, [str(p) for p in result.problems]
+    assert parse(UNIT_TEMPLATE.format(unit=unit)).units["time"] == unit
+
+
+@pytest.mark.parametrize("unit", ["7fps", "0fps", "24fps.", "2.5fps", "23.98fps", "30df",
+                                  "filmx", "29.97", "fps", '"7fps"'])
+def test_a_time_unit_maya_does_not_have_is_reported(unit: str) -> None:
+    got = [(p.line, p.severity) for p in check_text(UNIT_TEMPLATE.format(unit=unit), "t.ma").problems]
+    assert got == [(3, "error")]
+    (problem,) = check_text(UNIT_TEMPLATE.format(unit=unit), "t.ma").problems
+    if unit in ("7fps", "0fps", "2.5fps", "23.98fps", "30df", "filmx", '"7fps"'):
+        assert "Maya has no time unit" in problem.message
+
+
+@pytest.mark.parametrize("flag, value, ok", [
+    ("-l", "mm", True), ("-l", "inch", True), ("-l", "mile", True), ("-l", "parsec", False),
+    ("-a", "rad", True), ("-a", "radian", True), ("-a", "grad", False),
+])
+def test_linear_and_angle_units_are_maya_s(flag: str, value: str, ok: bool) -> None:
+    text = HEAD + f"currentUnit {flag} {value};\n"
+    assert check_text(text, "t.ma", strict=True).ok is ok
+
+
+def test_every_unit_the_converter_writes_passes_check(tmp_path: Path) -> None:
+    from sceneconv.plugins.scene import TIME_UNITS
+
+    assert set(TIME_UNITS.values()) <= set(MAYA_TIME_UNITS)
+    # a real conversion at 20 fps: convert --check writes it (it used to stop at '20fps')
+    src = tmp_path / "s20.ase"
+    src.write_text(SAMPLE.read_text().replace("*SCENE_FRAMESPEED 30", "*SCENE_FRAMESPEED 20"))
+    out = tmp_path / "s20.ma"
+    assert main(["convert", str(src), "-o", str(out), "--check"]) == 0
+    assert "currentUnit -l centimeter -a degree -t 20fps;" in out.read_text()
+    assert check_file(out, strict=True).ok

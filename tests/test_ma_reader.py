@@ -373,3 +373,28 @@ def test_world_matrix_composes_parents_and_joint_orient():
     J = world_matrix(ma, "j")
     np.testing.assert_allclose(J, euler_matrix((90, 0, 0)) @ euler_matrix((0, 0, 90)) @ np.array(
         [[1, 0, 0, 0], [0, 1, 0, 0], [0, 0, 1, 0], [0, 1, 0, 1]]), atol=1e-12)
+
+
+@pytest.mark.parametrize("text, kinds", [
+    # a rate is one word, not a number followed by stray text
+    ("currentUnit -t 23.976fps;", ["word", "flag", "word", "punct"]),
+    ("currentUnit -t 29.97df;", ["word", "flag", "word", "punct"]),
+    ("currentUnit -t 6000fps;", ["word", "flag", "word", "punct"]),
+    # only digits then fps/df make a rate: a number stays a number, the rest stays refused
+    ("setAttr \".t\" 20 5;", ["word", "str", "num", "num", "punct"]),
+])
+def test_time_rates_are_words_in_both_tokenizers(text: str, kinds: list[str]) -> None:
+    from sceneconv.maya.tokens import _tokenize_slow, tokenize
+
+    fast = list(tokenize(text))
+    assert fast == list(_tokenize_slow(text))
+    assert [t.kind for t in fast] == kinds
+
+
+@pytest.mark.parametrize("text", ["currentUnit -t 20fpsx;", "currentUnit -t 20fp;",
+                                  "currentUnit -t 1.fps;"])
+def test_what_only_looks_like_a_rate_is_stray_text(text: str) -> None:
+    from sceneconv.maya.tokens import tokenize
+
+    with pytest.raises(MaSyntaxError, match="unexpected text"):
+        list(tokenize(text))

@@ -54,6 +54,21 @@ _FLAGS: dict[str, dict[str, tuple[str, int]]] = {
     },
     "addAttr": {"m": ("m", 0), "multi": ("m", 0), "im": ("im", 1), "uac": ("uac", 0), "usedAsColor": ("uac", 0)},
 }
+#: The values Maya's ``currentUnit`` takes (its MEL reference; the time units are those of
+#: MTime::Unit, named as ``currentUnit -q -t`` returns them). Anything else is an error in Maya
+#: ("Invalid ... unit"), so the reader refuses it: ``7fps`` is not a rate Maya has.
+LINEAR_UNITS = frozenset("mm millimeter cm centimeter m meter km kilometer in inch ft foot yd yard"
+                         " mi mile".split())
+ANGLE_UNITS = frozenset("deg degree rad radian".split())
+TIME_UNITS = frozenset(
+    "hour min sec millisec game film pal ntsc show palf ntscf".split()
+    + [f"{n}fps" for n in (2, 3, 4, 5, 6, 8, 10, 12, 16, 20, 40, 75, 80, 100, 120, 125, 150, 200,
+                          240, 250, 300, 375, 400, 500, 600, 750, 1200, 1500, 2000, 3000, 6000)]
+    # the rates Maya 2017 added (not multiples of a tick of 1/6000 s), and 90 and 119.88 fps
+    # of later versions' MTime::Unit (k90FPS, k119_88FPS)
+    + "23.976fps 29.97fps 29.97df 47.952fps 59.94fps 44100fps 48000fps 90fps 119.88fps".split())
+_UNITS = {"linear": LINEAR_UNITS, "angle": ANGLE_UNITS, "time": TIME_UNITS}
+
 # commands whose unknown flags are an error (the ones a converter writes and Maya's own output covers)
 _STRICT_FLAGS = {"createNode", "setAttr", "connectAttr", "currentUnit"}
 
@@ -241,7 +256,11 @@ def parse(text: str, *, require_header: bool = True) -> MaFile:
         elif cmd == "currentUnit":
             if args:
                 raise MaSyntaxError("currentUnit takes flags only", line)
-            ma.units.update({k: v for k, v in flags.items() if k in ("linear", "angle", "time")})
+            for kind, known in _UNITS.items():
+                if kind in flags and str(flags[kind]) not in known:
+                    raise MaSyntaxError(f"Maya has no {kind} unit {flags[kind]!r} "
+                                        f"(currentUnit -{kind[0]})", line)
+            ma.units.update({k: v for k, v in flags.items() if k in _UNITS})
         elif cmd == "fileInfo":
             if len(args) != 2 or any(p.kind != "str" for p in pos):
                 raise MaSyntaxError("fileInfo needs two strings", line)

@@ -47,6 +47,10 @@ _NUM_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 _FLAG_RE = re.compile(r"-[A-Za-z][A-Za-z0-9_]*")
 # bare words: commands, yes/no, polyFaces keywords, Index_Data, :defaultNode, |dag|path, ns:name
 _WORD_RE = re.compile(r"[A-Za-z_:|][A-Za-z0-9_:|]*")
+# a word that starts with digits: Maya's time units written as rates (``currentUnit -t 20fps``,
+# ``23.976fps``, ``29.97df``). Only their shape here; which rates exist is the reader's check
+# (parse.TIME_UNITS), so that ``7fps`` is reported as no time unit rather than as stray text.
+_RATE_RE = re.compile(r"\d+(?:\.\d+)?(?:fps|df)")
 _ESCAPES = {"\\": "\\", '"': '"', "n": "\n", "t": "\t", "r": "\r"}
 _BAD_WORDS = re.compile(r"(?i)^(nan|inf|infinity|1\.#inf|1\.#ind|1\.#qnan)$")
 _DELIMS = set(" \t\r\n;(){},+\"/")
@@ -57,6 +61,7 @@ _MASTER = re.compile(
     r"(?P<nl>\n)|(?P<ws>[ \t\r\f\v]+)|(?P<lc>//[^\n]*)|(?P<bc>/\*.*?\*/)"
     r'|(?P<str>"(?:[^"\\\n]|\\[\\"ntr])*")|(?P<punct>[;(){},+])'
     r"|(?P<num>" + _NUM_RE.pattern + ")" + _D
+    + r"|(?P<rate>" + _RATE_RE.pattern + ")" + _D
     + r"|(?P<flag>" + _FLAG_RE.pattern + ")" + _D
     + r"|(?P<word>" + _WORD_RE.pattern + ")" + _D,
     re.S,
@@ -101,6 +106,8 @@ def tokenize(text: str) -> Iterator[Token]:
                 yield Token("num", int(s), line, s)
         elif kind == "flag":
             yield Token("flag", s[1:], line, s)
+        elif kind == "rate":
+            yield Token("word", s, line, s)
         elif kind == "word":
             if _BAD_WORDS.match(s):
                 raise MaSyntaxError(f"non-finite value {s!r}", line)
@@ -177,6 +184,11 @@ def _tokenize_slow(text: str, i: int = 0, line: int = 1) -> Iterator[Token]:
                 if not math.isfinite(v):
                     raise MaSyntaxError(f"non-finite number {s!r}", line)
             yield Token("num", v, line, s)
+            i = m.end()
+            continue
+        m = _RATE_RE.match(text, i)
+        if m and (m.end() >= n or text[m.end()] in _DELIMS):
+            yield Token("word", m.group(), line, m.group())
             i = m.end()
             continue
         m = _FLAG_RE.match(text, i)
