@@ -111,10 +111,11 @@ cli.run()
 
 # -- what one small conversion leaves unimported, and what the options that need it load ---
 
-#: What converting one small file needs none of: Dask, the .ma reader of --check, the
-#: renderer of --preview and rich (nothing to style or draw).
-NOT_FOR_A_SMALL_FILE = ("dask", "distributed", "sceneconv.maya", "sceneconv.preview", "PIL",
-                        "rich")
+#: What converting one small file needs none of: the worker pool of -j (concurrent.futures,
+#: multiprocessing), Dask, the .ma reader of --check, the renderer of --preview and rich
+#: (nothing to style or draw).
+NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "dask", "distributed", "sceneconv.maya",
+                        "sceneconv.preview", "PIL", "rich")
 
 
 def test_a_small_conversion_imports_no_dask_helper_process_ma_reader_or_preview(tmp_path):

@@ -9,14 +9,11 @@ and the ones not started are cancelled.
 
 from __future__ import annotations
 
-import multiprocessing
 import os
 import signal
 import sys
 import traceback
 from collections.abc import Callable, Iterator
-from concurrent.futures import Future, ProcessPoolExecutor
-from concurrent.futures import TimeoutError as FuturesTimeout
 from contextlib import contextmanager
 from functools import partial
 from pathlib import Path
@@ -28,6 +25,9 @@ from sceneconv.core.errors import InputError, PluginError, UsageError
 from sceneconv.core.manager import SceneconvPluginManager, make_plugin_manager
 
 if TYPE_CHECKING:
+    import multiprocessing.context
+    from concurrent.futures import Future
+
     from sceneconv.core.context import Options
     from sceneconv.core.report import ConversionReport
 
@@ -65,6 +65,8 @@ RESULT_POLL_SECONDS = 0.2
 
 def wait_result(fut: Future[T]) -> T:
     """``fut.result()``, waiting in short steps so that a signal handler runs meanwhile."""
+    from concurrent.futures import TimeoutError as FuturesTimeout
+
     while True:
         try:
             return fut.result(timeout=RESULT_POLL_SECONDS)
@@ -137,6 +139,8 @@ def worker_python(executable: str = sys.executable) -> str | None:
 def worker_context() -> multiprocessing.context.BaseContext:
     """The multiprocessing context the worker pool starts its processes with: the
     platform's default, run by :func:`worker_python` inside Maya."""
+    import multiprocessing
+
     context = multiprocessing.get_context()
     python = worker_python()
     if python is not None:
@@ -189,6 +193,9 @@ def run_local(pairs: list[tuple[Path, Path]], options: Options, steps: Steps,
             progress = None if on_bytes is None else partial(on_bytes, i)
             done(i, convert_one(src, dst, options, steps, pm, progress))
         return
+    # (the worker pool's modules, about 10 ms of imports, only for a run that has workers)
+    from concurrent.futures import ProcessPoolExecutor
+
     pool = ProcessPoolExecutor(max_workers=jobs, initializer=init_worker,
                                initargs=(plugin_kwargs,), mp_context=worker_context())
     futures: list[Future[Result]] = []
