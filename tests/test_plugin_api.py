@@ -223,3 +223,41 @@ def test_node_state_is_one_typed_object_per_plugin_class_and_node():
     assert a.state(Mine).count == 2 and a.state(Mine) is a.state(Mine)
     assert a.state(Theirs).count == 0 and b.state(Mine).count == 0
     assert a.state(Mine).snapshots.static is None and a.extras == {}
+
+
+def test_scene_state_is_one_typed_object_per_plugin_class_and_scene():
+    from dataclasses import dataclass, field
+
+    from sceneconv.plugin import Scene
+
+    @dataclass
+    class Mine:
+        seen: list[str] = field(default_factory=list)
+
+    one, two = Scene(), Scene()
+    one.state(Mine).seen.append("x")
+    assert one.state(Mine) is one.state(Mine) and one.state(Mine).seen == ["x"]
+    assert two.state(Mine).seen == [] and one.extras == {}
+
+
+def test_move_mesh_states_moves_only_the_kinds_that_follow_the_mesh():
+    from dataclasses import dataclass
+    from typing import ClassVar
+
+    from sceneconv.plugin import Node
+
+    @dataclass
+    class OfTheMesh:
+        follows_mesh: ClassVar[bool] = True
+        faces: int = 0
+
+    @dataclass
+    class OfTheNode:
+        label: str = ""
+
+    joint, child = Node("j", "GEOMOBJECT", 1), Node("j.Mesh", "GEOMOBJECT", 1)
+    joint.state(OfTheMesh).faces = 12
+    joint.state(OfTheNode).label = "bone"
+    assert joint.move_mesh_states(child) == [OfTheMesh]
+    assert child.state(OfTheMesh).faces == 12 and joint.state(OfTheMesh).faces == 0
+    assert joint.state(OfTheNode).label == "bone" and child.state(OfTheNode).label == ""

@@ -154,6 +154,18 @@ class Node:
             found = self._states[kind] = kind()
         return found
 
+    def move_mesh_states(self, to: Node) -> list[type]:
+        """Move to ``to`` every state whose class says it belongs to the node's mesh (a
+        class attribute ``follows_mesh = True``), for a plugin that gives the mesh to
+        another node (the skeleton plugin puts a bone's mesh on a child). Each state
+        class decides for itself, since the plugin moving the mesh cannot know the
+        others' classes; a class without the attribute stays with the node. Returns the
+        kinds moved."""
+        moved = [kind for kind in self._states if getattr(kind, "follows_mesh", False)]
+        for kind in moved:
+            to._states[kind] = self._states.pop(kind)
+        return moved
+
     @property
     def col(self) -> int:
         """Column of the node's block (1): with :attr:`line`, a node locates a problem."""
@@ -185,7 +197,19 @@ class Scene:
     info: SceneInfo = field(default_factory=SceneInfo)
     nodes: list[Node] = field(default_factory=list)  # file order
     materials: dict[int, Any] = field(default_factory=dict)  # MATERIAL index -> plugin data
-    extras: dict[str, Any] = field(default_factory=dict)
+    extras: dict[str, Any] = field(default_factory=dict)  # "plugin.key" -> data, shared
+    #: Each plugin's own typed scene-wide state (:meth:`state`), by its class.
+    _states: dict[type, Any] = field(default_factory=dict, init=False, repr=False)
+
+    def state(self, kind: type[_State]) -> _State:
+        """The scene's instance of ``kind``, a plugin's own state class, made by ``kind()``
+        on first use: what a plugin keeps about the whole file between its handlers and
+        hooks (one scene per file, so conversions never share it), typed rather than
+        string keys in ``ctx.state`` or :attr:`extras`."""
+        found = self._states.get(kind)
+        if found is None:
+            found = self._states[kind] = kind()
+        return found
 
     def add_node(self, node: Node) -> Node:
         """Append ``node`` (file order) and return it."""
