@@ -253,3 +253,44 @@ def test_bad_skeleton_match_is_a_clear_error(tmp_path) -> None:
     import sceneconv
     with pytest.raises(sceneconv.InputError, match="--skeleton-match"):
         convert(corpus("kgca/object/Turret.ASE"), tmp_path, skeleton_match="([")
+
+
+def test_a_bone_mesh_takes_the_states_that_follow_the_mesh_and_leaves_the_others() -> None:
+    """A Biped part's mesh moves to ``<joint>_geo`` (while the file is read): a third-party
+    plugin's typed state about the mesh (``follows_mesh``) goes with it; one about the
+    node stays on the joint, as do the shared extras that are not the mesh's."""
+    from dataclasses import dataclass
+    from types import SimpleNamespace
+    from typing import ClassVar
+
+    from sceneconv.core.convert import read_scene
+    from sceneconv.core.manager import make_plugin_manager
+    from sceneconv.plugin import hookimpl
+
+    @dataclass
+    class MeshNote:
+        follows_mesh: ClassVar[bool] = True
+        faces: int = -1
+
+    @dataclass
+    class NodeNote:
+        name: str = ""
+
+    def note(block, ctx) -> None:  # type: ignore[no-untyped-def]
+        ctx.node.state(MeshNote).faces = ctx.node.mesh.num_faces
+        ctx.node.state(NodeNote).name = ctx.node.name
+
+    @hookimpl
+    def sceneconv_register_handlers(register):  # type: ignore[no-untyped-def]
+        register("GEOMOBJECT/MESH", note, after="geometry")
+
+    pm = make_plugin_manager(plugins=[("probe", SimpleNamespace(
+        sceneconv_register_handlers=sceneconv_register_handlers))])
+    ctx = read_scene(corpus("assimp/models/ASE/MotionCaptureROM.ase"), pm)
+    by_name = {n.name: n for n in ctx.scene.nodes}
+    joint, geo = by_name["Bip01 Kopf"], by_name["Bip01 Kopf.Mesh"]
+    assert joint.dag_type == "joint" and geo.parent is joint and geo.mesh is not None
+    assert geo.state(MeshNote).faces == geo.mesh.num_faces > 0
+    assert joint.state(MeshNote).faces == -1
+    assert joint.state(NodeNote).name == "Bip01 Kopf" and geo.state(NodeNote).name == ""
+    assert "material.wire" in geo.extras and "material.wire" not in joint.extras

@@ -41,7 +41,8 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
 
 
 class _Stream:
-    """Meshes read but not written yet, and whether any went out early."""
+    """Meshes read but not written yet, and whether any went out early: this plugin's
+    state of a file (``scene.state(_Stream)``)."""
 
     def __init__(self) -> None:
         self.pending: list[Node] = []
@@ -59,7 +60,7 @@ def _object_done(block: Block, ctx: ConvertContext) -> None:
     node.shape_name = ctx.names.claim(node.maya_name + "Shape")
     if ctx.writer is None:
         return  # only read: everything stays for sceneconv_emit
-    stream: _Stream = ctx.state.setdefault("geometry", _Stream())
+    stream = ctx.scene.state(_Stream)
     if stream.work >= SPILL_BATCH_FACES:  # a batch is full and another mesh follows
         _emit_meshes(stream.pending, stream.work, True, ctx.writer, ctx, shading=False)
         stream.spilled.update(id(n) for n in stream.pending)
@@ -294,7 +295,7 @@ def _ranges(indices: np.ndarray) -> list[str]:
 
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
-    stream: _Stream = ctx.state.get("geometry") or _Stream()
+    stream = scene.state(_Stream)
     nodes = [node for node in scene.nodes if node.mesh is not None]
     # Shapes written while the file was read get their shading now, in node order (the
     # writer keeps these attributes for after the shapes).

@@ -26,6 +26,8 @@ let go before the next (the geometry plugin writes the base in its usual batches
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
@@ -57,6 +59,19 @@ class _Frames:
         self.targets: list[int] = []  # target index of each frame, -1: equal to the base
         self.changing = False
         self.blend: str = ""  # the blendShape's name (constant topology)
+
+
+@dataclass
+class MeshAnimationState:
+    """What this plugin keeps on a node (``node.state(MeshAnimationState)``). It stays on
+    the node when the skeleton plugin moves a bone's mesh to a child (no
+    ``follows_mesh``), as the animation's frames are placed by this node's NODE_TM."""
+
+    frames: _Frames | None = None  # the object's *MESH_ANIMATION as read
+    group: Node | None = None  # changing topology: the <name>_frames group
+    nodes: list[Node] = field(default_factory=list)  # ... and its frame nodes, in file order
+    #: constant topology: (blendShape target index, its weight's (ticks, value) keys)
+    weights: list[tuple[int, np.ndarray]] = field(default_factory=list)
 
 
 def _frame_mesh(frame: Block, ctx: ConvertContext, known: str | None = None
@@ -122,12 +137,12 @@ def _mesh_animation(block: Block, ctx: ConvertContext) -> None:
         ctx.problem(f"*MESH_ANIMATION of {node.name!r} comes before (or without) its *MESH;"
                     " not converted", block, code="meshanim.no-base")
         return
-    if "mesh_animation.frames" in node.extras:
+    own = node.state(MeshAnimationState)
+    if own.frames is not None:
         ctx.problem(f"second *MESH_ANIMATION in {node.name!r} ignored", block,
                     code="meshanim.duplicate")
         return
-    state = _Frames(block)
-    node.extras["mesh_animation.frames"] = state
+    state = own.frames = _Frames(block)
     frames = block.all("MESH")
     topology = (len(base.points), base.num_faces)
     state.changing = any(_row_counts(f) not in (topology, None) for f in frames)
@@ -207,11 +222,11 @@ def _add_frame_node(node: Node, arrays: tuple[np.ndarray, ...], ticks: float, fr
                     ctx: ConvertContext) -> None:
     """A changing-topology frame: a mesh node of its own under the object's frame group
     (written by the hierarchy and geometry plugins like any mesh)."""
-    group = node.extras.get("mesh_animation.group")
+    own = node.state(MeshAnimationState)
+    group = own.group
     if group is None:
-        group = _child(node, f"{node.name}_frames", "GROUP", node, ctx)
-        node.extras["mesh_animation.group"] = group
-    made: list[Node] = node.extras.setdefault("mesh_animation.nodes", [])
+        group = own.group = _child(node, f"{node.name}_frames", "GROUP", node, ctx)
+    made = own.nodes
     child = _child(node, f"{node.name}_frame{len(made)}", "GEOMOBJECT", group, ctx)
     made.append(child)
     points, faces, smoothing, mtlid = arrays
@@ -225,7 +240,6 @@ def _add_frame_node(node: Node, arrays: tuple[np.ndarray, ...], ticks: float, fr
     child.mesh = Mesh(points=points, faces=np.where(valid[:, None], faces, 0), face_valid=valid,
                       smoothing=smoothing, material_ids=mtlid)
     child.shape_type = "mesh"
-    child.extras["mesh_animation.ticks"] = ticks
 
 
 def _child(node: Node, name: str, kind: str, parent: Node, ctx: ConvertContext) -> Node:
@@ -242,8 +256,11 @@ def _object_done(block: Block, ctx: ConvertContext) -> None:
     """The object is complete (the geometry plugin named its shape): set up the deformer
     or the frame switching, now that every frame time is known."""
     node = ctx.optional_node
-    state: _Frames | None = node.extras.get("mesh_animation.frames") if node else None
-    if node is None or state is None or not state.ticks:
+    if node is None:
+        return
+    own = node.state(MeshAnimationState)
+    state = own.frames
+    if state is None or not state.ticks:
         return
     if node.extras.get("animation.tracks"):
         ctx.problem(f"{node.name!r} has a *TM_ANIMATION and a *MESH_ANIMATION: the frames are"
@@ -252,7 +269,7 @@ def _object_done(block: Block, ctx: ConvertContext) -> None:
     order = np.argsort(state.ticks, kind="stable")
     ticks = np.asarray(state.ticks)[order]
     if state.changing:
-        for k, child in enumerate(node.extras["mesh_animation.nodes"]):
+        for k, child in enumerate(own.nodes):
             if "material.ref" in node.extras:
                 child.extras["material.ref"] = node.extras["material.ref"]
             child.extras["animation.visibility"] = _neighbour_keys(ticks, int(np.flatnonzero(
@@ -261,7 +278,7 @@ def _object_done(block: Block, ctx: ConvertContext) -> None:
     if not state.blend:
         return  # every frame equals the base, or only read
     targets = np.asarray(state.targets)[order]
-    node.extras["mesh_animation.weights"] = [
+    own.weights = [
         (int(targets[k]), _neighbour_keys(ticks, k)) for k in range(len(ticks)) if targets[k] >= 0]
     _plumb(node, state.blend, ctx)
 
@@ -299,10 +316,14 @@ def _plumb(node: Node, blend: str, ctx: ConvertContext) -> None:
 @hookimpl(trylast=True)
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     for node in scene.nodes:
-        if node.extras.get("mesh_animation.group") is not None and node.shape_name:
+        if node.kind != "GEOMOBJECT":
+            continue  # (no state made on the other nodes)
+        own = node.state(MeshAnimationState)
+        if own.group is not None and node.shape_name:
             writer.node(node.shape_name).set(".v", False)  # the frames take its place
-        for index, keys in node.extras.get("mesh_animation.weights", ()):
-            state: _Frames = node.extras["mesh_animation.frames"]
+        for index, keys in own.weights:
+            state = own.frames
+            assert state is not None  # (weights come from its frames)
             curve = writer.create_node("animCurveTU", ctx.names.claim(f"{state.blend}_w{index}"))
             curve.set(".tan", 2)  # linear
             curve.set(".wgt", False)

@@ -21,15 +21,21 @@ All lists go through :mod:`sceneconv.core.numeric` (one numpy call per list).
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_rows,
                              by_index, finite_or_zero, Node, Mesh, UVSet, AseSyntaxError)
 
-#: ``ctx.state`` key: id() of the UV sets of the mesh being read that map every face (the
-#: usual case), so that :func:`_used` need not look at their faces again; emptied at the
-#: start and end of each mesh (per conversion, so concurrent conversions never share it).
-_COMPLETE = "uv.complete"
+@dataclass
+class _Complete:
+    """This plugin's state of a file (``scene.state(_Complete)``): id() of the UV sets of
+    the mesh being read that map every face (the usual case), so that :func:`_used` need
+    not look at their faces again; emptied at the start and end of each mesh (per
+    conversion, so concurrent conversions never share it)."""
+
+    ids: set[int] = field(default_factory=set)
 
 CHANNEL_KEYWORDS = ("MESH_NUMTVERTEX", "MESH_TVERTLIST", "MESH_NUMTVFACES", "MESH_TFACELIST")
 
@@ -50,7 +56,7 @@ def _mesh_uvs(block: Block, ctx: ConvertContext) -> None:
     mesh = node.mesh
     if mesh is None or not mesh.num_faces:
         return
-    complete: set[int] = ctx.state.setdefault(_COMPLETE, set())
+    complete = ctx.scene.state(_Complete).ids
     complete.clear()  # (left over if a handler raised midway: those ids may be reused)
     sets: list[tuple[int, UVSet]] = []  # (channel, set)
     origin: dict[str, Block] = {}  # set name -> where its face list is, for reports
@@ -156,7 +162,7 @@ def _place_faces(frows: np.ndarray, uvs: np.ndarray, uv_present: np.ndarray,
         idx = placed.astype(np.int64)
         if (idx == placed).all() and idx.min() >= 0 and idx.max() < len(uvs):
             uv = UVSet(name, uvs, idx)
-            ctx.state.setdefault(_COMPLETE, set()).add(id(uv))
+            ctx.scene.state(_Complete).ids.add(id(uv))
             return uv
     faces = np.full((nf, 3), -1, dtype=np.int64)
     if len(placed) > nf:

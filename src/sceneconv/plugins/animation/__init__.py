@@ -35,7 +35,7 @@ from __future__ import annotations
 
 import argparse
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -93,6 +93,14 @@ class Curve:
     keys: np.ndarray  # (K, 2): frame, value
     plug: str
     stepped: bool = False
+
+
+@dataclass
+class _Curves:
+    """This plugin's state of a file (``scene.state(_Curves)``): the curves made in
+    ``sceneconv_scene_built``, written in ``sceneconv_emit``."""
+
+    curves: list[Curve] = field(default_factory=list)
 
 
 @hookimpl
@@ -492,12 +500,12 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
         vis = _visibility_curve(node, ctx)
         if vis is not None:
             curves.append(vis)
-    ctx.state["animation"] = curves
+    scene.state(_Curves).curves = curves
 
 
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
-    curves = ctx.state.get("animation", ())
+    curves = scene.state(_Curves).curves
     # In bulk (a scene of thousands of animated objects has tens of thousands of curves);
     # the lines and their order are those of one create_node/set/set_array/connect each.
     blocks = writer.create_each([c.node_type for c in curves], [c.name for c in curves])

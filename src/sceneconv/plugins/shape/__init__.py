@@ -18,11 +18,13 @@ animation plugins' work, as for any object: this plugin only adds the curve shap
 from __future__ import annotations
 
 import argparse
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
-                              Scene, by_index, declared_count, finite_or_zero, hookimpl, mel)
+                              Position, Scene, by_index, declared_count, finite_or_zero,
+                              hookimpl, mel)
 
 from . import nurbs as fit
 from .nurbs import Curve
@@ -56,17 +58,28 @@ class _Line:
         self.closed = closed
 
 
+@dataclass
+class ShapeState:
+    """What this plugin keeps on a shape object's node (``node.state(ShapeState)``)."""
+
+    lines: list[_Line] = field(default_factory=list)  # the lines read, in file order
+    #: ``*SHAPE_LINECOUNT`` and where it is, checked once every line is read.
+    declared: tuple[int, Position] | None = None
+    names: list[str] = field(default_factory=list)  # one claimed shape name per line
+
+
 def _shape_object(block: Block, ctx: ConvertContext) -> None:
-    node = ctx.node
-    node.extras["shape.lines"] = []
+    state = ctx.node.state(ShapeState)
     count = declared_count(block, "SHAPE_LINECOUNT", ctx)
     if count is not None:
-        node.extras["shape.declared"] = (count, block.child("SHAPE_LINECOUNT"))
+        child = block.child("SHAPE_LINECOUNT")
+        assert child is not None  # (declared_count found it)
+        state.declared = (count, Position(child.line, child.col))  # not the block: its text
 
 
 def _line(block: Block, ctx: ConvertContext) -> None:
     node = ctx.node
-    lines: list[_Line] = node.extras.setdefault("shape.lines", [])
+    lines = node.state(ShapeState).lines
     try:
         index = int(block.integer()) if block.args.strip() else len(lines)
     except AseSyntaxError:
@@ -100,10 +113,11 @@ def _line(block: Block, ctx: ConvertContext) -> None:
 def _shape_done(block: Block, ctx: ConvertContext) -> None:
     """The object is complete: check the line count, name the shapes in file order."""
     node = ctx.optional_node
-    if node is None or "shape.lines" not in node.extras:
+    if node is None:
         return
-    lines: list[_Line] = node.extras["shape.lines"]
-    declared = node.extras.pop("shape.declared", None)
+    state = node.state(ShapeState)
+    lines, declared = state.lines, state.declared
+    state.declared = None
     found = len(block.all("SHAPE_LINE"))
     if declared is not None and declared[0] != found:
         ctx.problem(f"*SHAPE_LINECOUNT says {declared[0]} line(s) of {node.name!r} but there"
@@ -112,7 +126,7 @@ def _shape_done(block: Block, ctx: ConvertContext) -> None:
     if lines:
         node.shape_type = "nurbsCurve"
         names = [ctx.names.claim(node.maya_name + "Shape") for _ in lines]
-        node.extras["shape.names"] = names
+        state.names = names
         node.shape_name = names[0]
     ctx.report.count("shapes")
 
@@ -121,11 +135,13 @@ def _shape_done(block: Block, ctx: ConvertContext) -> None:
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     cubic = ctx.options.get("curves", "linear") == "cubic"
     for node in scene.nodes:
-        names = node.extras.get("shape.names")
-        if not names:
+        if node.kind != "SHAPEOBJECT":
+            continue  # (no state made on the other nodes)
+        state = node.state(ShapeState)
+        if not state.names:
             continue
         to_local = np.linalg.inv(node.world) @ ctx.axes.frame_inv(node.native_axes)
-        for name, line in zip(names, node.extras["shape.lines"]):
+        for name, line in zip(state.names, state.lines):
             points = line.points @ to_local[:3, :3] + to_local[3, :3]
             curve = None
             if cubic:

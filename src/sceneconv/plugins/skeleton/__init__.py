@@ -24,7 +24,8 @@ from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, 
 
 from . import ik, skin
 from .ik import IK_FLAGS
-from .picking import bone_mesh, inherit_flags, make_joint, picking, reason
+from .picking import Picking, bone_mesh, inherit_flags, make_joint, picking, reason
+from .state import BoneState, SkinState
 
 
 @hookimpl
@@ -83,7 +84,7 @@ def _soft_skin(block: Block, ctx: ConvertContext) -> None:
 
 
 def _ik_flag(block: Block, ctx: ConvertContext) -> None:
-    ctx.node.extras.setdefault("skeleton.ik_flags", set()).add(block.keyword)
+    ctx.node.state(BoneState).ik_flags.add(block.keyword)
 
 
 def _ik_joint(block: Block, ctx: ConvertContext) -> None:
@@ -97,7 +98,7 @@ def _object_done(block: Block, ctx: ConvertContext) -> None:
     state = picking(ctx)
     flags = inherit_flags(block, node.name)
     if flags is not None:
-        node.extras["skeleton.inherit"] = flags
+        node.state(BoneState).inherit = flags
     helper_class = block.get_text("HELPER_CLASS") if block.keyword == "HELPEROBJECT" else None
     state.seen.setdefault(node.name, node)
     why = reason(node, helper_class, flags, state)
@@ -108,9 +109,7 @@ def _object_done(block: Block, ctx: ConvertContext) -> None:
 # -- after the read -----------------------------------------------------------------------
 @hookimpl
 def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
-    state = ctx.state.get("skeleton.pick")
-    if state is None:
-        return
+    state = scene.state(Picking)
     for node in state.deferred:
         written = ctx.writer is not None and ctx.writer.has_node(node.shape_name)
         if written:  # streamed out already, under the joint: it stays there
@@ -123,7 +122,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     if not joints:
         return
     rig = _bind_pose(joints, ctx)
-    ctx.state["skeleton"] = rig
+    scene.state(SkinState).rig = rig
     skin.resolve(scene, rig, ctx)
     ik.resolve(joints, ctx)
 
@@ -161,7 +160,7 @@ def _bind_pose(joints: list[Node], ctx: ConvertContext) -> Rig:
     _, _, scale, shear = decompose_arrays(local)
     # the shear dropped as the joint was read, or still there (a joint found later)
     dropped = np.maximum(np.abs(shear).max(axis=1),
-                         [j.extras.get("skeleton.shear", 0.0) for j in joints])
+                         [j.state(BoneState).shear for j in joints])
     for j in np.flatnonzero(dropped > 1e-3).tolist():
         ctx.problem(f"joint {joints[j].name!r} is sheared at the static frame (non-uniform"
                     " scale under a rotated parent); a Maya joint has no shear, it is"
@@ -182,7 +181,7 @@ def _radius(j: Node, world: dict[int, np.ndarray], ctx: ConvertContext) -> float
             if d > 1e-6:
                 return d / 10
     box = j.extras.get("hierarchy.bbox")
-    mesh = next((c.mesh for c in j.children if c.extras.get("skeleton.bone_mesh") is j), j.mesh)
+    mesh = next((c.mesh for c in j.children if c.state(BoneState).bone_mesh is j), j.mesh)
     if box is None and mesh is not None and mesh.points is not None and len(mesh.points):
         box = (mesh.points.min(axis=0), mesh.points.max(axis=0))
     if box is not None:
@@ -196,7 +195,7 @@ def _compensates(j: Node, unit_scale: dict[int, bool], ctx: ConvertContext) -> b
     """``segmentScaleCompensate``: on when ``INHERIT_SCL`` is ``1 1 1`` (scale not
     inherited) and the parent joint's scale is 1 and never animated, so that the inverse
     scale Maya then applies is the identity and every world matrix stays the source's."""
-    flags = j.extras.get("skeleton.inherit")
+    flags = j.state(BoneState).inherit
     if flags is None or flags[2] != (1, 1, 1):
         return False
     parent = j.parent
@@ -211,7 +210,7 @@ def _compensates(j: Node, unit_scale: dict[int, bool], ctx: ConvertContext) -> b
 # -- writing ------------------------------------------------------------------------------
 @hookimpl
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
-    rig: Rig | None = ctx.state.get("skeleton")
+    rig = scene.state(SkinState).rig
     if rig is None:
         return
     for j, radius, compensate in zip(rig.joints, rig.radius, rig.compensate):

@@ -30,6 +30,8 @@ import numpy as np
 
 from sceneconv.plugin import AseSyntaxError, Block, ConvertContext, Node, NodeBlock
 
+from .state import BoneState
+
 _AXES = "XYZ"
 #: The IK flags (no arguments) -> the boolean custom attribute each becomes (long, short).
 IK_FLAGS = {"IK_TERMINATOR": ("maxIkTerminator", "mikt"),
@@ -99,12 +101,13 @@ def read_joint(block: Block, ctx: ConvertContext) -> None:
             ctx.problem(f"*IK_JOINTINFO {k}: min {low} above max {high}; swapped", row,
                         code="skeleton.ik-limits-swapped")
         joint.damping[k] = damping
-    ctx.node.extras.setdefault("skeleton.ik", []).append(joint)
+    ctx.node.state(BoneState).ik.append(joint)
 
 
 def resolve(joints: list[Node], ctx: ConvertContext) -> None:
     for node in joints:
-        if node.extras.get("skeleton.ik") or node.extras.get("skeleton.ik_flags"):
+        state = node.state(BoneState)
+        if state.ik or state.ik_flags:
             ctx.report.count("joints with IK data")
 
 
@@ -119,12 +122,13 @@ def _maya_axes(axes_change: np.ndarray) -> list[tuple[int, float]]:
 
 
 def emit(node: Node, block: NodeBlock, axes_change: np.ndarray) -> None:
-    for flag in sorted(node.extras.get("skeleton.ik_flags", ())):
+    state = node.state(BoneState)
+    for flag in sorted(state.ik_flags):
         long, short = IK_FLAGS[flag]
         block.add_attr(long, short, "bool")
         block.set(f".{short}", True)
     mapping = _maya_axes(axes_change)
-    for joint in node.extras.get("skeleton.ik", ()):
+    for joint in state.ik:
         if joint.kind == "Rotation":
             _rotation(joint, block, mapping)
         prefix = "maxIkDamping" if joint.kind == "Rotation" else "maxIkPosDamping"

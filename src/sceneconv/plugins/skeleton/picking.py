@@ -28,26 +28,34 @@ import numpy as np
 
 from sceneconv.plugin import Block, ConvertContext, InputError, Node
 
+from .state import BoneState
+
 BIPED_ROOT = re.compile(r"Bip\d+")
-_MESH_KEYS = ("material.", "geometry.")  # per-object shading data that follows the mesh to its child
+#: The shared ``node.extras`` that belong to a node's mesh and follow it to its child: the
+#: material plugin's shading (``material.ref``, ``material.wire``...) and the geometry
+#: plugin's ``geometry.orig_shape``.
+_MESH_KEYS = ("material.", "geometry.")
 _MAX_DEPTH = 10_000  # a parent chain longer than this is a cycle (the hierarchy plugin reports it)
 
 
 @dataclass
 class Picking:
-    """Per-file state of the joint rules."""
+    """Per-file state of the joint rules (``scene.state(Picking)``)."""
 
     seen: dict[str, Node] = field(default_factory=dict)  # first node of each ASE name
     roots: set[str] = field(default_factory=set)  # Biped roots read so far
     wanted: set[str] = field(default_factory=set)  # skin bones not read yet
     match: re.Pattern[str] | None = None
     deferred: list[Node] = field(default_factory=list)  # joints whose mesh moves later
+    compiled: bool = False  # match is --skeleton-match's, compiled
 
 
 def picking(ctx: ConvertContext) -> Picking:
-    state = ctx.state.get("skeleton.pick")
-    if state is None:
-        state = ctx.state["skeleton.pick"] = Picking(match=_compiled(ctx))
+    """The file's joint rules, ``--skeleton-match`` compiled on first use (so a bad
+    pattern given through the library fails only a file that has objects, as before)."""
+    state = ctx.scene.state(Picking)
+    if not state.compiled:
+        state.match, state.compiled = _compiled(ctx), True
     return state
 
 
@@ -128,7 +136,7 @@ def make_joint(node: Node, why: str, ctx: ConvertContext) -> None:
     if node.dag_type == "joint":
         return
     node.dag_type = "joint"
-    node.extras["skeleton.reason"] = why
+    node.state(BoneState).reason = why
     ctx.report.count("joints")
     _representable(node, picking(ctx), ctx)
     if node.shape_type == "locator":
@@ -173,7 +181,7 @@ def _representable(node: Node, state: Picking, ctx: ConvertContext) -> None:
     rows, dropped = clean
     if dropped <= 1e-12:
         return
-    node.extras["skeleton.shear"] = dropped
+    node.state(BoneState).shear = dropped
     node.extras["skeleton.source_world"] = node.world  # the animation plugin's target
     local[:3, :3] = rows
     local[:3, 3] = 0.0  # affine: inv(parent) leaves ~1e-18 there
@@ -227,12 +235,17 @@ def bone_mesh(node: Node, ctx: ConvertContext, linked: bool = False) -> None:
     child.mesh, child.shape_type, child.shape_name = node.mesh, node.shape_type, node.shape_name
     child.shape_attrs, node.shape_attrs = node.shape_attrs, []
     node.mesh, node.shape_type, node.shape_name = None, None, ""
+    # What belongs to the mesh moves with it, each kind explicitly: the shared extras by
+    # their keys (_MESH_KEYS); the plugins' typed states whose class says it follows the
+    # mesh (Node.move_mesh_states; this plugin's own BoneState describes the bone and
+    # stays). Nothing else is the mesh's.
     for key in [k for k in node.extras if k.startswith(_MESH_KEYS)]:
         child.extras[key] = node.extras.pop(key)
+    node.move_mesh_states(child)
     child.parent = node  # linked here: the hierarchy plugin links only NODE_PARENT names
     if linked:  # after the hierarchy plugin's linking
         node.children.append(child)
-    child.extras["skeleton.bone_mesh"] = node
+    child.state(BoneState).bone_mesh = node
     ctx.scene.add_node(child)
     child.maya_name = ctx.names.claim(f"{node.maya_name}_geo")
     ctx.report.count("bone meshes kept")

@@ -32,6 +32,7 @@ import numpy as np
 from sceneconv.plugin import Block, ConvertContext, MaWriter, Node, Position, Scene
 
 from .picking import make_joint, picking
+from .state import BoneState, SkinState
 
 _SOFT_TOKEN = re.compile(r'"([^"\n]*)"|(\S+)')
 
@@ -63,7 +64,7 @@ class Skin:
 
 
 def _sources(ctx: ConvertContext) -> list[SkinSource]:
-    return ctx.state.setdefault("skeleton.skins", [])
+    return ctx.scene.state(SkinState).sources
 
 
 def _want_bones(names: list[str], ctx: ConvertContext) -> None:
@@ -298,7 +299,7 @@ def resolve(scene: Scene, rig, ctx: ConvertContext) -> None:  # type: ignore[no-
         node = source.node
         if node is not None and node.mesh is None:  # a bone's own mesh, moved to its child
             node = next((c for c in node.children
-                         if c.extras.get("skeleton.bone_mesh") is node), node)
+                         if c.state(BoneState).bone_mesh is node), node)
         if node is not None and id(node) in skinned:
             ctx.problem(f"a second set of skin weights for {node.name!r}; ignored", source.at,
                         code="skin.duplicate")
