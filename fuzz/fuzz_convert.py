@@ -27,6 +27,7 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests"))
 
 from support.ase_fuzz import gen_scene, mutate_bytes, mutate_text  # noqa: E402
+from support.rig_fuzz import gen_rig, perturb_number  # noqa: E402
 from support.robust import ContractViolation, run_contract  # noqa: E402
 
 import sceneconv  # noqa: E402
@@ -43,8 +44,13 @@ def seeds_files(corpus: Path, max_bytes: int) -> list[bytes]:
 
 def make_input(rnd: random.Random, seeds: list[bytes]) -> tuple[str, bytes]:
     r = rnd.random()
-    if r < 0.4 or not seeds:
+    if r < 0.3 or not seeds:
         return "generated", gen_scene(rnd)
+    if r < 0.4:  # a rig (bones, skin, Biped, shape, morph), one or two numbers damaged
+        text = gen_rig(rnd)
+        for _ in range(rnd.randint(0, 2)):
+            text = perturb_number(rnd, text)
+        return "rig", text.encode("utf-8")
     seed = rnd.choice(seeds)
     if r < 0.75:
         return "bytes", mutate_bytes(rnd, seed)

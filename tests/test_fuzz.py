@@ -13,6 +13,7 @@ import tempfile
 from pathlib import Path
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -25,6 +26,7 @@ from sceneconv.core.mel import quote
 from sceneconv.core.reader import parse_segment
 from sceneconv.core.report import Located
 from support.ase_fuzz import HOSTILE, KEYWORDS, NUMBERS, gen_scene, mutate_bytes, mutate_text
+from support.rig_fuzz import PERTURBATIONS, gen_rig, number_spans, perturb_number
 from sceneconv.maya import iter_strings
 from support.robust import run_contract
 
@@ -136,3 +138,45 @@ def test_quote_round_trips(text: str) -> None:
     assert len(value) == len(text)
     for a, b in zip(text, value):
         assert a == b or b == "?"
+
+
+# -- rigs: the skeleton, skin, shape, animation and mesh-animation paths ---------------------
+@fast(120)
+@given(st.randoms(use_true_random=False))
+def test_generated_rigs_convert_cleanly(rnd: random.Random) -> None:
+    """An undamaged rig converts with no problem at all: the perturbation tests below then
+    damage rigs the plugins really read through."""
+    out = run_contract(gen_rig(rnd).encode(), WORK, pm=PM, timeout=30)
+    assert out.ok and not out.report.problems, out.report.problems  # type: ignore[attr-defined]
+
+
+@fast(250)
+@given(st.randoms(use_true_random=False), st.sampled_from(PERTURBATIONS),
+       st.integers(1, 2), st.booleans())
+def test_rigs_with_one_number_perturbed(rnd: random.Random, value: str, times: int,
+                                        strict: bool) -> None:
+    text = gen_rig(rnd)
+    for _ in range(times):
+        text = perturb_number(rnd, text, value)
+    _check(text.encode(), strict=strict)
+
+
+@fast(100)
+@given(st.randoms(use_true_random=False))
+def test_mutated_rigs(rnd: random.Random) -> None:
+    _check(mutate_text(rnd, gen_rig(rnd)).encode("utf-8", "surrogatepass"))
+
+
+@pytest.mark.parametrize("value", ["1e11", "1e308", "-1.#IND", "0"])
+def test_a_bone_node_tm_entry_perturbed_converts_or_fails_located(value: str) -> None:
+    """The issue's case: one entry of a bone's NODE_TM set to 1e11 (or overflowing, NaN,
+    zero) under an animated chain, every entry of every bone's NODE_TM rows."""
+    rnd = random.Random(3)
+    text = gen_rig(rnd)
+    while "Bone0" not in text or "TM_ANIMATION" not in text:
+        text = gen_rig(rnd)
+    spans = [s for s in number_spans(text)
+             if text.rfind("*TM_ROW", 0, s[0]) > text.rfind("\n", 0, s[0])]
+    assert spans
+    for start, end in spans:
+        _check((text[:start] + value + text[end:]).encode())

@@ -264,7 +264,9 @@ def looks_decimal(values: np.ndarray) -> bool:
     tells normals and UVs (which :func:`table` formats from a look-up table) from
     transformed points (formatted value by value), so they are not stacked together."""
     for v in values.ravel()[:4].tolist():
-        if round(v * _SCALE) / _SCALE != v:
+        # (a value too large to scale, or NaN, is no few-decimal number: round() of an
+        # infinity or NaN raises)
+        if not abs(v) < 1e300 or round(v * _SCALE) / _SCALE != v:
             return False
     return True
 

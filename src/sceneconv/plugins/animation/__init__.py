@@ -34,7 +34,6 @@ joints of a keyed tree keyed at the tree's key times (:mod:`.joints`).
 from __future__ import annotations
 
 import argparse
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -135,10 +134,12 @@ def _rows(block: Block, row_kw: str, width: int, bulk: bool, ctx: ConvertContext
 def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
     channel, interp, row_kw, width, bulk = CONTROLLERS[block.keyword]
     rows = _rows(block, row_kw, width, bulk, ctx)
-    # (one reduction: a finite sum means every value is finite; an overflow only costs
-    # the exact test)
-    if not math.isfinite(rows.sum()):
-        rows = rows[np.isfinite(rows).all(axis=1)]
+    # (two reductions for the usual case; NaN fails the comparisons)
+    big = float(np.abs(rows[:, 1:]).max(initial=0.0))
+    last = float(np.abs(rows[:, 0]).max(initial=0.0))
+    if not (big <= _MAX_VALUE
+            and last <= _MAX_FRAMES * float(ctx.scene.info.ticks_per_frame or 160)):
+        rows = _usable_keys(rows, block, ctx)
     if not len(rows):
         return None
     times = rows[:, 0]
@@ -171,6 +172,33 @@ def _track(block: Block, ctx: ConvertContext) -> am.Track | None:
         elif interp == "tcb":
             track.tcb = rows[:, 8:13]
     return track
+
+
+#: Key values beyond this (a position, a scale factor, an angle) are no transform Maya can
+#: hold or a matrix product can keep finite (1e308 overflows, then inverts as singular).
+_MAX_VALUE = 1e30
+#: Key times beyond this many frames from 0: a dense track is sampled on every frame of
+#: its range (1e11 ticks would be 6e8 frames), and no export runs for hours.
+_MAX_FRAMES = 100_000
+
+
+def _usable_keys(rows: np.ndarray, block: Block, ctx: ConvertContext) -> np.ndarray:
+    """The key rows whose numbers are finite, within :data:`_MAX_VALUE`, and whose time
+    is within :data:`_MAX_FRAMES` frames; the others dropped and reported."""
+    finite = np.isfinite(rows).all(axis=1)
+    if not finite.all():
+        ctx.problem(f"{int((~finite).sum())} key(s) of *{block.keyword} have NaN or infinite"
+                    " values; dropped", block, code="animation.non-finite-key")
+    tpf = float(ctx.scene.info.ticks_per_frame or 160)
+    with np.errstate(invalid="ignore"):
+        bounded = (np.abs(rows[:, 1:]) <= _MAX_VALUE).all(axis=1) & (
+            np.abs(rows[:, 0]) <= _MAX_FRAMES * tpf)
+    far = finite & ~bounded
+    if far.any():
+        ctx.problem(f"{int(far.sum())} key(s) of *{block.keyword} have a time beyond"
+                    f" {_MAX_FRAMES} frames or a value beyond {_MAX_VALUE:g}; dropped", block,
+                    code="animation.key-out-of-range")
+    return rows[finite & bounded]
 
 
 def _tm_animation(block: Block, ctx: ConvertContext) -> None:

@@ -118,13 +118,26 @@ def exact_translates(nodes: Sequence[Node], offsets: np.ndarray, times: Sequence
             moved[k] = moved[parent[k]]
         else:
             moved[k] = _keyed_above(nodes[k], index)
-    # The parent's row at each row's time (every child time is one of its parent's keys).
+    # The parent's row at each row's time. A joint's times are its keyed parent's
+    # (joint_times), but a keyed node that is no joint (a Biped footsteps-like node) keeps
+    # its own: where its parent has no row at its time, its world in the written frame is
+    # unknown, so it and everything keyed below it count as moved (not corrected).
     all_t = np.concatenate(times)
     lo = float(all_t.min()) if len(all_t) else 0.0
     span = float(all_t.max() - lo + 1.0) if len(all_t) else 1.0
     key = owner * span + (all_t - lo)
-    prow = np.where(parent[owner] >= 0,
-                    np.searchsorted(key, np.maximum(parent[owner], 0) * span + (all_t - lo)), -1)
+    wanted = np.maximum(parent[owner], 0) * span + (all_t - lo)
+    prow = np.searchsorted(key, wanted)
+    found = (parent[owner] >= 0) & (prow < len(key))
+    found[found] = key[prow[found]] == wanted[found]
+    lost = np.zeros(len(nodes), dtype=bool)
+    lost[owner[(parent[owner] >= 0) & ~found]] = True
+    if lost.any():
+        for k in _order(parent):
+            if parent[k] >= 0 and lost[parent[k]]:
+                lost[k] = True
+        moved |= lost
+    prow = np.where(found, prow, -1)
     # Above the keyed nodes: the static worlds (source in Max axes, written in Maya axes).
     static_src = np.stack([source_world(n.parent) if n.parent is not None else np.eye(4)
                            for n in nodes])
@@ -152,8 +165,23 @@ def exact_translates(nodes: Sequence[Node], offsets: np.ndarray, times: Sequence
             # each parent frame inverted once, however many joint children it has
             frame = np.where(up[j] >= 0, up[j], len(source) + owner[rows[j]])
             _, first, back = np.unique(frame, return_index=True, return_inverse=True)
-            inverse = np.linalg.inv(p_out[j][first, :3, :3])[back.ravel()]
-            t[rows[j]] = np.einsum("ki,kij->kj", want - p_out[j, 3, :3], inverse)
+            frames = p_out[j][first, :3, :3]
+            # A parent frame with a zero (or overflowing) scale at some key has no inverse:
+            # the joint keeps its own translate there (reported, the rest converts).
+            size = np.abs(frames).max(axis=(1, 2))
+            det = np.linalg.det(frames)
+            usable = np.isfinite(det) & np.isfinite(size) & (np.abs(det) > 1e-12 * size ** 3)
+            inverse = np.zeros_like(frames)
+            inverse[usable] = np.linalg.inv(frames[usable])
+            ok = usable[back.ravel()]
+            solve = rows[j][ok]
+            t[solve] = np.einsum("ki,kij->kj", (want - p_out[j, 3, :3])[ok],
+                                 inverse[back.ravel()][ok])
+            for k in distinct(owner[rows[j][~ok]]).tolist():
+                ctx.problem(f"the parent of joint {nodes[k].name!r} has a singular or"
+                            " non-finite matrix (a zero or huge scale) at some key; the"
+                            " joint's own translate is kept there", nodes[k],
+                            code="animation.singular-parent")
         local = np.zeros((len(rows), 4, 4))
         local[:, :3, :3] = lin[rows]
         local[:, 3, :3] = t[rows]
