@@ -62,6 +62,12 @@ def print_item(item: Item, err: Any, quiet: bool, batch: bool, debug_hint: str) 
         for u in roots:
             err.print(e(f"    {u.path}  x{u.count}  (first {report.input}:{u.first_line})"),
                       highlight=False, soft_wrap=True)
+    lost = list(report.unconvertible.values())
+    if lost and not batch:
+        err.print(f"  {len(lost)} keyword path(s) read but not held by Maya:")
+        for c in lost:
+            err.print(e(f"    {c.path}  x{c.count}  ({c.code}: {c.reason})"), highlight=False,
+                      soft_wrap=True)
 
 
 def counts(batch: Batch) -> dict[str, int]:
@@ -84,6 +90,22 @@ def unhandled(batch: Batch) -> list[dict[str, Any]]:
             entry = agg.setdefault(u.path, {"path": u.path, "count": 0, "files": 0,
                                             "first": f"{item.report.input}:{u.first_line}"})
             entry["count"] += u.count
+            entry["files"] += 1
+    return sorted(agg.values(), key=lambda d: (-d["files"], d["path"]))
+
+
+def unconvertible(batch: Batch) -> list[dict[str, Any]]:
+    """The keyword paths of the whole batch that a plugin read but Maya cannot hold:
+    path, total count, files, first ``file:line``, code and reason."""
+    agg: dict[str, dict[str, Any]] = {}
+    for item in batch.items:
+        if item.report is None:
+            continue
+        for c in item.report.unconvertible.values():
+            entry = agg.setdefault(c.path, {"path": c.path, "count": 0, "files": 0,
+                                            "first": f"{item.report.input}:{c.first_line}",
+                                            "code": c.code, "reason": c.reason})
+            entry["count"] += c.count
             entry["files"] += 1
     return sorted(agg.values(), key=lambda d: (-d["files"], d["path"]))
 
@@ -111,6 +133,12 @@ def print_summary(batch: Batch, err: Any) -> None:
         for u in agg:
             err.print(_escape(f"  {u['path']}  x{u['count']} in {u['files']} file(s)  "
                               f"(first {u['first']})"), highlight=False, soft_wrap=True)
+    lost = unconvertible(batch)
+    if lost:
+        err.print(f"{len(lost)} keyword path(s) read but not held by Maya:")
+        for c in lost:
+            err.print(_escape(f"  {c['path']}  x{c['count']} in {c['files']} file(s)  "
+                              f"({c['code']}: {c['reason']})"), highlight=False, soft_wrap=True)
     if batch.stopped:
         err.print(f"stopped by {signal.Signals(batch.stopped).name}: "
                   f"{c['cancelled']} file(s) not converted")
@@ -133,7 +161,8 @@ def document(batch: Batch, code: int) -> dict[str, Any]:
             "dry_run": batch.dry_run,
             "stopped": signal.Signals(batch.stopped).name if batch.stopped else None,
             "summary": {**counts(batch), "seconds": round(batch.seconds, 4)},
-            "files": [i.to_dict() for i in batch.items], "unhandled": unhandled(batch)}
+            "files": [i.to_dict() for i in batch.items], "unhandled": unhandled(batch),
+            "unconvertible": unconvertible(batch)}
 
 
 def error_document(command: str | None, code: int, message: str) -> dict[str, Any]:

@@ -122,6 +122,16 @@ class ConvertContext:
         middle = f"/{within.strip('/')}" if within else ""
         self.report.note_unhandled(f"{self.keyword_path}{middle}/{child.keyword}", child.line)
 
+    def unconvertible(self, child: Block, reason: str, *, code: str, within: str = "") -> None:
+        """Report ``child``, a block the current handler read, as having no Maya
+        equivalent: it is listed apart from the unhandled keywords, under the same path
+        rule as :meth:`unhandled`, with ``reason`` (what Maya lacks) and ``code`` (stable,
+        documented in docs/problems.md). Unlike :meth:`problem` it never fails
+        ``--strict``: nothing was repaired, the value is known and shown as lost."""
+        middle = f"/{within.strip('/')}" if within else ""
+        self.report.note_unconvertible(f"{self.keyword_path}{middle}/{child.keyword}",
+                                       child.line, code, reason)
+
     # -- bulk lists --------------------------------------------------------------------
     def parse(self, block: Block, parse: Callable[..., T], *args: Any) -> T:
         """``parse(block, *args, ctx.problem)``: a bulk list's parse

@@ -161,8 +161,15 @@ def write_pending_attrs(ctx: ConvertContext, writer: MaWriter) -> None:
                 continue
             block = writer.node(name)
             for p in pending:
-                if len(p.values) == 1 and isinstance(p.values[0], str):
-                    block.set_string(p.attr, p.values[0])
+                text = len(p.values) == 1 and isinstance(p.values[0], str)
+                if p.declare:
+                    short = p.attr.lstrip(".")
+                    if text:
+                        block.add_string_attr(p.declare, short)
+                    else:
+                        block.add_attr(p.declare, short, "double")
+                if text:
+                    block.set_string(p.attr, p.values[0])  # type: ignore[arg-type]
                 else:
                     block.set(p.attr, *p.values, type=p.type)  # type: ignore[arg-type]
 

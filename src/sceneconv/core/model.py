@@ -107,6 +107,9 @@ class PendingAttr:
     attr: str
     values: tuple[AttrValue, ...]
     type: str | None = None
+    #: The long name of a dynamic attribute to add (``addAttr``) before setting it, or
+    #: None for an attribute the node type has.
+    declare: str | None = None
 
 
 @dataclass(slots=True, eq=False)
@@ -159,17 +162,21 @@ class Node:
         """Column of the node's block (1): with :attr:`line`, a node locates a problem."""
         return 1
 
-    def set_attr(self, attr: str, *values: AttrValue, type: str | None = None) -> None:
+    def set_attr(self, attr: str, *values: AttrValue, type: str | None = None,
+                 declare: str | None = None) -> None:
         """Set ``attr`` (``".v"``) on this node's Maya transform, from a handler or hook:
-        no need to wait for the plugin that writes the transform."""
-        self.attrs.append(PendingAttr(attr, values, type))
+        no need to wait for the plugin that writes the transform. ``declare``: the long
+        name of a dynamic attribute to add first (short name: ``attr`` without its dot)."""
+        self.attrs.append(PendingAttr(attr, values, type, declare))
 
-    def set_shape_attr(self, attr: str, *values: AttrValue, type: str | None = None) -> None:
+    def set_shape_attr(self, attr: str, *values: AttrValue, type: str | None = None,
+                       declare: str | None = None) -> None:
         """Set ``attr`` (``".csh"``, ``".col"``) on this node's Maya shape (its mesh,
         camera, light or curve shape), whichever plugin writes it and whenever: the value
         follows the shape where a plugin moves it (a Biped part's mesh goes to a child
-        node). A shape that is never written gets the problem ``output.no-such-node``."""
-        self.shape_attrs.append(PendingAttr(attr, values, type))
+        node). A shape that is never written gets the problem ``output.no-such-node``.
+        ``declare``: as for :meth:`set_attr`."""
+        self.shape_attrs.append(PendingAttr(attr, values, type, declare))
 
     def local_max(self) -> np.ndarray:
         """Parent-relative Max matrix: world @ parent_world^-1 (row vectors)."""

@@ -85,6 +85,20 @@ class Unhandled:
 
 
 @dataclass(slots=True)
+class Unconvertible:
+    """A keyword path a plugin read but Maya cannot hold: how often, where first, why.
+
+    Not a problem (nothing was repaired and ``--strict`` does not fail on it): what the
+    user loses in Maya, with the reason, apart from what no plugin read."""
+
+    path: str  # keyword path, e.g. "MATERIAL_LIST/MATERIAL/MATERIAL_SOFTEN"
+    count: int
+    first_line: int
+    code: str  # stable, documented in docs/problems.md (e.g. "material.soften")
+    reason: str  # why Maya cannot hold it (the first one given for the path)
+
+
+@dataclass(slots=True)
 class ConversionReport:
     """What one conversion did: output, problems, unhandled keywords, counts, time."""
 
@@ -93,6 +107,8 @@ class ConversionReport:
     ok: bool = False
     problems: list[Problem] = field(default_factory=list)
     unhandled: dict[str, Unhandled] = field(default_factory=dict)
+    #: Keyword paths a plugin read that have no Maya equivalent (``ctx.unconvertible``).
+    unconvertible: dict[str, Unconvertible] = field(default_factory=dict)
     stats: dict[str, int] = field(default_factory=dict)
     plugins: list[str] = field(default_factory=list)
     error: Problem | None = None
@@ -105,6 +121,13 @@ class ConversionReport:
         entry = self.unhandled.get(path)
         if entry is None:
             self.unhandled[path] = Unhandled(path, 1, line)
+        else:
+            entry.count += 1
+
+    def note_unconvertible(self, path: str, line: int, code: str, reason: str) -> None:
+        entry = self.unconvertible.get(path)
+        if entry is None:
+            self.unconvertible[path] = Unconvertible(path, 1, line, code, reason)
         else:
             entry.count += 1
 
@@ -123,6 +146,11 @@ class ConversionReport:
             "unhandled": [
                 {"path": u.path, "count": u.count, "first": f"{self.input}:{u.first_line}"}
                 for u in self.unhandled.values()
+            ],
+            "unconvertible": [
+                {"path": u.path, "count": u.count, "first": f"{self.input}:{u.first_line}",
+                 "code": u.code, "reason": u.reason}
+                for u in self.unconvertible.values()
             ],
             "stats": dict(sorted(self.stats.items())),
             "plugins": self.plugins,
