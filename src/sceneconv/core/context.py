@@ -123,14 +123,19 @@ class ConvertContext:
         self.report.note_unhandled(f"{self.keyword_path}{middle}/{child.keyword}", child.line)
 
     def unconvertible(self, child: Block, reason: str, *, code: str, within: str = "") -> None:
-        """Report ``child``, a block the current handler read, as having no Maya
+        """Report ``child``, the current handler's block or one it read, as having no Maya
         equivalent: it is listed apart from the unhandled keywords, under the same path
         rule as :meth:`unhandled`, with ``reason`` (what Maya lacks) and ``code`` (stable,
         documented in docs/problems.md). Unlike :meth:`problem` it never fails
-        ``--strict``: nothing was repaired, the value is known and shown as lost."""
-        middle = f"/{within.strip('/')}" if within else ""
-        self.report.note_unconvertible(f"{self.keyword_path}{middle}/{child.keyword}",
-                                       child.line, code, reason)
+        ``--strict``: nothing was repaired, the value is known and shown as lost.
+        Outside the event loop (``sceneconv_scene_built``, where a decision may need the
+        whole file) ``within`` is the full path of ``child``'s parent (``"SCENE"``)."""
+        if child is self.block:  # the handler's own block (a claimed leaf keyword)
+            path = self.keyword_path
+        else:
+            parts = (self.keyword_path, within.strip("/"), child.keyword)
+            path = "/".join(p for p in parts if p)
+        self.report.note_unconvertible(path, child.line, code, reason)
 
     # -- bulk lists --------------------------------------------------------------------
     def parse(self, block: Block, parse: Callable[..., T], *args: Any) -> T:

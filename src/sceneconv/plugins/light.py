@@ -13,13 +13,22 @@ Facts this relies on (docs/format-notes.md ASE §9, MA §1.3 and §3.4):
   So ``coneAngle = falloff`` and ``penumbraAngle = -(falloff - hotspot) / 2``, dropoff 0:
   both cones match Max's, and the cone Maya draws is Max's falloff cone.
   For Directional lights hotspot/falloff are beam sizes in scene units, which Maya's
-  directionalLight has no attribute for: they are reported as unhandled.
+  directionalLight has no attribute for: they are reported unconvertible (unless the
+  light overshoots, as Maya's always does).
 * ``LIGHT_SHADOWS``: Off -> no shadows, Mapped -> depth-map shadows (``.dms``),
   Raytraced -> ray-traced shadows (``.urs``). ``LIGHT_USELIGHT 0`` (light switched off) ->
   hidden light shape (a hidden Maya light does not illuminate).
 * ``LIGHT_ATTNSTART/END`` (Max far attenuation: full light up to start, none beyond end)
   has no Maya counterpart (Maya's decay has no range); the light keeps no decay, the range
   is kept on the shape as ``farAttenuationStart/End`` and a warning says so.
+* Shadow and cone details (docs/plugins/light-camera.md, "Keywords Maya holds or cannot"):
+  ``LIGHT_MAPSIZE`` (pixels) -> ``dmapResolution`` (Maya's default 512 = Max's);
+  ``LIGHT_MAPBIAS`` with ``LIGHT_ABSMAPBIAS 1`` (scene units) -> ``dmapBias``; a relative
+  bias, ``LIGHT_MAPRANGE`` (sample range), ``LIGHT_RAYBIAS`` and ``LIGHT_USEGLOBAL 1`` have
+  no Maya counterpart and are reported unconvertible, each only when the light's
+  shadow kind uses it. ``LIGHT_TDIST`` -> ``centerOfIllumination``. ``LIGHT_OVERSHOOT``:
+  Maya's directional light always overshoots, its spot never does; ``LIGHT_ASPECT`` only
+  shapes a rectangular spot. Only what differs from Maya's default is written.
 * ``LIGHT_ANIMATION`` snapshots -> linear animation curves on ``.cr .cg .cb``, ``.in``,
   ``.ca`` and ``.pa``, keyed at ``TIMEVALUE / ticks-per-frame``.
 * Registration, as Maya writes it: shape ``.ltd`` -> ``:lightList1.l``, transform ``.iog``
@@ -36,15 +45,25 @@ from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Scene,
-                              Snapshots, aim_drives_rotation, emit_aim, emit_linear_curve,
-                              hookimpl, varies)
+from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
+                              Node, NodeBlock, Scene, Snapshots, aim_drives_rotation, emit_aim,
+                              emit_linear_curve, hookimpl, in_animation, varies)
 
 MAYA_TYPES = {"Omni": "pointLight", "Target": "spotLight", "Free": "spotLight",
               "Directional": "directionalLight"}
 SHADOWS = ("Off", "Mapped", "Raytraced")
 SETTINGS_KEYWORDS = ("TIMEVALUE", "LIGHT_COLOR", "LIGHT_INTENS", "LIGHT_HOTSPOT", "LIGHT_FALLOFF",
                      "LIGHT_ATTNSTART", "LIGHT_ATTNEND")
+#: Read from the static snapshot only (Maya does not animate them here; inside
+#: ``*LIGHT_ANIMATION`` they stay in the unhandled report).
+STATIC_KEYWORDS = ("LIGHT_ASPECT", "LIGHT_TDIST", "LIGHT_MAPBIAS", "LIGHT_MAPRANGE",
+                   "LIGHT_MAPSIZE", "LIGHT_RAYBIAS")
+#: Flags of the LIGHTOBJECT block read by :func:`_emit_details`.
+FLAG_KEYWORDS = ("LIGHT_USEGLOBAL", "LIGHT_ABSMAPBIAS", "LIGHT_OVERSHOOT")
+#: Maya's dmapResolution default (= Max's shadow map size default).
+MAP_SIZE = 512
+#: Maya's centerOfIllumination default.
+COI = 5.0
 #: Maya's spotLight cone angle range (degrees).
 _CONE = (0.006, 179.994)
 
@@ -69,9 +88,13 @@ class LightState:
     ase_type: str = ""  # LIGHT_TYPE as written
     shadows: str = "Off"  # one of SHADOWS
     on: bool = True  # LIGHT_USELIGHT
+    rect: bool = False  # LIGHT_SPOTSHAPE Rect
     snapshots: Snapshots[LightSettings] = field(default_factory=Snapshots)
     maya_type: str = ""  # settled in sceneconv_scene_built
     aim_constraint: str | None = None  # the aimConstraint written, if any
+    #: Blocks read for :func:`_emit_details`: the LIGHTOBJECT flags and the static
+    #: snapshot's STATIC_KEYWORDS (and its hotspot/falloff), by keyword.
+    details: dict[str, Block] = field(default_factory=dict)
 
 
 def spot_cone(hotspot: float, falloff: float) -> tuple[float, float]:
@@ -84,8 +107,10 @@ def spot_cone(hotspot: float, falloff: float) -> tuple[float, float]:
 @hookimpl
 def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register("LIGHTOBJECT", _light, consumes=("LIGHT_TYPE", "LIGHT_SHADOWS", "LIGHT_USELIGHT",
-                                              "LIGHT_SPOTSHAPE"), after="hierarchy")
-    register("LIGHTOBJECT/LIGHT_SETTINGS", _settings, consumes=SETTINGS_KEYWORDS)
+                                              "LIGHT_SPOTSHAPE", *FLAG_KEYWORDS),
+             after="hierarchy")
+    register("LIGHTOBJECT/LIGHT_SETTINGS", _settings,
+             consumes=SETTINGS_KEYWORDS + STATIC_KEYWORDS)
     register("LIGHTOBJECT/LIGHT_ANIMATION", _animation)
     register("LIGHTOBJECT/LIGHT_ANIMATION/LIGHT_SETTINGS", _settings, consumes=SETTINGS_KEYWORDS)
 
@@ -106,9 +131,14 @@ def _light(block: Block, ctx: ConvertContext) -> None:
     use = block.get_text("LIGHT_USELIGHT", "1")
     state.on = (use or "1").strip() != "0"
     shape = (block.get_text("LIGHT_SPOTSHAPE", "Circle") or "Circle").strip()
+    state.rect = shape == "Rect"
     if shape == "Rect" and kind in ("Target", "Free"):
         ctx.problem(f"light {node.name!r}: Maya spot lights are round; the rectangular"
                        " spot becomes a circular one", block, code="light.rectangular-spot")
+    for kw in FLAG_KEYWORDS:
+        c = block.child(kw)
+        if c is not None:
+            state.details[kw] = c
     node.shape_type = "light"  # the Maya type is settled once the settings are read
     if node.target is not None:
         node.target.shape_type = "locator"
@@ -148,12 +178,11 @@ def _settings(block: Block, ctx: ConvertContext) -> None:
                 atten_start=_number(block, "LIGHT_ATTNSTART", node, ctx, 0.0),
                 atten_end=_number(block, "LIGHT_ATTNEND", node, ctx, 0.0))
     state = node.state(LightState)
-    if state.ase_type == "Directional":
-        # Beam sizes in scene units: Maya's directional light has nowhere to keep them.
-        for kw in ("LIGHT_HOTSPOT", "LIGHT_FALLOFF"):
+    if not in_animation(ctx):
+        for kw in (*STATIC_KEYWORDS, "LIGHT_HOTSPOT", "LIGHT_FALLOFF"):
             c = block.child(kw)
             if c is not None:
-                ctx.unhandled(c)
+                state.details.setdefault(kw, c)  # (a second static snapshot is ignored)
     state.snapshots.add(s, block, ctx)
 
 
@@ -244,6 +273,7 @@ def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
         ctx.problem(f"light {node.name!r}: Max's far attenuation ({s.atten_start:g} to"
                     f" {s.atten_end:g}) has no Maya equivalent; the light has no decay, the range"
                     " is kept in farAttenuationStart/End", node, code="light.far-attenuation")
+    _emit_details(node, maya, shape, ctx)
     _emit_keys(node, maya, writer, ctx)
     writer.connect(f"{node.shape_name}.ltd", ":lightList1.l", next_available=True)
     writer.connect(f"{node.maya_name}.iog", ":defaultLightSet.dsm", next_available=True)
@@ -253,6 +283,81 @@ def _emit_light(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
         state.aim_constraint = constraint
         emit_aim(node, constraint, writer, ctx)
     ctx.report.count("lights_written")
+
+
+def _flag(state: LightState, kw: str) -> bool:
+    b = state.details.get(kw)
+    return b is not None and b.text().strip() not in ("", "0")
+
+
+def _emit_details(node: Node, maya: str, shape: NodeBlock, ctx: ConvertContext) -> None:
+    """The shadow-map, overshoot, aspect and target-distance keywords: what Maya holds is
+    written (when not Maya's default), what it cannot is reported unconvertible, only
+    where the light's kind and shadow mode give it an effect in Max."""
+    state = node.state(LightState)
+    d = state.details
+
+    def lost(kw: str, reason: str, code: str) -> None:
+        block = d.get(kw)
+        if block is not None:
+            where = "LIGHTOBJECT" if kw in FLAG_KEYWORDS else "LIGHTOBJECT/LIGHT_SETTINGS"
+            ctx.unconvertible(block, reason, code=code, within=where)
+
+    def number(kw: str) -> float | None:
+        block = d.get(kw)
+        if block is None:
+            return None
+        try:
+            v = block.number()
+        except AseSyntaxError as exc:
+            ctx.problem(f"{exc.message}; ignored", block, code="light.bad-value")
+            return None
+        if not math.isfinite(v):
+            ctx.problem(f"*{kw} {v} of light {node.name!r} ignored", block, code="light.bad-value")
+            return None
+        return v
+
+    shadow_maps = maya != "ambientLight"  # nonExtendedLightShapeNode: dmap attributes
+    size = number("LIGHT_MAPSIZE")
+    if shadow_maps and size is not None and size >= 1 and round(size) != MAP_SIZE:
+        shape.set(".dr", int(round(size)))
+    if state.shadows == "Mapped":
+        bias = number("LIGHT_MAPBIAS")
+        if not shadow_maps:
+            for kw in ("LIGHT_MAPSIZE", "LIGHT_MAPBIAS", "LIGHT_MAPRANGE"):
+                lost(kw, "Maya's ambientLight (what a zero-cone Free light becomes) has no"
+                     " depth-map shadows", "light.ambient-shadow-map")
+        elif _flag(state, "LIGHT_ABSMAPBIAS"):
+            if bias is not None and bias >= 0:
+                shape.set(".db", bias)  # both a depth offset in scene units
+        else:
+            lost("LIGHT_MAPBIAS", "Max's relative map bias scales with the scene's extent;"
+                 " Maya's dmapBias is an absolute depth offset", "light.relative-map-bias")
+        if shadow_maps:
+            lost("LIGHT_MAPRANGE", "Max's shadow-map sample range (edge softening by"
+                 " averaging) has no documented counterpart in Maya's dmapFilterSize",
+                 "light.map-range")
+    if state.shadows == "Raytraced":
+        lost("LIGHT_RAYBIAS", "Maya's ray-traced shadows take no bias per light",
+             "light.ray-bias")
+    if state.shadows != "Off" and _flag(state, "LIGHT_USEGLOBAL"):
+        lost("LIGHT_USEGLOBAL", "the light uses Max's global shadow settings, which the"
+             " file does not hold; the light's own values were converted",
+             "light.global-shadow-settings")
+    spot = maya == "spotLight"
+    if spot and _flag(state, "LIGHT_OVERSHOOT"):
+        lost("LIGHT_OVERSHOOT", "Max's overshoot lights beyond the cone; a Maya spot light"
+             " lights only inside its cone", "light.overshoot")
+    if maya == "directionalLight" and not _flag(state, "LIGHT_OVERSHOOT"):
+        for kw in ("LIGHT_HOTSPOT", "LIGHT_FALLOFF"):
+            lost(kw, "a Directional light's beam size (scene units, without overshoot): Maya's"
+                 " directional light is unbounded", "light.directional-beam")
+    if spot and state.rect:
+        lost("LIGHT_ASPECT", "the aspect of a rectangular spot: Maya's spot light is round",
+             "light.rectangular-aspect")
+    tdist = number("LIGHT_TDIST")
+    if tdist is not None and tdist > 0 and abs(tdist - COI) > 1e-9:
+        shape.set(".col", tdist)  # centerOfIllumination, the light's target distance
 
 
 def _emit_keys(node: Node, maya: str, writer: MaWriter, ctx: ConvertContext) -> None:
