@@ -50,6 +50,7 @@ import numpy as np
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, Position, Scene,
                              Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError, distinct)
 
+from . import extras
 from .parse import Material, TexMap, block_index, parse_material
 
 STATE = "material"
@@ -312,7 +313,9 @@ def _material_attrs(m: NodeBlock, kind: str, mat: Material) -> None:
         return
     base = mat.diffuse if mat.shading.strip().lower() == "metal" else mat.specular
     m.set(".sc", *(c * mat.shine_strength for c in base), type="float3")
-    m.set(".rfl", 0)
+    reflect = mat.maps.get("MAP_REFLECT")
+    # A Standard material reflects only through a map: its amount is Maya's reflectivity.
+    m.set(".rfl", reflect.amount if reflect is not None and reflect.find_bitmap() else 0)
     e = exponent(mat.shine)
     if kind == "phong":
         m.set(".cp", min(max(e, 2.0), 100.0))
@@ -320,15 +323,22 @@ def _material_attrs(m: NodeBlock, kind: str, mat: Material) -> None:
         m.set(".ec", min(max(math.sqrt(2.0 / (e + 2.0)), 0.0), 1.0))
 
 
-_TARGET = {"MAP_DIFFUSE": "c", "MAP_SPECULAR": "sc", "MAP_SELFILLUM": "ic"}
+_TARGET = {"MAP_DIFFUSE": "c", "MAP_SPECULAR": "sc", "MAP_SELFILLUM": "ic",
+           "MAP_REFLECT": "rc"}
 _SHORT = {"MAP_DIFFUSE": "diffuse", "MAP_SPECULAR": "specular", "MAP_SELFILLUM": "selfIllum",
-          "MAP_OPACITY": "opacity", "MAP_BUMP": "bump"}
+          "MAP_OPACITY": "opacity", "MAP_BUMP": "bump", "MAP_SHINE": "gloss",
+          "MAP_REFLECT": "reflect"}
+#: Blinn eccentricity at glossiness 0 and 1 (exponent 2^(10 g), ec = sqrt(2 / (e + 2))).
+_EC = (math.sqrt(2.0 / 3.0), math.sqrt(2.0 / 1026.0))
+#: Phong cosine power range (the plugin clamps to it).
+_CP = (2.0, 100.0)
 
 
 def _emit_maps(sh: Shader, mat: Material, kind: str, writer: MaWriter,
                ctx: ConvertContext) -> None:
     diffuse_file: tuple[str, str] | None = None  # (bitmap path, file node)
-    for slot in ("MAP_DIFFUSE", "MAP_SPECULAR", "MAP_SELFILLUM", "MAP_OPACITY", "MAP_BUMP"):
+    for slot in ("MAP_DIFFUSE", "MAP_SPECULAR", "MAP_SELFILLUM", "MAP_OPACITY", "MAP_BUMP",
+                 "MAP_SHINE", "MAP_REFLECT"):
         tm = mat.maps.get(slot)
         if tm is None:
             continue
@@ -346,7 +356,7 @@ def _emit_maps(sh: Shader, mat: Material, kind: str, writer: MaWriter,
         if bm.invert:
             ctx.problem(f"BITMAP_INVERT of {slot} in {mat.name!r} is not converted", Position(tm.line, 1),
                         code="material.invert-not-converted")
-        if slot in _TARGET and tm.amount < 0.999:
+        if slot in _TARGET and slot != "MAP_REFLECT" and tm.amount < 0.999:
             ctx.problem(f"{slot} of {mat.name!r} has MAP_AMOUNT {tm.amount:g}; Maya uses the map"
                         " at full strength", Position(tm.line, 1), code="material.map-amount")
         if slot == "MAP_OPACITY" and diffuse_file is not None and diffuse_file[0] == bm.bitmap:
@@ -361,6 +371,8 @@ def _emit_maps(sh: Shader, mat: Material, kind: str, writer: MaWriter,
                 diffuse_file = (bm.bitmap, f)
                 if mat.texture_tint is not None and mat.texture_tint != (1.0, 1.0, 1.0):
                     writer.node(f).set(".cg", *mat.texture_tint, type="float3")
+        elif slot == "MAP_SHINE":
+            _glossiness(f, sh.name, kind, mat, tm.amount, writer)
         elif slot == "MAP_OPACITY":
             writer.node(f).set(".ail", True)  # Max's default mono output: RGB intensity
             writer.connect(f"{f}.ot", f"{sh.name}.it")
@@ -378,6 +390,25 @@ def _emit_maps(sh: Shader, mat: Material, kind: str, writer: MaWriter,
                            next_available=True)
 
 
+def _glossiness(f: str, material: str, kind: str, mat: Material, amount: float,
+                writer: MaWriter) -> None:
+    """A glossiness map (its luminance g in 0..1) drives blinn ``ec`` / phong ``cp``
+    through the file's alpha gain and offset: the line through the plugin's glossiness
+    curve at g = 0 and g = 1, blended with the material's own value by MAP_AMOUNT (Max
+    mixes map and spinner so)."""
+    a = min(max(amount, 0.0), 1.0)
+    e = exponent(mat.shine)
+    if kind == "phong":
+        low, high, base, target = _CP[0], _CP[1], min(max(e, 2.0), 100.0), "cp"
+    else:
+        low, high, base, target = _EC[0], _EC[1], math.sqrt(2.0 / (e + 2.0)), "ec"
+    block = writer.node(f)
+    block.set(".ail", True)  # outAlpha = luminance (Max's mono output)
+    block.set(".ag", a * (high - low))
+    block.set(".ao", a * low + (1.0 - a) * base)
+    writer.connect(f"{f}.oa", f"{material}.{target}")
+
+
 def _emit_file(sh: Shader, tm: TexMap, what: str, colour: bool, writer: MaWriter,
                ctx: ConvertContext) -> str:
     path = texture_path(tm.bitmap or "", ctx, tm.line)
@@ -386,6 +417,12 @@ def _emit_file(sh: Shader, tm: TexMap, what: str, colour: bool, writer: MaWriter
     f.set_string(".cs", "sRGB" if colour else "Raw")
     if not colour:
         f.set(".ifr", True)  # keep "Raw" whatever the colour-management file rules say
+    if tm.filter_type is not None and tm.filter_type != extras.MAYA_FILTER_TYPE:
+        f.set(".ft", tm.filter_type)  # BITMAP_FILTER (Pyramidal -> 1 Mipmap...)
+    if tm.blur != 1.0:
+        f.set(".f", tm.blur)  # UVW_BLUR, 1:1
+    if tm.blur_offset != 0.0:
+        f.set(".fo", tm.blur_offset)  # UVW_BLUR_OFFSET, 1:1
     p = writer.create_node("place2dTexture", ctx.names.claim(f"{sh.name}_{what}Place2d"))
     if (tm.u_tiling, tm.v_tiling) != (1.0, 1.0):
         p.set(".re", tm.u_tiling, tm.v_tiling, type="float2")

@@ -18,20 +18,23 @@ from dataclasses import dataclass, field
 
 from sceneconv.plugin import AseSyntaxError, Block, ConvertContext, Position
 
+from . import extras
+
 MAP_SLOTS = ("MAP_AMBIENT", "MAP_DIFFUSE", "MAP_SPECULAR", "MAP_SHINE", "MAP_SHINESTRENGTH",
              "MAP_SELFILLUM", "MAP_OPACITY", "MAP_FILTERCOLOR", "MAP_BUMP", "MAP_REFLECT",
              "MAP_REFRACT")
 #: The slots the plugin converts; the others are reported as unhandled.
-CONVERTED_SLOTS = ("MAP_DIFFUSE", "MAP_SPECULAR", "MAP_SELFILLUM", "MAP_OPACITY", "MAP_BUMP")
+CONVERTED_SLOTS = ("MAP_DIFFUSE", "MAP_SPECULAR", "MAP_SELFILLUM", "MAP_OPACITY", "MAP_BUMP",
+                   "MAP_SHINE", "MAP_REFLECT")
 MATERIAL_KEYS = frozenset({
     "MATERIAL_NAME", "MATERIAL_CLASS", "MATERIAL_AMBIENT", "MATERIAL_DIFFUSE",
     "MATERIAL_SPECULAR", "MATERIAL_SHINE", "MATERIAL_SHINESTRENGTH", "MATERIAL_TRANSPARENCY",
     "MATERIAL_SHADING", "MATERIAL_SELFILLUM", "MATERIAL_TWOSIDED", "MATERIAL_FACEMAP",
-    "NUMSUBMTLS", "SUBMATERIAL"})
+    "NUMSUBMTLS", "SUBMATERIAL", *extras.MATERIAL_EXTRAS})
 MAP_KEYS = frozenset({
     "MAP_NAME", "MAP_CLASS", "MAP_SUBNO", "MAP_AMOUNT", "BITMAP", "MAP_TYPE", "UVW_U_OFFSET",
     "UVW_V_OFFSET", "UVW_U_TILING", "UVW_V_TILING", "UVW_ANGLE", "BITMAP_INVERT",
-    "MAP_GENERIC"})
+    "MAP_GENERIC", *extras.MAP_EXTRAS})
 
 
 @dataclass(slots=True)
@@ -52,6 +55,13 @@ class TexMap:
     generic: list[TexMap] = field(default_factory=list)
     line: int = 0
     bitmap_at: Position | None = None  # where the *BITMAP row is
+    #: Maya file filtering from BITMAP_FILTER / UVW_BLUR / UVW_BLUR_OFFSET
+    #: (:mod:`.extras`): filterType enum, filter, filterOffset.
+    filter_type: int | None = None
+    blur: float = 1.0
+    blur_offset: float = 0.0
+    projection: str = ""  # MAP_TYPE as written
+    block: Block | None = None  # the map's block, to report it
 
     def find_bitmap(self) -> TexMap | None:
         """This map if it is a bitmap, else the first bitmap among its sub-texmaps."""
@@ -85,6 +95,8 @@ class Material:
     num_subs: int | None = None
     subs: dict[int, Material] = field(default_factory=dict)
     line: int = 0
+    #: Max keywords with no Maya equivalent: blocks kept to be reported (:mod:`.extras`).
+    extra_blocks: dict[str, Block] = field(default_factory=dict)
     #: AC3D: the colour that tints the object's texture (the face material's diffuse),
     #: written as the diffuse file's colour gain.
     texture_tint: tuple[float, float, float] | None = None
@@ -130,7 +142,9 @@ def parse_material(block: Block, path: str, within: str, ctx: ConvertContext) ->
         if kw not in MATERIAL_KEYS:
             ctx.unhandled(child, within)
             continue
-        if kw == "MATERIAL_NAME":
+        if kw in extras.MATERIAL_EXTRAS:
+            mat.extra_blocks[kw] = child
+        elif kw == "MATERIAL_NAME":
             mat.name = child.text()
         elif kw == "MATERIAL_CLASS":
             mat.cls = child.text()
@@ -174,6 +188,7 @@ def parse_material(block: Block, path: str, within: str, ctx: ConvertContext) ->
                                "first is kept", child, code="material.duplicate-submaterial")
                 continue
             mat.subs[j] = parse_material(child, f"{path}/{j}", f"{within}/SUBMATERIAL", ctx)
+    extras.report_material(mat, within, ctx)
     _name_bare_extensions(mat, ctx)
     if mat.num_subs is not None and mat.subs and max(mat.subs) >= mat.num_subs:
         ctx.problem(f"material {mat.name!r} declares NUMSUBMTLS {mat.num_subs} but "
@@ -184,13 +199,15 @@ def parse_material(block: Block, path: str, within: str, ctx: ConvertContext) ->
 
 
 def parse_map(block: Block, slot: str, within: str, ctx: ConvertContext) -> TexMap:
-    tm = TexMap(slot=slot, line=block.line)
+    tm = TexMap(slot=slot, line=block.line, block=block)
     for child in block.children or ():
         kw = child.keyword
         if kw not in MAP_KEYS:
             ctx.unhandled(child, within)
             continue
-        if kw == "MAP_NAME":
+        if kw in extras.MAP_EXTRAS:
+            extras.read_map_keyword(tm, child, within, ctx)
+        elif kw == "MAP_NAME":
             tm.name = child.text()
         elif kw == "MAP_CLASS":
             tm.cls = child.text()
@@ -205,9 +222,11 @@ def parse_map(block: Block, slot: str, within: str, ctx: ConvertContext) -> TexM
         elif kw == "MAP_SUBNO":
             pass  # the slot number is implied by the keyword
         elif kw == "MAP_TYPE":
+            tm.projection = child.text().strip()
             # "Explicit" and (in exporter files) "Screen" mean the mesh's own UVs; the
             # procedural projections have no file-texture equivalent: say so, don't drop it.
-            if child.text().strip().lower() not in ("explicit", "screen"):
+            # (a reflection map's projection is judged with its material: extras.py)
+            if slot != "MAP_REFLECT" and child.text().strip().lower() not in ("explicit", "screen"):
                 ctx.problem(f"map {tm.name or slot!r}: {child.text().strip()} "
                                "projection not converted; the texture uses the mesh's UVs", child,
                                code="material.projection-not-converted")
