@@ -19,7 +19,8 @@ CHANNEL_GAP = DATA / "materials" / "channel_gap.ase"  # one uv.duplicate-channel
 
 def _calls() -> list[tuple[str, int, str | None]]:
     """(file, line, code) of every problem reported in the source: ``ctx.problem(...)``,
-    a sink called ``problem``/``_problem``, and ``coded(message, code)``."""
+    a sink called ``problem``/``_problem``, ``coded(message, code)``, and every
+    ``ctx.unconvertible(..., code=...)`` (its own table in problems.md)."""
     found = []
     for f in sorted(SRC.rglob("*.py")):
         if f.parent.name == "maya":  # sceneconv check's findings in a .ma, not ASE problems
@@ -31,6 +32,13 @@ def _calls() -> list[tuple[str, int, str | None]]:
             name = n.func.attr if isinstance(n.func, ast.Attribute) else getattr(n.func, "id", "")
             if name == "coded":
                 found.append((f.name, n.lineno, ast.literal_eval(n.args[1])))
+            elif name == "unconvertible":  # ctx.unconvertible(child, reason, code=...)
+                kw = {k.arg: k.value for k in n.keywords}
+                code = kw["code"].value if isinstance(kw.get("code"), ast.Constant) else None
+                if code is not None:  # (else a helper's relay: its calls are below)
+                    found.append((f.name, n.lineno, code))
+            elif name == "lost" and len(n.args) == 3 and isinstance(n.args[2], ast.Constant):
+                found.append((f.name, n.lineno, n.args[2].value))  # lost(kw, reason, code)
             elif name in ("problem", "_problem") and n.args:
                 kw = {k.arg: k.value for k in n.keywords}
                 first = n.args[0]
