@@ -50,7 +50,10 @@ class ShadowsPlugin:
 
 
 def _convert(src: Path, tmp_path: Path, *disabled: str):  # type: ignore[no-untyped-def]
-    pm = make_plugin_manager(plugins=[("shadows", ShadowsPlugin())], disable=list(disabled))
+    # The built-in objectprops and environment plugins write the same attributes: off, so
+    # that what is checked is the probe's own writes through the API.
+    pm = make_plugin_manager(plugins=[("shadows", ShadowsPlugin())],
+                             disable=["objectprops", "environment", *disabled])
     out = tmp_path / "out.ma"
     report = convert_file(src, out, pm)
     return report, parse_file(out)
@@ -125,8 +128,8 @@ def test_a_transform_attribute_set_in_a_handler_lands_on_the_transform(tmp_path:
 
 
 def test_the_scene_info_holds_the_file_s_background_and_ambient_colours() -> None:
-    """docs/hooks.md promises them; they stay in the unhandled report (no plugin writes
-    them to Maya yet)."""
+    """docs/hooks.md promises them; the environment plugin claims and writes them (the
+    scene plugin only reads them)."""
     from sceneconv.core.convert import read_scene
 
     src = corpus("assimp/models/ASE/anim2.ASE")
@@ -140,4 +143,4 @@ def test_the_scene_info_holds_the_file_s_background_and_ambient_colours() -> Non
     ctx = read_scene(src)
     assert ctx.scene.info.background == rgb("SCENE_BACKGROUND_STATIC")
     assert ctx.scene.info.ambient == rgb("SCENE_AMBIENT_STATIC")
-    assert "SCENE/SCENE_BACKGROUND_STATIC" in ctx.report.unhandled
+    assert "SCENE/SCENE_BACKGROUND_STATIC" not in ctx.report.unhandled
