@@ -41,9 +41,10 @@ def test_corpus_cameras(file, tmp_path):
     for body in cams:
         _check_camera(ma, body)
         name = name_of(body)
-        # NEAR/FAR are environment ranges, not clip planes: reported, not written.
+        # NEAR/FAR are environment ranges, not clip planes: reported unconvertible.
         assert ma.node(name + "Shape").get("ncp") is None
-        assert "CAMERAOBJECT/CAMERA_SETTINGS/CAMERA_NEAR" in report.unhandled
+        assert (report.unconvertible["CAMERAOBJECT/CAMERA_SETTINGS/CAMERA_NEAR"].code
+                == "environment.camera-range")
         target = ma.node(name + "_Target")
         assert np.allclose(world_matrix(ma, target)[3, :3],
                            max_view(node_tms(body)[name + ".Target"])[0], atol=1e-3)

@@ -25,7 +25,9 @@ DATA = Path(__file__).parent / "data"
 PLUGINS = DATA / "plugins"
 FOLDER = PLUGINS / "folder"
 GOLDEN = DATA / "golden"
-MIRROR = GOLDEN / "hierarchy_mirror.ase"  # *PROP_MOTIONBLUR on line 46, no built-in claims it
+MIRROR = GOLDEN / "hierarchy_mirror.ase"  # *PROP_MOTIONBLUR on line 46
+#: The built-in that claims PROP_MOTIONBLUR, off where a test needs the keyword unclaimed.
+NO_PROPS = ("--disable", "objectprops")
 FIXTURE_MODULES = ("sceneconv_test_fileinfo", "sceneconv_test_broken", "sceneconv_test_crash")
 
 
@@ -144,9 +146,9 @@ def test_jobs_2_workers_load_p_plugins(on_path, tmp_path):
 # -- --plugins-dir DIR ------------------------------------------------------------------
 def test_plugins_dir_file_claims_a_keyword_and_writes_a_node(tmp_path, capsys):
     out = tmp_path / "o.ma"
-    assert main(["convert", str(MIRROR), "-o", str(out), "--json"]) == 0
+    assert main(["convert", str(MIRROR), "-o", str(out), "--json", *NO_PROPS]) == 0
     assert "GEOMOBJECT/PROP_MOTIONBLUR" in _unhandled(json.loads(capsys.readouterr().out))
-    assert main(["convert", str(MIRROR), "-o", str(out), "--json",
+    assert main(["convert", str(MIRROR), "-o", str(out), "--json", *NO_PROPS,
                  "--plugins-dir", str(FOLDER)]) == 0
     doc = json.loads(capsys.readouterr().out)
     assert "GEOMOBJECT/PROP_MOTIONBLUR" not in _unhandled(doc)
@@ -192,7 +194,7 @@ def test_plugins_and_info_list_local_plugins_with_their_source(on_path, capsys):
 def test_disable_blocks_a_plugins_dir_plugin(tmp_path, capsys):
     out = tmp_path / "o.ma"
     assert main(["convert", str(MIRROR), "-o", str(out), "--json",
-                 "--plugins-dir", str(FOLDER), "--disable", "motionblur"]) == 0
+                 "--plugins-dir", str(FOLDER), "--disable", "motionblur", *NO_PROPS]) == 0
     assert "GEOMOBJECT/PROP_MOTIONBLUR" in _unhandled(json.loads(capsys.readouterr().out))
     assert "motionblurLines" not in parse_file(out).file_info
 

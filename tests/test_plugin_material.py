@@ -168,7 +168,8 @@ def test_fixture_face_materials(tmp_path):
     assert ma.node(input_node(ma, "Glass.it")).get("ftn") == "//server/share/glass_mask.png"
     assert ma.node(input_node(ma, "Glass.sc")).get("ftn") == "spec.png"
     assert ma.node(input_node(ma, "Glass.ic")).get("ftn") == "glow.png"
-    assert "MATERIAL_LIST/MATERIAL/SUBMATERIAL/MAP_REFLECT" in report.unhandled  # not converted
+    # the reflection bitmap (explicit UVs) feeds reflectedColor, its amount is reflectivity
+    assert ma.node(input_node(ma, "Glass.rc")).get("ftn") == "env.png"
     # two-sided transparent material: transparency as Maya's colour, mesh stays double-sided
     veil = ma.node(surface_shader(ma, face_shading(ma, shape_of(ma, "Curtain")[1], 2)[0]))
     assert veil.get("it") == pytest.approx((0.6, 0.6, 0.6))
@@ -193,7 +194,7 @@ def test_missing_textures_reported_not_fatal_and_texture_root(tmp_path):
     src = DATA / "face_materials.ase"
     ma, report = convert(src, tmp_path, strict=True)  # missing files never fail, even strict
     missing = [p.message for p in report.problems if "texture file not found" in p.message]
-    assert len(missing) == 5
+    assert len(missing) == 6  # (the reflection map's env.png included)
     root = tmp_path / "tex"
     root.mkdir()
     (root / "bricks.tga").write_bytes(b"")
@@ -201,7 +202,7 @@ def test_missing_textures_reported_not_fatal_and_texture_root(tmp_path):
     f = ma.node(input_node(ma, "Bricks.c"))
     assert f.get("ftn") == f"{root.as_posix()}/bricks.tga"
     assert not any("bricks.tga" in p.message for p in report.problems)
-    assert sum("texture file not found" in p.message for p in report.problems) == 4
+    assert sum("texture file not found" in p.message for p in report.problems) == 5
 
 
 def test_material_plugin_disabled_meshes_stay_shaded(tmp_path):
