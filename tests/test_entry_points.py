@@ -117,8 +117,8 @@ def test_a_plugin_given_once_writes_its_attributes_once(shadows, tmp_path, capsy
     flags = MIRROR.read_text().count("*PROP_CASTSHADOW")
     assert flags >= 1
     assert main(["convert", str(MIRROR), "-o", str(out), "-q"]) == 0
-    assert out.read_text().count('setAttr ".csh"') == flags  # one line per object
+    assert out.read_text().count('setAttr ".mcsh"') == flags  # one line per object
     # disabled as installed, it may come from the folder instead: still once
     assert main(["convert", str(MIRROR), "-o", str(out), "-q", "--disable", "shadows",
                  "--plugins-dir", str(shadows)]) == 0
-    assert out.read_text().count('setAttr ".csh"') == flags
+    assert out.read_text().count('setAttr ".mcsh"') == flags

@@ -1,8 +1,9 @@
 """The example plugins of docs/writing-plugins.md, run as a user would run them: loaded
 from their files, on real scenes, and their results read back from the .ma.
 
-* ``sceneconv-shadows`` sets shape attributes from a handler (``node.set_shape_attr``),
-  Biped parts (whose meshes the skeleton plugin moves to ``<name>_geo`` children) included.
+* ``sceneconv-shadows`` sets shape attributes from a handler (``node.set_shape_attr``,
+  declaring them), Biped parts (whose meshes the skeleton plugin moves to ``<name>_geo``
+  children) included.
 * ``sceneconv-arealights`` is a third-party light plugin: Max lights as Maya area lights,
   a target light aimed with the public ``emit_aim``, as the built-in light plugin aims.
 """
@@ -42,9 +43,10 @@ def test_the_shadows_example_sets_every_mesh_shape_biped_parts_included(tmp_path
     report = convert_file(src, tmp_path / "out.ma", pm)
     ma = parse_file(tmp_path / "out.ma")
     text = src.read_text()
-    wanted = [int(v) == 1 for v in re.findall(r"\*PROP_MOTIONBLUR\s+(\d+)", text)]
+    wanted = [int(v) for v in re.findall(r"\*PROP_MOTIONBLUR\s+(\d+)", text)]
     shapes = [n for n in ma.nodes_of_type("mesh") if not n.get("io", False)]
-    assert len(shapes) == len(wanted) and [n.get("mb") for n in shapes] == wanted
+    assert len(shapes) == len(wanted) and [n.get("mmb") for n in shapes] == wanted
+    assert all("maxMotionBlur" in str(n.added_attrs) for n in shapes)
     assert any(n.parent.endswith("_geo") for n in shapes)  # the Biped parts' moved meshes
     assert "GEOMOBJECT/PROP_MOTIONBLUR" not in report.unhandled
     assert maya_attrs.unknown_attributes(ma) == []
@@ -73,7 +75,8 @@ def test_the_area_light_example_converts_and_aims_the_sample_s_lights(tmp_path: 
 
     assert spot_constraint(tmp_path / "out.ma") == spot_constraint(builtin) != []
     # Lit as Maya lights are: in the light list and the default light set.
-    assert sum(dst == ":lightList1.l" for _, dst, _ in ma.connections) == 2
+    listed = {src.split(".")[0] for src, dst, _ in ma.connections if dst == ":lightList1.l"}
+    assert {n.name for n in lights} <= listed
     spot = next(n for n in lights if ma.node(n.parent).name == "Spot01")
     omni = next(n for n in lights if ma.node(n.parent).name == "Omni01")
     assert omni.get("in") == pytest.approx(_number_after(SAMPLE, "Omni01", "LIGHT_INTENS"))

@@ -80,7 +80,9 @@ def test_third_party_plugin_loads_and_runs(shadows, tmp_path):
     shapes = [n for n in ma.nodes_of_type("mesh") if n.parent == ma.node("Fin").key]
     assert len(shapes) == 1, shapes
     fin = shapes[0]
-    assert fin.get("csh") is True and fin.get("rcsh") is True  # on the mesh shape
+    assert fin.get("mcsh") == 1 and fin.get("mrsh") == 1  # on the mesh shape, as Max wrote them
+    declared = str(fin.added_attrs)  # declared with addAttr before use
+    assert "maxCastShadow" in declared and "maxReceiveShadow" in declared
     assert sorted(pm.infos["shadows"].claims) == ["GEOMOBJECT/PROP_CASTSHADOW",
                                                    "GEOMOBJECT/PROP_MOTIONBLUR",
                                                    "GEOMOBJECT/PROP_RECVSHADOW"]

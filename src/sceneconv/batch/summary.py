@@ -51,6 +51,11 @@ def print_item(item: Item, err: Console, quiet: bool, batch: bool, debug_hint: s
         err.line(f"  {len(report.unhandled)} keyword path(s) no plugin handled:")
         for u in roots:
             err.line(f"    {u.path}  x{u.count}  (first {report.input}:{u.first_line})")
+    lost = list(report.unconvertible.values())
+    if lost and not batch:
+        err.line(f"  {len(lost)} keyword path(s) read but not held by Maya:")
+        for c in lost:
+            err.line(f"    {c.path}  x{c.count}  ({c.code}: {c.reason})")
 
 
 def counts(batch: Batch) -> dict[str, int]:
@@ -77,6 +82,22 @@ def unhandled(batch: Batch) -> list[dict[str, Any]]:
     return sorted(agg.values(), key=lambda d: (-d["files"], d["path"]))
 
 
+def unconvertible(batch: Batch) -> list[dict[str, Any]]:
+    """The keyword paths of the whole batch that a plugin read but Maya cannot hold:
+    path, total count, files, first ``file:line``, code and reason."""
+    agg: dict[str, dict[str, Any]] = {}
+    for item in batch.items:
+        if item.report is None:
+            continue
+        for c in item.report.unconvertible.values():
+            entry = agg.setdefault(c.path, {"path": c.path, "count": 0, "files": 0,
+                                            "first": f"{item.report.input}:{c.first_line}",
+                                            "code": c.code, "reason": c.reason})
+            entry["count"] += c.count
+            entry["files"] += 1
+    return sorted(agg.values(), key=lambda d: (-d["files"], d["path"]))
+
+
 def print_summary(batch: Batch, err: Console) -> None:
     """The table after a batch of more than one file, then the unhandled keywords."""
     from rich.table import Table  # (rich: only for a batch's table, see sceneconv.console)
@@ -98,6 +119,12 @@ def print_summary(batch: Batch, err: Console) -> None:
         err.line(f"{len(agg)} keyword path(s) no plugin handled:")
         for u in agg:
             err.line(f"  {u['path']}  x{u['count']} in {u['files']} file(s)  (first {u['first']})")
+    lost = unconvertible(batch)
+    if lost:
+        err.line(f"{len(lost)} keyword path(s) read but not held by Maya:")
+        for c in lost:
+            err.line(f"  {c['path']}  x{c['count']} in {c['files']} file(s)"
+                     f"  ({c['code']}: {c['reason']})")
     if batch.stopped:
         err.line(f"stopped by {signal.Signals(batch.stopped).name}: "
                  f"{c['cancelled']} file(s) not converted")
@@ -118,4 +145,5 @@ def document(batch: Batch, code: int) -> dict[str, Any]:
             "dry_run": batch.dry_run,
             "stopped": signal.Signals(batch.stopped).name if batch.stopped else None,
             "summary": {**counts(batch), "seconds": round(batch.seconds, 4)},
-            "files": [i.to_dict() for i in batch.items], "unhandled": unhandled(batch)}
+            "files": [i.to_dict() for i in batch.items], "unhandled": unhandled(batch),
+            "unconvertible": unconvertible(batch)}
