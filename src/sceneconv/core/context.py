@@ -68,7 +68,6 @@ class ConvertContext:
     :ivar axes: the :class:`~sceneconv.core.axes.Axes` conversion (Max Z-up to Maya).
     :ivar names: the :class:`~sceneconv.core.mel.NameRegistry` every Maya node name is
         claimed from (``names.claim(wanted)`` returns a unique, safe name).
-    :ivar state: per-file scratch space for plugins, by plugin name.
     :ivar writer: the file's :class:`~sceneconv.core.writer.MaWriter` while it is read, or
         None when nothing will be written.
     """
@@ -80,7 +79,6 @@ class ConvertContext:
         self.scene = Scene()
         self.axes = Axes(options.up_axis)  # type: ignore[arg-type]
         self.names = NameRegistry()
-        self.state: dict[str, Any] = {}
         #: The writer of this file's .ma while it is read (handlers may write finished
         #: objects out early: see ``register(..., done=True)``); None when the file is
         #: only read (``sceneconv info``, :func:`~sceneconv.core.convert.read_scene`).

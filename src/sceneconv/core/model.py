@@ -212,7 +212,7 @@ class Scene:
         """The scene's instance of ``kind``, a plugin's own state class, made by ``kind()``
         on first use: what a plugin keeps about the whole file between its handlers and
         hooks (one scene per file, so conversions never share it), typed rather than
-        string keys in ``ctx.state`` or :attr:`extras`."""
+        string keys in :attr:`extras`."""
         found = self._states.get(kind)
         if found is None:
             found = self._states[kind] = kind()

@@ -25,7 +25,6 @@ from dataclasses import dataclass
 
 from sceneconv.plugin import Block, ConvertContext, HandlerRegistry, MaWriter, Scene, hookimpl
 
-STATE = "environment"
 BLACK = (0.0, 0.0, 0.0)
 
 
@@ -40,8 +39,7 @@ class Environment:
 
 
 def _state(ctx: ConvertContext) -> Environment:
-    found: Environment = ctx.state.setdefault(STATE, Environment())
-    return found
+    return ctx.scene.state(Environment)
 
 
 @hookimpl

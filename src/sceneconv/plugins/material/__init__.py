@@ -53,7 +53,6 @@ from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, 
 from . import extras
 from .parse import Material, TexMap, block_index, parse_material
 
-STATE = "material"
 PLACE2D_TO_FILE = (("c", "c"), ("tf", "tf"), ("rf", "rf"), ("mu", "mu"), ("mv", "mv"),
                    ("s", "s"), ("wu", "wu"), ("wv", "wv"), ("re", "re"), ("of", "of"),
                    ("r", "ro"), ("n", "n"), ("vt1", "vt1"), ("vt2", "vt2"), ("vt3", "vt3"),
@@ -72,6 +71,15 @@ class Shader:
     info: str = ""
     two_sided: bool = False
     nodes: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass(slots=True)
+class MaterialScene:
+    """What this plugin keeps about a file: ``scene.state(MaterialScene)``."""
+
+    shaders: dict[str, Shader] = field(default_factory=dict)  # by Maya shader name
+    missing: set[str] = field(default_factory=set)  # texture paths reported missing
+
 
 
 # -- options and handlers ------------------------------------------------------------------
@@ -138,8 +146,7 @@ def _wireframe_color(block: Block, ctx: ConvertContext) -> None:
 # -- assignment ----------------------------------------------------------------------------
 @hookimpl
 def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
-    shaders: dict[str, Shader] = {}
-    ctx.state[STATE] = shaders
+    shaders = scene.state(MaterialScene).shaders
     ac3d = "ac3d" in (scene.info.comment or "").lower()
     for node in scene.nodes:
         if node.mesh is None:
@@ -249,7 +256,7 @@ def _ac3d_textured(face: Material, ref: Material, scene: Scene) -> Material:
 # -- emitting ------------------------------------------------------------------------------
 @hookimpl(trylast=True)
 def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
-    shaders: dict[str, Shader] = ctx.state.get(STATE, {})
+    shaders = scene.state(MaterialScene).shaders
     for sh in shaders.values():
         _emit_shader(sh, writer, ctx)
     ctx.report.count("materials", len(shaders))
@@ -457,7 +464,7 @@ def texture_path(raw: str, ctx: ConvertContext, line: int = 0) -> str:
     absolute = path.startswith("/") or bool(_DRIVE.match(path))
     check = path if absolute else os.path.join(here, path)
     if not os.path.exists(check):
-        seen = ctx.state.setdefault("material.missing", set())
+        seen = ctx.scene.state(MaterialScene).missing
         if path not in seen:
             seen.add(path)
             hint = ""

@@ -1,7 +1,15 @@
-"""Test plugin for ``--plugins-dir``: claims GEOMOBJECT/PROP_MOTIONBLUR (no built-in does),
-records the line of each, and writes them as a fileInfo entry plus one transform."""
+"""Test plugin for ``--plugins-dir``: claims GEOMOBJECT/PROP_MOTIONBLUR, records the line
+of each (in its own state of the file), and writes them as a fileInfo entry plus one
+transform."""
+
+from dataclasses import dataclass, field
 
 import sceneconv
+
+
+@dataclass
+class Seen:
+    lines: list = field(default_factory=list)
 
 
 @sceneconv.hookimpl
@@ -10,11 +18,11 @@ def sceneconv_register_handlers(register):
 
 
 def seen(block, ctx):
-    ctx.state.setdefault("motionblur", []).append(block.line)
+    ctx.scene.state(Seen).lines.append(block.line)
 
 
 @sceneconv.hookimpl
 def sceneconv_emit(scene, writer, ctx):
-    lines = ctx.state.get("motionblur", [])
+    lines = scene.state(Seen).lines
     writer.file_info("motionblurLines", ",".join(str(n) for n in lines))
     writer.create_node("transform", "pluginsDirMotionBlur")
