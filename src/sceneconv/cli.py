@@ -1,6 +1,6 @@
-"""``sceneconv`` command line: convert, info, plugins, check, preview.
+"""``sceneconv`` command line: convert, info, plugins, check, preview, report.
 
-Only this module (with the verbs' own ``cli_check``, ``cli_preview`` and
+Only this module (with the verbs' own ``cli_check``, ``cli_preview``, ``cli_report`` and
 ``sceneconv.batch``) prints and chooses exit codes; everything else raises. Progress and
 messages go to stderr (:mod:`sceneconv.console`), ``--json`` documents to stdout
 (:mod:`sceneconv.jsonout`).
@@ -23,7 +23,7 @@ import traceback
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
-from sceneconv import __version__, cli_check, cli_preview
+from sceneconv import __version__, cli_check, cli_preview, cli_report
 from sceneconv.console import Console, never_fail_on_encoding
 from sceneconv.core.errors import InputError, PluginError, SceneconvError, UsageError
 from sceneconv.jsonout import error_document, header, print_json
@@ -158,7 +158,7 @@ def _build_parser(pm: SceneconvPluginManager | None, lazy: bool = False) -> argp
     parser = _ArgumentParser(
         prog="sceneconv", description="Convert 3ds Max ASCII Scene Export (.ase) to Maya ASCII (.ma).")
     parser.add_argument("--version", action="version", version=f"sceneconv {__version__}")
-    sub = parser.add_subparsers(dest="verb", required=True, metavar="{convert,info,plugins,check,preview}",
+    sub = parser.add_subparsers(dest="verb", required=True, metavar="{convert,info,plugins,check,preview,report}",
                                 parser_class=functools.partial(_SubParser, lazy=lazy))
 
     conv = sub.add_parser("convert", help="convert .ase files to .ma")
@@ -196,6 +196,7 @@ def _build_parser(pm: SceneconvPluginManager | None, lazy: bool = False) -> argp
     conv.add_argument("-q", "--quiet", action="store_true", help="only errors on stderr")
     _plugin_flags(conv)
     cli_check.add_convert_flags(conv)
+    cli_report.add_convert_flags(conv)
     plugin_dests: set[str] = set()
     if pm is not None:
         for impl in pm.hook.sceneconv_add_options.get_hookimpls():
@@ -214,6 +215,7 @@ def _build_parser(pm: SceneconvPluginManager | None, lazy: bool = False) -> argp
     sub.add_parser("plugins", help="list plugins").later(_plugins_arguments)
     cli_check.add_parser(sub)
     cli_preview.add_parser(sub, _plugin_flags)
+    cli_report.add_parser(sub)
     return parser
 
 
@@ -240,6 +242,8 @@ def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console,
         bar = progress.Bar(err.rich())
         err = Console(stderr=True, rich_console=bar.console)  # (lines above the bars)
 
+    cli_report.check_convert(args)
+
     def on_done(item: run.Item, total: int) -> None:
         if bar is not None:
             bar.advance()
@@ -265,6 +269,7 @@ def _convert(args: argparse.Namespace, pm: SceneconvPluginManager, err: Console,
         summary.print_summary(batch, err)
     elif batch.stopped:
         err.line("interrupted")
+    cli_report.after_convert(args, bool(batch.stopped), err)
     if args.json:
         print_json(summary.document(batch, int(code)))
     return int(code)
@@ -430,6 +435,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             return cli_check.run(args, err)
         if args.verb == "preview":
             return cli_preview.run(args, pm, err)
+        if args.verb == "report":
+            return cli_report.run(args, err)
         return _plugins(args, pm, out)
     except UsageError as exc:
         return fail(ExitCode.USAGE_ERROR, f"sceneconv: error: {exc}")

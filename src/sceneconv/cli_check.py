@@ -39,12 +39,12 @@ def add_convert_flags(conv: argparse.ArgumentParser) -> None:
     conv.add_argument("--check", action="store_true",
                       help="check each output with 'sceneconv check --strict' before it is "
                            "written; a failed check writes nothing (exit 1)")
-    conv.add_argument("--preview", action=_NeedsPillow, nargs=0, default=False,
+    conv.add_argument("--preview", action=NeedsPillow, nargs=0, default=False,
                       help="also draw each output into NAME.png next to it (needs Pillow: "
                            "pip install 'sceneconv[preview]')")
 
 
-class _NeedsPillow(argparse.Action):
+class NeedsPillow(argparse.Action):
     """A switch that is a usage error (exit 2) when Pillow is not installed."""
 
     def __call__(self, parser: argparse.ArgumentParser, namespace: argparse.Namespace,

@@ -18,6 +18,7 @@ from sceneconv import __version__
 from sceneconv.batch import farm as dask_farm
 from sceneconv.batch import inputs, runner
 from sceneconv.batch.manifest import Manifest, file_hash, settings_hash
+from sceneconv.batch.records import RecordStore
 from sceneconv.core.context import Options
 from sceneconv.batch.steps import Steps
 from sceneconv.core.errors import UsageError
@@ -61,6 +62,9 @@ class Batch:
     stopped: int = 0  # the signal that stopped it, 0 if none
     dry_run: bool = False
     manifest: Manifest | None = field(default=None)
+    #: With ``--out-dir``: each converted or failed file's report record (the HTML
+    #: report's data, sceneconv.batch.records).
+    records: RecordStore | None = field(default=None)
     #: Hash inputs and outputs (for the manifest, for --json); a plain run has no use for
     #: the hashes and reads no file twice for them.
     hashes: bool = False
@@ -152,6 +156,7 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     if args.out_dir:
         batch.manifest = Manifest(Path(args.out_dir))
         batch.manifest.load(compact=not args.dry_run)
+        batch.records = RecordStore(Path(args.out_dir))
         conf = settings(pm, options_of(args))
     decide(batch, args, conf)
     todo = [item for item in items if item.status == "planned"]
@@ -191,6 +196,8 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
                 item.input_hash = file_hash(item.src)
         else:
             item.status = "failed"
+        if batch.records is not None:
+            batch.records.write(item.dst, item.to_dict())
         show()
 
     if on_start is not None:
