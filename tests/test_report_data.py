@@ -82,7 +82,7 @@ def test_totals_add_up_the_rows(tmp_path):
     assert t["seconds"] == 2.0
     assert data.folders == ["a", "a/b"]
     assert data.codes == [TEXTURE_MISSING, "uv.w-dropped"]
-    assert data.columns == ["nodes", "faces", "joints"]
+    assert data.columns == ["nodes", "faces", "joints"]  # (those some file has)
     assert [r["key"] for r in data.rows] == ["a/b/y.ma", "a/x.ma", "z.ma"]
     failed = data.rows[2]
     assert failed["error"] == "a.ase:1: not an ASE file" and failed["ma"] is None
