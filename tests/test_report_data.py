@@ -175,6 +175,17 @@ def test_a_batch_keeps_a_record_of_every_file_it_converted_or_failed(library, tm
     assert Path(recs["d0/f0.ma"]["input_abs"]).is_absolute()
 
 
+def test_a_batch_that_only_fails_leaves_a_new_folder_empty_unless_reported(tmp_path):
+    (tmp_path / "in").mkdir()
+    (tmp_path / "in" / "bad.ase").write_text(NOT_ASE)
+    out = tmp_path / "out"
+    assert _convert(str(tmp_path / "in"), "--out-dir", str(out)) == 1
+    assert not out.exists() or not list(out.iterdir())
+    assert _convert(str(tmp_path / "in"), "--out-dir", str(out), "--report") == 1
+    assert [r["status"] for r in RecordStore(out).read_all()] == ["failed"]
+    assert _page_rows((out / "report.html").read_text())[0]["key"] == "bad.ma"
+
+
 def test_report_needs_out_dir(library, tmp_path, capsys):
     assert main(["convert", str(library / "d0" / "f0.ase"), "--report"]) == 2
     assert "--report needs --out-dir" in capsys.readouterr().err

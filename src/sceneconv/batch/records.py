@@ -8,7 +8,9 @@ replaced whole (a temporary file, then ``os.replace``), so processes sharing the
 (the shards of a farm job) need no lock, and a killed run leaves each record either
 the previous one or the new one.
 
-A record is written for every file a batch converts or fails to convert; a file the
+A record is written for every file a batch converts, and for every file it fails to convert
+once the folder has records (or with ``--report``: a batch all of whose files fail leaves a
+new folder empty, as the manifest does). A file the
 batch leaves alone (unchanged, skipped, cancelled) keeps its record.
 """
 

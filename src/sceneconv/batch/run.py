@@ -170,6 +170,7 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
         digest = settings_hash(conf)
 
     shown = 0  # items[:shown] were passed to on_done: in input order, each once
+    report = bool(getattr(args, "report", False))
 
     def show() -> None:
         nonlocal shown
@@ -196,7 +197,10 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
                 item.input_hash = file_hash(item.src)
         else:
             item.status = "failed"
-        if batch.records is not None:
+        if batch.records is not None and (item.status == "converted" or report
+                                          or batch.records.dir.parent.is_dir()):
+            # (a failure is recorded where the folder has records, or a report wants it:
+            # a batch all of whose files fail leaves a new folder as empty as it was)
             batch.records.write(item.dst, item.to_dict())
         show()
 
