@@ -23,7 +23,7 @@ sys.path.insert(0, str(ROOT / "tests"))
 
 def main() -> int:
     from sceneconv.cli import main as sceneconv
-    from support.browser import CORPUS, page
+    from support.browser import CORPUS, page, wait_until
 
     if not CORPUS.is_dir():
         print(f"no corpus at {CORPUS}", file=sys.stderr)
@@ -37,8 +37,8 @@ def main() -> int:
         with page(width=1400, height=980) as (pg, errors):
             pg.goto((out / "report.html").as_uri())
             pg.wait_for_selector("#files tbody tr.file-row")
-            pg.wait_for_function("Array.from(document.querySelectorAll('#files tbody img'))"
-                                 ".slice(0, 6).every(i => i.complete && i.naturalWidth > 0)")
+            wait_until(pg, "Array.from(document.querySelectorAll('#files tbody img'))"
+                           ".slice(0, 6).every(i => i.complete && i.naturalWidth > 0)")
             pg.screenshot(path=str(PICTURE))
             if errors:
                 print("\n".join(errors), file=sys.stderr)

@@ -12,7 +12,7 @@ from pathlib import Path
 import pytest
 
 from sceneconv.cli import main
-from support.browser import CORPUS, chromium, page
+from support.browser import CORPUS, chromium, page, wait_until
 
 pytest.importorskip("PIL")
 pytest.importorskip("playwright", reason="the browser tests need Playwright (pip install -e '.[test]')")
@@ -127,12 +127,12 @@ def test_the_report_in_a_browser(report):
         assert images.count() == files - 1
         for i in range(images.count()):
             images.nth(i).scroll_into_view_if_needed()
-        pg.wait_for_function("Array.from(document.querySelectorAll('#files tbody img'))"
-                             ".every(i => i.complete)")
+        wait_until(pg, "Array.from(document.querySelectorAll('#files tbody img'))"
+                       ".every(i => i.complete)")
         widths = pg.eval_on_selector_all("#files tbody img", "is => is.map(i => i.naturalWidth)")
         assert all(w > 0 for w in widths), widths
         images.first.click()
-        pg.wait_for_function("document.querySelector('#lightbox img').complete")
+        wait_until(pg, "document.querySelector('#lightbox img').complete")
         assert pg.evaluate("document.querySelector('#lightbox img').naturalWidth") == 512
         assert pg.locator("#lightbox").get_attribute("hidden") is None
         pg.keyboard.press("Escape")

@@ -43,3 +43,16 @@ def page(width: int = 1400, height: int = 900) -> Iterator[tuple[Any, list[str]]
             yield pg, errors
         finally:
             browser.close()
+
+
+def wait_until(pg: Any, expression: str, seconds: float = 20.0) -> None:
+    """Poll ``expression`` in the page until it is true. (Not Playwright's
+    ``wait_for_function``: its polling evaluates the text with ``eval``, which the report's
+    Content-Security-Policy refuses; ``evaluate`` goes through the debugger protocol.)"""
+    import time
+
+    deadline = time.monotonic() + seconds
+    while not pg.evaluate(expression):
+        if time.monotonic() > deadline:
+            raise AssertionError(f"still false after {seconds} s: {expression}")
+        time.sleep(0.05)
