@@ -13,6 +13,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from sceneconv.core import trig
+
 
 @dataclass(frozen=True, slots=True)
 class TRS:
@@ -27,7 +29,8 @@ class TRS:
 def rotation_xyz(rx: float, ry: float, rz: float) -> np.ndarray:
     """3x3 row-vector rotation for Maya's xyz order, angles in degrees."""
     x, y, z = np.radians([rx, ry, rz])
-    cx, sx, cy, sy, cz, sz = np.cos(x), np.sin(x), np.cos(y), np.sin(y), np.cos(z), np.sin(z)
+    cx, sx, cy, sy = trig.cos(x), trig.sin(x), trig.cos(y), trig.sin(y)
+    cz, sz = trig.cos(z), trig.sin(z)
     mx = np.array([[1, 0, 0], [0, cx, sx], [0, -sx, cx]])
     my = np.array([[cy, 0, -sy], [0, 1, 0], [sy, 0, cy]])
     mz = np.array([[cz, sz, 0], [-sz, cz, 0], [0, 0, 1]])
@@ -43,11 +46,13 @@ def euler_xyz(rot: np.ndarray) -> np.ndarray:
     # For R = Rx Ry Rz (row vectors): R[0,2] = -sin(y), R[0,0] = cy cz, R[0,1] = cy sz,
     # R[1,2] = sx cy, R[2,2] = cx cy.
     sy = np.clip(-r[..., 0, 2], -1.0, 1.0)
-    ry = np.arcsin(sy)
+    ry = trig.arcsin(sy)
     cy = np.sqrt(r[..., 0, 0] ** 2 + r[..., 0, 1] ** 2)
     regular = cy > 1e-9
-    rx = np.where(regular, np.arctan2(r[..., 1, 2], r[..., 2, 2]), np.arctan2(-r[..., 2, 1], r[..., 1, 1]))
-    rz = np.where(regular, np.arctan2(r[..., 0, 1], r[..., 0, 0]), 0.0)
+    # Gimbal lock (cy ~ 0) is rare: the other branch is computed only where it is needed.
+    rx = trig.arctan2(np.where(regular, r[..., 1, 2], -r[..., 2, 1]),
+                      np.where(regular, r[..., 2, 2], r[..., 1, 1]))
+    rz = np.where(regular, trig.arctan2(r[..., 0, 1], r[..., 0, 0]), 0.0)
     return np.degrees(np.stack([rx, ry, rz], axis=-1))
 
 

@@ -33,7 +33,7 @@ import argparse
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_tagged_rows,
-                             by_index, counting, distinct)
+                             by_index, counting, distinct, trig)
 
 KINDS = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
 _LAYOUT = np.array([0, 1, 1, 1], dtype=np.int8)
@@ -197,7 +197,7 @@ def _median_angle(a: np.ndarray, unit_b: np.ndarray) -> float:
     """Median angle (degrees) between the rows of ``a`` and the unit rows of ``unit_b``."""
     with np.errstate(invalid="ignore", divide="ignore"):
         cos = (a * unit_b).sum(axis=1) / np.linalg.norm(a, axis=1)
-    return float(np.degrees(np.median(np.arccos(np.clip(np.nan_to_num(cos, nan=-1.0), -1, 1)))))
+    return float(np.degrees(np.median(trig.arccos(np.clip(np.nan_to_num(cos, nan=-1.0), -1, 1)))))
 
 
 def _exporter_layout(kind: np.ndarray, values: np.ndarray,

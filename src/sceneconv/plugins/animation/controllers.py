@@ -27,6 +27,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from sceneconv.plugin import trig
+
 # -- rotations ---------------------------------------------------------------------------
 
 
@@ -38,7 +40,7 @@ def axis_angle_matrix(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     unit = np.where(norm[:, None] > 1e-12, axis / np.maximum(norm, 1e-12)[:, None], [0, 0, 1.0])
     angle = np.where(norm > 1e-12, angle, 0.0)
     x, y, z = unit.T
-    c, s = np.cos(angle), np.sin(angle)
+    c, s = trig.cos(angle), trig.sin(angle)
     t = 1.0 - c
     return np.stack([
         np.stack([c + x * x * t, x * y * t - z * s, x * z * t + y * s], axis=-1),
@@ -139,14 +141,14 @@ def _qlog(a: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(v)
     if n < 1e-12:
         return np.zeros(3)
-    return v / n * np.arctan2(n, a[0])
+    return v / n * trig.arctan2(n, a[0])
 
 
 def _qexp(v: np.ndarray) -> np.ndarray:
     n = np.linalg.norm(v)
     if n < 1e-12:
         return np.array([1.0, 0, 0, 0])
-    return np.concatenate([[np.cos(n)], np.sin(n) * v / n])
+    return np.concatenate([[trig.cos(n)], trig.sin(n) * v / n])
 
 
 def slerp(a: np.ndarray, b: np.ndarray, u: np.ndarray) -> np.ndarray:
@@ -161,9 +163,9 @@ def slerp(a: np.ndarray, b: np.ndarray, u: np.ndarray) -> np.ndarray:
     near = (d > 1 - 1e-12)[:, None]
     lerp = a + u * (b - a)
     lerp = lerp / np.linalg.norm(lerp, axis=1, keepdims=True)
-    th = np.arccos(np.minimum(d, 1.0))[:, None]
+    th = trig.arccos(np.minimum(d, 1.0))[:, None]
     with np.errstate(divide="ignore", invalid="ignore"):
-        arc = (np.sin((1 - u) * th) * a + np.sin(u * th) * b) / np.sin(th)
+        arc = (trig.sin((1 - u) * th) * a + trig.sin(u * th) * b) / trig.sin(th)
     return np.where(near, lerp, arc)
 
 
