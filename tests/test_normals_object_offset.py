@@ -113,3 +113,31 @@ def test_fixture_object_offset_normals_exact(name: str, tmp_path: Path) -> None:
     assert _deg(got, want).max() < 0.05
     fixed = report.stats.get("meshes_with_object_offset_normals", 0)
     assert fixed == 2  # Offset and Mirrored; NoOffset keeps its normals as they are
+
+
+# tests/data/normals/biped_offset.ase (written by make_biped_offset.py there): Biped spine
+# meshes with an object offset. Spine1 (a scale axis) and Spine3 (under a non-uniformly
+# scaled parent) are sheared joints: a Maya joint holds no shear, so their mesh sits under
+# the joint's matrix without it, not under NODE_TM; the normals must follow that matrix.
+# Before: Spine1 71 % of corners within 2° (median 1.5° off, like the held-out file's
+# spine), Spine3 11 %.
+BIPED = Path(__file__).parent / "data" / "normals" / "biped_offset.ase"
+
+
+@pytest.mark.parametrize("name", ["Bip01 Spine", "Bip01 Spine1", "Bip01 Spine2", "Bip01 Spine3"])
+def test_biped_fixture_normals_match_the_file(name: str, tmp_path: Path) -> None:
+    """4-digit rows (Spine), a scale axis (Spine1), a mirrored parent (Spine2), a scaled
+    parent (Spine3): every corner within 2° of the file's normal under the fitted map
+    (check_mesh), within 0.05° in fact, and flat corners within 0.1° of their own faces."""
+    ma, report = convert(BIPED, tmp_path)
+    am = next(m for m in ase_mini.meshes(BIPED) if m.name == name)
+    corners, flat, worst = check_mesh(ma, am)
+    assert corners == 3 * len(am.faces) and flat == 54 and worst <= 0.1, (corners, flat, worst)
+    transform, shape_name = shape_of(ma, name)
+    got = maya_world_normals(ma, shape_name, transform)
+    order = corner_order(face_vertex_loops(ma.node(shape_name)), am.faces)
+    file_corners = np.take_along_axis(am.normals, order[:, :, None], axis=1)
+    amap, _ = right_map(am)
+    want = _unit(file_corners @ amap @ MAX_TO_MAYA)
+    assert np.percentile(_deg(got, want), 99) < 0.05
+    assert report.stats.get("meshes_with_object_offset_normals", 0) == 4

@@ -20,6 +20,11 @@ Facts this relies on (docs/format-notes.md ASE §7):
   takes each ``MESH_FACENORMAL`` to the direction of its face's world-space normal
   (from the world-space vertices) is fitted, and used when NODE_TM⁻ᵀ does not fit the
   faces (:func:`offset_map`).
+* The normals are written in the space of the matrix the mesh's transform ends up with,
+  which for a sheared Biped joint is not NODE_TM: a Maya joint holds no shear, so the
+  skeleton plugin replaces its world matrix (and its mesh's) by one without (a scale axis,
+  or a non-uniformly scaled parent). The normals are made for NODE_TM as the block is read,
+  then taken to the final matrix once the object is complete (:func:`_follow_world`).
 
 Faces without file normals get NaN, which the geometry plugin writes as Maya's "no user
 normal" (1e20), so Maya computes them from the edge hardness (smoothing groups).
@@ -33,7 +38,7 @@ import argparse
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_tagged_rows,
-                             by_index, counting, distinct, trig)
+                             by_index, counting, distinct, trig, Mesh, Scene)
 
 KINDS = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
 _LAYOUT = np.array([0, 1, 1, 1], dtype=np.int8)
@@ -53,6 +58,73 @@ def sceneconv_register_handlers(register: HandlerRegistry) -> None:
     register.bulk_list("MESH_NORMALS")
     register("GEOMOBJECT/MESH", _mesh_normals, consumes=("MESH_NORMALS",),
              after=("geometry", "uv", "color"))
+    # Once the skeleton plugin has given a joint its final matrix, before the geometry
+    # plugin may write the mesh.
+    register("GEOMOBJECT", _object_done, done=True, after="skeleton", before="geometry")
+
+
+class _Frames:
+    """The matrix (3x3, Max world) each mesh's normals are local to, by ``id(mesh)``:
+    this plugin's state of a file (``scene.state(_Frames)``)."""
+
+    def __init__(self) -> None:
+        self.by_mesh: dict[int, tuple[Mesh, np.ndarray]] = {}
+        self.fresh: list[Mesh] = []  # normals read in the object being read
+
+
+#: The normals follow a changed matrix when it differs from the one they were made for
+#: by more than this (relative, entrywise): the skeleton plugin's threshold for reporting
+#: a joint's shear. Below it is the 4-digit rounding of Biped rows (MotionCaptureROM: at
+#: most 1.4e-4, under 0.01° on a normal), and those files keep their output.
+_FOLLOW = 1e-3
+
+
+def _follow_world(mesh: Mesh, world: np.ndarray, frames: _Frames) -> None:
+    """Take ``mesh.normals`` from the matrix they were made for to ``world`` (the matrix
+    the mesh is written under): the same world directions, ``n @ TM⁻ᵀ = n' @ world⁻ᵀ``,
+    i.e. ``n' = n @ (world @ TM⁻¹)ᵀ``."""
+    entry = frames.by_mesh.get(id(mesh))
+    if entry is None or entry[0] is not mesh or mesh.normals is None:
+        return
+    tm = entry[1]
+    lin = np.asarray(world, dtype=np.float64)[:3, :3]
+    try:
+        change = lin @ np.linalg.inv(tm)
+    except np.linalg.LinAlgError:
+        return
+    det = np.linalg.det(change)
+    if not np.isfinite(change).all() or abs(det) < 1e-12:
+        return
+    if np.abs(change / np.cbrt(abs(det)) - np.eye(3)).max() <= _FOLLOW:
+        return
+    normals = mesh.normals @ change.T
+    with np.errstate(invalid="ignore", divide="ignore"):
+        normals /= np.linalg.norm(normals, axis=2, keepdims=True)
+    mesh.normals = normals
+    frames.by_mesh[id(mesh)] = (mesh, lin.copy())
+
+
+def _object_done(block: Block, ctx: ConvertContext) -> None:
+    node = ctx.optional_node
+    if node is None:
+        return
+    frames = ctx.scene.state(_Frames)
+    # (The mesh may have moved to a child, a bone's "<name>.Mesh": it has this world.)
+    for mesh in frames.fresh:
+        _follow_world(mesh, node.world, frames)
+    frames.fresh.clear()
+
+
+@hookimpl
+def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
+    """A joint made after its object was read (a skin bone named later) gets its matrix
+    then: its mesh's normals follow here, before the meshes are written."""
+    frames = scene.state(_Frames)
+    if not frames.by_mesh:
+        return
+    for node in scene.nodes:
+        if node.mesh is not None:
+            _follow_world(node.mesh, node.world, frames)
 
 
 def _mesh_normals(block: Block, ctx: ConvertContext) -> None:
@@ -80,6 +152,9 @@ def _mesh_normals(block: Block, ctx: ConvertContext) -> None:
                 normals /= np.linalg.norm(normals, axis=2, keepdims=True)
             ctx.report.count("meshes_with_object_offset_normals")
         mesh.normals = normals
+        frames = ctx.scene.state(_Frames)
+        frames.by_mesh[id(mesh)] = (mesh, node.world[:3, :3].copy())
+        frames.fresh.append(mesh)
         ctx.report.count("meshes_with_file_normals")
 
 
