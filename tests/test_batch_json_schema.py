@@ -39,6 +39,8 @@ def test_converted_unchanged_failed_and_error_documents_validate(tmp_path, capsy
             _run(capsys, str(src), "--out-dir", str(out)),  # unchanged + failed
             _run(capsys, str(src), "--out-dir", str(out), "--dry-run", "--force"),
             _run(capsys, str(src), "--out-dir", str(out), "--strict", "--force"),
+            _run(capsys, str(src), "--out-dir", str(out), "--force",  # "ignored": true
+                 "--ignore", "uv.duplicate-channel"),
             _run(capsys, str(tmp_path / "nothing")),        # error document
             _run(capsys, str(src), "-j", "0")]
     for doc in docs:
@@ -48,6 +50,7 @@ def test_converted_unchanged_failed_and_error_documents_validate(tmp_path, capsy
     assert statuses[:4] == [["converted", "failed"], ["failed", "unchanged"], ["planned"],
                             ["converted", "failed"]]
     assert docs[0]["files"][0]["error"]["code"] == "input.not-ase"
+    assert any(p.get("ignored") for f in docs[4]["files"] for p in f["problems"])
     assert all(f["output_hash"] for f in docs[1]["files"] if f["status"] == "unchanged")
 
 

@@ -66,6 +66,48 @@ def test_every_problem_in_the_source_has_a_documented_code():
     assert codes == documented, (codes - documented, documented - codes)
 
 
+def test_the_ignore_table_is_the_documented_problem_codes():
+    """sceneconv.core.codes.PROBLEM_CODES (what --ignore accepts) is the "Problems" table
+    of problems.md, and every code the source reports there is in it."""
+    from sceneconv.core.codes import PROBLEM_CODES
+
+    text = DOC.read_text()
+    table = text[text.index("## Problems: repaired"):text.index("## Unconvertible")]
+    assert PROBLEM_CODES == set(re.findall(r"^\| `([a-z]+\.[a-z0-9-]+)` \|", table, re.M))
+
+
+def test_ignore_hides_the_code_from_the_log_but_not_from_json(tmp_path, capsys):
+    for extra in ((), ("--strict",)):
+        out = tmp_path / f"log{len(extra)}.ma"
+        code = main(["convert", str(CHANNEL_GAP), "-o", str(out), "--ignore",
+                     "uv.duplicate-channel", *extra])
+        assert code == 0 and "uv.duplicate-channel" not in capsys.readouterr().err
+    code = main(["convert", str(CHANNEL_GAP), "-o", str(tmp_path / "j.ma"), "--json",
+                 "--ignore", "uv.duplicate-channel"])
+    problems = json.loads(capsys.readouterr().out)["files"][0]["problems"]
+    assert [(p["code"], p.get("ignored")) for p in problems] == [("uv.duplicate-channel", True)]
+    main(["convert", str(CHANNEL_GAP), "-o", str(tmp_path / "k.ma")])
+    assert "uv.duplicate-channel" in capsys.readouterr().err  # (shown without --ignore)
+
+
+def test_an_unknown_ignore_code_is_a_usage_error_listing_the_codes(tmp_path, capsys):
+    out = tmp_path / "x.ma"
+    code = main(["convert", str(CHANNEL_GAP), "-o", str(out), "--ignore", "uv.w-droped"])
+    err = capsys.readouterr().err
+    assert code == 2 and not out.exists()
+    assert "'uv.w-droped' (did you mean 'uv.w-dropped'?)" in err
+    assert "uv.duplicate-channel" in err and "skin.no-weight" in err  # the list
+
+
+def test_a_code_of_a_plugin_not_built_in_may_be_ignored(tmp_path, capsys):
+    plugins = tmp_path / "plugins"
+    plugins.mkdir()
+    (plugins / "studio_tags.py").write_text("")  # (a plugin with no hooks at all)
+    code = main(["convert", str(CHANNEL_GAP), "-o", str(tmp_path / "x.ma"), "--plugins-dir",
+                 str(plugins), "--ignore", "studio_tags.odd-tag"])
+    assert code == 0, capsys.readouterr().err
+
+
 def _convert(out, capsys, *extra):
     code = main(["convert", str(CHANNEL_GAP), "-o", str(out), "--json", *extra])
     return code, json.loads(capsys.readouterr().out)["files"][0]

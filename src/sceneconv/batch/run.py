@@ -19,6 +19,7 @@ from sceneconv.batch import farm as dask_farm
 from sceneconv.batch import inputs, runner
 from sceneconv.batch.manifest import Manifest, file_hash, settings_hash
 from sceneconv.batch.records import RecordStore
+from sceneconv.core.codes import check_ignored
 from sceneconv.core.context import Options
 from sceneconv.batch.steps import Steps
 from sceneconv.core.errors import UsageError
@@ -144,6 +145,8 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     converted in this process (``-j 1``, no ``--scheduler``). Raises UsageError before
     converting anything."""
     started = time.perf_counter()
+    check_ignored((c for group in args.ignore or () for c in group),
+                  (n for n, i in pm.infos.items() if i.source != "built-in"))
     farm = getattr(args, "scheduler", None)
     if farm:
         dask_farm.parse(farm)  # (usage errors before anything else)

@@ -42,10 +42,13 @@ def print_item(item: Item, err: Console, quiet: bool, batch: bool, debug_hint: s
     s = report.stats
     err.line(("wrote", _GREEN), f" {report.output}  ({s.get('nodes', 0)} nodes, "
              f"{s.get('meshes', 0)} meshes, {s.get('faces', 0)} faces, {report.seconds:.2f} s)")
-    for p in report.problems[:_WARNINGS_SHOWN]:
+    # The codes --ignore names are what the user chose not to hear about again (they stay
+    # in --json, marked "ignored").
+    shown = [p for p in report.problems if not p.ignored]
+    for p in shown[:_WARNINGS_SHOWN]:
         err.line("  ", ("warning", _YELLOW), f" {p} ({p.code})")
-    if len(report.problems) > _WARNINGS_SHOWN:
-        err.line(f"  ... and {len(report.problems) - _WARNINGS_SHOWN} more warnings (see --json)")
+    if len(shown) > _WARNINGS_SHOWN:
+        err.line(f"  ... and {len(shown) - _WARNINGS_SHOWN} more warnings (see --json)")
     roots = report.unhandled_roots()
     if roots and not batch:
         err.line(f"  {len(report.unhandled)} keyword path(s) no plugin handled:")

@@ -110,13 +110,15 @@ class ConvertContext:
         if code is None:
             code = getattr(message, "code", None) or _caller_code(self.plugin)
         line, col = (at.line, at.col) if at is not None else (0, 0)
-        if self.options.strict and not notice and code not in self.options.ignore:
+        ignored = code in self.options.ignore
+        if self.options.strict and not notice and not ignored:
             # A file-wide problem has no line of its own: it is located at the header (1:1)
             # so that every error carries path:line:col.
             raise StrictModeError(str(message), self.path, line or 1, col or 1, code=code)
         # (a CodedText becomes a plain str: reports are pickled, by -j N, and compared)
         text = message if type(message) is str else str(message)
-        self.report.problems.append(Problem(text, self.path, line, col, "warning", code))
+        self.report.problems.append(Problem(text, self.path, line, col, "warning", code,
+                                            ignored=ignored))
 
     def unhandled(self, child: Block, within: str = "") -> None:
         """Report ``child``, a block the current handler consumed, as not converted after

@@ -63,6 +63,9 @@ class Problem:
     severity: str = "warning"  # "warning": repaired or skipped; "error": the file failed
     #: The stable code of this kind of problem (docs/problems.md), e.g. "uv.w-dropped".
     code: str = ""
+    #: Its code is one ``--ignore`` names: kept in ``--json`` (``"ignored": true``), not
+    #: shown in the log, and never failing ``--strict``.
+    ignored: bool = False
 
     def location(self) -> str:
         return f"{self.path}:{self.line}:{self.col or 1}" if self.line else self.path
@@ -71,8 +74,12 @@ class Problem:
         return f"{self.location()}: {self.message}"
 
     def to_dict(self) -> dict[str, Any]:
-        return {"severity": self.severity, "code": self.code, "message": str(self.message),
-                "path": self.path, "line": self.line, "col": self.col}
+        out: dict[str, Any] = {"severity": self.severity, "code": self.code,
+                               "message": str(self.message), "path": self.path,
+                               "line": self.line, "col": self.col}
+        if self.ignored:  # (only then: every document of a run without --ignore is as before)
+            out["ignored"] = True
+        return out
 
 
 @dataclass(slots=True)
