@@ -66,7 +66,8 @@ def counts(batch: Batch) -> dict[str, int]:
                           "planned")}
     for item in batch.items:
         out[item.status] += 1
-    out["problems"] = sum(len(i.report.problems) for i in batch.items if i.report)
+    # (every time a problem was reported: a repeated one counts as often as it repeats)
+    out["problems"] = sum(p.count for i in batch.items if i.report for p in i.report.problems)
     return out
 
 

@@ -16,6 +16,24 @@ from sceneconv.core.errors import AseSyntaxError
 
 _ARG = re.compile(r'"([^"\n]*)"?|(\S+)')
 
+#: How Microsoft's C runtime (3ds Max's, before Visual Studio 2015) prints NaN and
+#: infinity with printf's %f: ``-1.#IND`` (the "indefinite" NaN of a 0/0), ``1.#QNAN``,
+#: ``1.#SNAN``, ``1.#INF``, ``-1.#INF``, with the digits of the precision after some
+#: (``-1.#IND00``). No float parser reads them, so they arrive here as unreadable words.
+_MSVC_NON_FINITE = re.compile(r"[-+]?1\.#(IND|QNAN|SNAN|INF)0*", re.IGNORECASE)
+
+
+def not_a_number(word: str) -> str:
+    """"'WORD' is not a number", saying what a C-runtime spelling of NaN or infinity
+    stands for: a user seeing ``-1.#IND`` is told the exporter wrote a NaN there."""
+    m = _MSVC_NON_FINITE.fullmatch(word)
+    if m is None:
+        return f"{word[:40]!r} is not a number"
+    what = "infinity" if m.group(1).upper() == "INF" else "NaN"
+    if what == "infinity" and word.startswith("-"):
+        what = "minus infinity"
+    return f"{word!r} is {what} (as 3ds Max's C runtime prints it), not a usable number"
+
 
 class Block:
     """One ``*KEYWORD args [{ ... }]`` statement.
@@ -115,7 +133,7 @@ class Block:
             try:
                 out.append(float(w.replace(",", ".")) if w.count(",") == 1 else float(w))
             except ValueError:
-                raise self.error(f"*{self.keyword}: {w!r} is not a number") from None
+                raise self.error(f"*{self.keyword}: {not_a_number(w)}") from None
         return out
 
     def number(self) -> float:

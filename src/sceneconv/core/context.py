@@ -92,6 +92,8 @@ class ConvertContext:
         self.plugin = ""
         # Lexical scope: [node, group] of each open block with children, innermost last.
         self._scopes: list[list[Any]] = [[None, None]]
+        # The first report of each (code, message, handled block's line, col): see problem.
+        self._repeats: dict[tuple[str, str, int, int], Problem] = {}
 
     # -- problems ----------------------------------------------------------------------
     def problem(self, message: str, at: Located | None = None, *, notice: bool = False,
@@ -117,8 +119,18 @@ class ConvertContext:
             raise StrictModeError(str(message), self.path, line or 1, col or 1, code=code)
         # (a CodedText becomes a plain str: reports are pickled, by -j N, and compared)
         text = message if type(message) is str else str(message)
-        self.report.problems.append(Problem(text, self.path, line, col, "warning", code,
-                                            ignored=ignored))
+        # The same problem again in the block being handled (one list, one object: a UV
+        # list with a NaN on each of its 158 rows) is counted on the first, not repeated.
+        scope = self.block
+        key = (code, text, scope.line, scope.col) if scope is not None else None
+        first = self._repeats.get(key) if key is not None else None
+        if first is not None:
+            first.count += 1
+            return
+        problem = Problem(text, self.path, line, col, "warning", code, ignored=ignored)
+        self.report.problems.append(problem)
+        if key is not None:
+            self._repeats[key] = problem
 
     def unhandled(self, child: Block, within: str = "") -> None:
         """Report ``child``, a block the current handler consumed, as not converted after

@@ -15,7 +15,7 @@ from typing import TypeVar
 
 import numpy as np
 
-from sceneconv.core.blocks import Block
+from sceneconv.core.blocks import Block, not_a_number
 from sceneconv.core.report import Position, ProblemSink, coded
 
 #: Lists shorter than this take the plain float parse: the fixed-point path's checks cost
@@ -257,7 +257,7 @@ def _rows_slow(
                 bad = tok
                 break
         if bad is not None or len(nums) < width:
-            what = f"{bad[:40]!r} is not a number" if bad is not None else (
+            what = not_a_number(bad) if bad is not None else (
                 f"needs {width} numbers, found {len(nums)}")
             problem(coded(f"*{head}: {what}; row skipped",
                           "list.row-unreadable"), Position(line, col))

@@ -66,17 +66,23 @@ class Problem:
     #: Its code is one ``--ignore`` names: kept in ``--json`` (``"ignored": true``), not
     #: shown in the log, and never failing ``--strict``.
     ignored: bool = False
+    #: How many times it was reported in one list or object (the same code and message
+    #: while one block was handled); line and col are those of the first.
+    count: int = 1
 
     def location(self) -> str:
         return f"{self.path}:{self.line}:{self.col or 1}" if self.line else self.path
 
     def __str__(self) -> str:
-        return f"{self.location()}: {self.message}"
+        again = f" ({self.count} times, the first here)" if self.count > 1 else ""
+        return f"{self.location()}: {self.message}{again}"
 
     def to_dict(self) -> dict[str, Any]:
         out: dict[str, Any] = {"severity": self.severity, "code": self.code,
                                "message": str(self.message), "path": self.path,
                                "line": self.line, "col": self.col}
+        if self.count > 1:  # (only then, as "ignored")
+            out["count"] = self.count
         if self.ignored:  # (only then: every document of a run without --ignore is as before)
             out["ignored"] = True
         return out

@@ -57,7 +57,7 @@ def _problems(problems: list[dict[str, Any]]) -> list[dict[str, Any]]:
         code = p.get("code") or "(no code)"
         entry = by_code.setdefault(code, {"code": code, "severity": p.get("severity", ""),
                                           "count": 0, "messages": []})
-        entry["count"] += 1
+        entry["count"] += p.get("count", 1)  # (a repeated problem is one entry)
         if len(entry["messages"]) < MESSAGES_KEPT:
             where = f"{p.get('path', '')}:{p['line']}" if p.get("line") else p.get("path", "")
             entry["messages"].append(f"{where}: {p.get('message', '')}")
