@@ -213,3 +213,19 @@ def test_nurbs_curves_are_drawn_as_the_curve() -> None:
     ends = (np.c_[cvs[[0, -1]], np.ones(2)] @ world)[:, :3]
     assert len(drawing.lines) == 5 * 16
     assert np.allclose(drawing.lines[0, 0], ends[0]) and np.allclose(drawing.lines[-1, 1], ends[1])
+
+
+def test_a_preview_png_gets_the_mode_a_plain_open_gives_as_the_ma_does(tmp_path, capsys):
+    """mkstemp's 0600 made previews unreadable to colleagues while the .ma next to them
+    was 0644: both get 0666 minus the umask (an existing file keeps its mode)."""
+    umask = os.umask(0o022)
+    try:
+        out = tmp_path / "s.ma"
+        assert main(["convert", str(SAMPLE), "-o", str(out), "--preview", "-q"]) == 0
+        png = out.with_suffix(".png")
+        assert png.stat().st_mode & 0o777 == out.stat().st_mode & 0o777 == 0o644
+        png.chmod(0o640)
+        assert main(["convert", str(SAMPLE), "-o", str(out), "--preview", "-q"]) == 0
+        assert png.stat().st_mode & 0o777 == 0o640
+    finally:
+        os.umask(umask)

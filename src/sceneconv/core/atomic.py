@@ -47,6 +47,19 @@ class ReadOnlyTarget(PermissionError):
     not checked out read-only; Windows refuses to replace them, POSIX would not)."""
 
 
+
+def plain_mode(target: Path) -> int:
+    """The permission bits a plain ``open(target, "w")`` leaves: the existing file's, else
+    0666 minus the umask. mkstemp makes its file private (0600), so a file written through
+    one (an output, a preview) gets these before it is renamed into place: colleagues who
+    can read the folder can read it."""
+    try:
+        return target.stat().st_mode & 0o777
+    except FileNotFoundError:
+        umask = os.umask(0)  # (the only way to read it: set it, and set it back at once)
+        os.umask(umask)
+        return 0o666 & ~umask
+
 def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
                  verify: Callable[[Path], None] | None = None,
                  replace_read_only: bool = False) -> None:
@@ -74,14 +87,7 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
     fd, tmp = tempfile.mkstemp(suffix=".tmp", prefix=f".sceneconv-{os.getpid()}-",
                                dir=target.parent)
     try:
-        # mkstemp makes the file private (0600); give it the mode a plain open() would
-        # (the existing file's mode, else 0666 minus the umask).
-        try:
-            mode = target.stat().st_mode & 0o777
-        except FileNotFoundError:
-            umask = os.umask(0)
-            os.umask(umask)
-            mode = 0o666 & ~umask
+        mode = plain_mode(target)
         os.chmod(tmp, mode | stat.S_IWUSR)  # (read-only only once in place: see below)
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
             if isinstance(text, str):

@@ -11,6 +11,7 @@ from typing import Any
 
 import numpy as np
 
+from sceneconv.core.atomic import plain_mode
 from sceneconv.core.errors import UsageError
 
 #: Colours of the difference panel: pixels that differ, and the rest (the source, dimmed).
@@ -39,6 +40,7 @@ def save_png(image: np.ndarray | Any, path: str | Path) -> None:
     target.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
     try:
+        os.chmod(tmp, plain_mode(target))  # (mkstemp's 0600 would hide it from colleagues)
         with os.fdopen(fd, "wb") as f:
             pic.save(f, format="PNG")
         os.replace(tmp, target)
