@@ -257,3 +257,12 @@ def test_every_unit_the_converter_writes_passes_check(tmp_path: Path) -> None:
     assert main(["convert", str(src), "-o", str(out), "--check"]) == 0
     assert "currentUnit -l centimeter -a degree -t 20fps;" in out.read_text()
     assert check_file(out, strict=True).ok
+
+
+def test_checking_an_ase_file_says_to_convert_it_first(capsys) -> None:
+    assert main(["check", str(SAMPLE)]) == 1
+    err = capsys.readouterr().err
+    assert f"{SAMPLE}:1: error: this is a 3ds Max ASCII export (.ase)" in err
+    assert "convert it first" in err and "//Maya" not in err
+    # (any other text still gets Maya's rule)
+    assert "must start with '//Maya'" in check_text("createNode transform;\n", "x.ma").problems[0].message

@@ -112,6 +112,12 @@ def _split_flags(cmd: str, toks: list[Token], start: int = 1, stop_at_first_posi
 def parse(text: str, *, require_header: bool = True) -> MaFile:
     """Parse .ma text into a :class:`MaFile`.  ``require_header``: text must start with ``//Maya`` (Maya's rule)."""
     if require_header and not text.startswith("//Maya"):
+        # The likeliest mistake is an input given instead of its output: say so, rather
+        # than send the user looking for a header in a file that is not a .ma at all.
+        if text.lstrip("\ufeff \t\r\n").upper().startswith("*3DSMAX_ASCIIEXPORT"):
+            raise MaSyntaxError("this is a 3ds Max ASCII export (.ase), not a Maya ASCII file:"
+                                " convert it first (sceneconv convert FILE.ase), then check"
+                                " the .ma", 1)
         raise MaSyntaxError("a .ma file must start with '//Maya'", 1)
     ma = MaFile()
     current: MaNode | None = None
