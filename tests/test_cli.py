@@ -204,3 +204,21 @@ def test_parallel_jobs_give_the_same_files_reports_and_exit_code(tree, tmp_path,
     for ma in (tmp_path / "out1").rglob("*.ma"):
         twin = tmp_path / "out2" / ma.relative_to(tmp_path / "out1")
         assert ma.read_text() == twin.read_text()
+
+
+def test_info_and_convert_count_the_same_nodes_targets_included(tmp_path, capsys):
+    """The sample's 7 objects are 9 nodes (a target camera's and a target spot's aim
+    points are nodes of their own, locators in the .ma): the info table's title, its JSON
+    stats and convert's line all say 9."""
+    sample = Path(__file__).parents[1] / "src" / "sceneconv" / "samples" / "sample_scene.ase"
+    assert main(["info", str(sample)]) == 0
+    assert f"{sample}: 9 nodes" in capsys.readouterr().out
+    assert main(["info", str(sample), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert len(doc["nodes"]) == doc["stats"]["nodes"] == 9
+    out = tmp_path / "s.ma"
+    assert main(["convert", str(sample), "-o", str(out)]) == 0
+    assert "(9 nodes," in capsys.readouterr().err
+    transforms = {n.name for n in parse_file(out).nodes.values() if n.type == "transform"}
+    # (and the scene's ambient colour, which no object of the file is)
+    assert transforms == {n["maya_name"] for n in doc["nodes"]} | {"sceneAmbientLight"}

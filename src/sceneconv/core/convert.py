@@ -133,6 +133,12 @@ def read_scene(
         if meter is not None:
             meter.finish()
         call_hook(pm, "sceneconv_scene_built", where, scene=ctx.scene, ctx=ctx)
+        if ctx.scene.nodes:
+            # Every node of the scene, as `sceneconv info` lists them and the .ma holds
+            # them: the file's objects and what plugins added (a camera's or light's
+            # target, a bone's mesh), not only the objects (a count of objects said 7 for
+            # a scene of 9 transforms).
+            report.stats["nodes"] = len(ctx.scene.nodes)
     except InputError as exc:
         raise exc if exc.path else exc.with_path(where) from None
     finally:

@@ -87,7 +87,6 @@ def _object(block: Block, ctx: ConvertContext) -> None:
     # Named now, in file order (a plugin may write the object out before the file ends).
     node.maya_name = ctx.names.claim(node.name)
     ctx.node = node
-    ctx.report.count("nodes")
     if node.target_world is not None:
         # A target camera's or light's aim point: a node of its own (at the scene root,
         # since Max keeps targets unparented) that light/camera plugins aim at and the
