@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 import shutil
 from importlib import resources
 from pathlib import Path
@@ -59,3 +60,25 @@ def test_the_schema_rejects_a_document_that_breaks_it(tmp_path, capsys):
     assert _validator().is_valid(doc)
     doc["files"][0]["status"] = "done"
     assert not _validator().is_valid(doc)
+
+
+def test_every_statistic_is_a_snake_case_key(tmp_path, capsys):
+    """JSON keys a pipeline reads (``stats.animated_nodes``) have no spaces: every
+    ``report.count(KEY)`` in the source, and the statistics of a real run."""
+    import ast
+
+    src = Path(__file__).resolve().parents[1] / "src" / "sceneconv"
+    keys = set()
+    for f in src.rglob("*.py"):
+        for n in ast.walk(ast.parse(f.read_text())):
+            if isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute) \
+                    and n.func.attr == "count" and n.args \
+                    and isinstance(n.args[0], ast.Constant) and isinstance(n.args[0].value, str) \
+                    and "report" in ast.unparse(n.func.value):
+                keys.add(n.args[0].value)
+    assert "animated_nodes" in keys and "nodes" not in keys  # (nodes: set by read_scene)
+    assert not [k for k in keys if not re.fullmatch(r"[a-z][a-z0-9_]*", k)]
+    sample = src / "samples" / "sample_scene.ase"
+    stats = _run(capsys, str(sample), "-o", str(tmp_path / "s.ma"))["files"][0]["stats"]
+    assert stats["animated_nodes"] == 2
+    assert all(re.fullmatch(r"[a-z][a-z0-9_]*", k) for k in stats)

@@ -154,7 +154,7 @@ def test_every_attribute_written_exists_on_its_node_type(morph, tmp_path: Path) 
 
 def test_reading_without_writing_counts_the_frames_and_writes_nothing() -> None:
     ctx = read_scene(DATA / "morph.ase", pm=make_plugin_manager())  # sceneconv info
-    assert ctx.report.stats["mesh animation frames"] == 4
+    assert ctx.report.stats["mesh_animation_frames"] == 4
     node = next(n for n in ctx.scene.nodes if n.name == "Cloth")
     assert "geometry.orig_shape" not in node.extras and not ctx.report.problems
 

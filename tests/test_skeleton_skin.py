@@ -155,7 +155,7 @@ def test_ik_limits_and_flags(chain) -> None:
     assert all(j.get(a) is True for a in ("mrze", "xrze", "mrye", "xrye"))
     assert j.get("mikt") is True and j.get("mikr") is True and j.get("mikp") is None
     assert np.isclose(j.get("mikdy"), 0.25)
-    assert report.stats.get("joints with IK data") == 1
+    assert report.stats.get("joints_with_ik_data") == 1
 
 
 INVALID = Path(__file__).parent / "data" / "invalid"

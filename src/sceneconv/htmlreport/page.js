@@ -32,7 +32,7 @@
 
   // The sortable columns: [key, title]; the statistics' between time and problems.
   var heads = [["key", "file"], ["status", "status"], ["seconds", "time (s)"]]
-    .concat(columns.map(function (c) { return ["stat:" + c, c]; }))
+    .concat(columns.map(function (c) { return ["stat:" + c, c.replace(/_/g, " ")]; }))
     .concat([["problems", "problems"], ["textures", "missing textures"], ["unhandled", "unhandled"]]);
 
   function value(row, key) {

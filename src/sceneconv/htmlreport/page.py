@@ -55,7 +55,8 @@ def totals_html(data: PageData) -> str:
     cards = [_card(t["files"], "files")]
     cards += [_card(n, s, s) for s, n in sorted(t["status"].items())]
     cards.append(_card(f"{t['seconds']:.1f} s", "conversion time"))
-    cards += [_card(t["stats"][c], c) for c in data.columns]
+    # (statistics are snake_case keys, as JSON keys go; a person reads them with spaces)
+    cards += [_card(t["stats"][c], c.replace("_", " ")) for c in data.columns]
     cards.append(_card(t["textures"], f"missing textures in {t['texture_files']} files"))
     out = [f'<div class="cards">{"".join(cards)}</div>', '<div class="side">']
     codes = sorted(t["codes"].items(), key=lambda kv: (-kv[1]["problems"], kv[0]))

@@ -24,7 +24,7 @@ from sceneconv.batch.records import with_suffix
 TEXTURE_MISSING = "material.texture-not-found"
 #: Statistics shown as columns, in this order, when any file has them; the others are in
 #: each row's details (and in the totals).
-COLUMN_STATS = ("nodes", "meshes", "faces", "joints", "animation curves", "materials")
+COLUMN_STATS = ("nodes", "meshes", "faces", "joints", "animation_curves", "materials")
 #: Messages kept per problem code and file: a file with 10 000 bad faces must not make a
 #: page of megabytes; the count stays exact.
 MESSAGES_KEPT = 20

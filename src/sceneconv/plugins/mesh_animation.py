@@ -178,7 +178,7 @@ def _mesh_animation(block: Block, ctx: ConvertContext) -> None:
             state.targets.append(_add_target(node, state, points, ctx))
         seen.add(ticks)
         state.ticks.append(ticks)
-    ctx.report.count("mesh animation frames", len(state.ticks))
+    ctx.report.count("mesh_animation_frames", len(state.ticks))
 
 
 def _add_target(node: Node, state: _Frames, points: np.ndarray, ctx: ConvertContext) -> int:
@@ -330,4 +330,4 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
             curve.set_array(".ktv", np.column_stack([keys[:, 0] / float(
                 scene.info.ticks_per_frame or 160), keys[:, 1]]))
             writer.connect(f"{curve.name}.o", f"{state.blend}.w[{index}]")
-            ctx.report.count("animation curves")
+            ctx.report.count("animation_curves")

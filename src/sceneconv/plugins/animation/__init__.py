@@ -524,7 +524,7 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
         if k is not None:
             curves.extend(_node_curves(k, node, channels, keys, shear, ctx))  # type: ignore[arg-type]
             if node.extras.get("animation.tracks"):
-                ctx.report.count("animated nodes")
+                ctx.report.count("animated_nodes")
         vis = _visibility_curve(node, ctx)
         if vis is not None:
             curves.append(vis)
@@ -548,4 +548,4 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
             block.set_array(".kot", codes, integer=True)
     writer.connect_each([f"{c.name}.o" for c in curves], [c.plug for c in curves])
     if curves:
-        ctx.report.count("animation curves", len(curves))
+        ctx.report.count("animation_curves", len(curves))

@@ -203,7 +203,7 @@ def _compensates(j: Node, unit_scale: dict[int, bool], ctx: ConvertContext) -> b
         return True
     if unit_scale[id(parent)] and "scale" not in parent.extras.get("animation.tracks", {}):
         return True
-    ctx.report.count("joints without scale compensation (scaled parent)")
+    ctx.report.count("joints_without_scale_compensation")
     return False
 
 
@@ -271,5 +271,5 @@ def _emit_dag_pose(rig: Rig, writer: MaWriter, ctx: ConvertContext) -> str:
     for i, node in enumerate(members):
         if node.dag_type == "joint":
             writer.connect(f"{node.maya_name}.bps", f"{name}.wm[{i}]")
-    ctx.report.count("bind poses")
+    ctx.report.count("bind_poses")
     return name

@@ -108,7 +108,7 @@ def resolve(joints: list[Node], ctx: ConvertContext) -> None:
     for node in joints:
         state = node.state(BoneState)
         if state.ik or state.ik_flags:
-            ctx.report.count("joints with IK data")
+            ctx.report.count("joints_with_ik_data")
 
 
 def _maya_axes(axes_change: np.ndarray) -> list[tuple[int, float]]:

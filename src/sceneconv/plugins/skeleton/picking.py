@@ -228,7 +228,7 @@ def bone_mesh(node: Node, ctx: ConvertContext, linked: bool = False) -> None:
     if ctx.options.get("bone_meshes", "keep") == "drop":
         node.mesh, node.shape_type, node.shape_name = None, None, ""
         node.shape_attrs = []  # (they went with the mesh)
-        ctx.report.count("bone meshes dropped")
+        ctx.report.count("bone_meshes_dropped")
         return
     child = Node(name=f"{node.name}.Mesh", kind=node.kind, line=node.line, path=node.path,
                  world=node.world, has_tm=node.has_tm)
@@ -248,4 +248,4 @@ def bone_mesh(node: Node, ctx: ConvertContext, linked: bool = False) -> None:
     child.state(BoneState).bone_mesh = node
     ctx.scene.add_node(child)
     child.maya_name = ctx.names.claim(f"{node.maya_name}_geo")
-    ctx.report.count("bone meshes kept")
+    ctx.report.count("bone_meshes_kept")

@@ -316,7 +316,7 @@ def resolve(scene: Scene, rig, ctx: ConvertContext) -> None:  # type: ignore[no-
         skinned.add(id(node))
         if made is not None:
             rig.skins.append(made)
-            ctx.report.count("skinned meshes")
+            ctx.report.count("skinned_meshes")
         elif "geometry.orig_shape" not in node.extras:
             continue
         elif ctx.writer is not None and ctx.writer.has_node(node.extras["geometry.orig_shape"]):
@@ -376,7 +376,7 @@ def _resolve_one(source: SkinSource, node: Node, by_name: dict[str, Node], rig,
         total = table.sum(axis=1)
     off = np.abs(total - 1) > 1e-3
     if off.any():
-        ctx.report.count("skin weights normalised", int(off.sum()))
+        ctx.report.count("skin_weights_normalised", int(off.sum()))
     table /= total[:, None]
     return Skin(node, joints, table)
 
@@ -503,4 +503,4 @@ def _emit_skin(s: Skin, rig, pose: str, liw: set[int], writer: MaWriter,
     c(f"{n['tweak']}.msg", f"{n['tset']}.ub[0]")
     c(f"{orig}.w", f"{n['tgp']}.ig")
     c(f"{n['tgid']}.id", f"{n['tgp']}.gi")
-    ctx.report.count("skin clusters")
+    ctx.report.count("skin_clusters")
