@@ -246,3 +246,21 @@ def test_ac3d_rifles_are_textured(rel, tmp_path):
             colour = mats[int(am.mtlid[i])].one("MATERIAL_DIFFUSE").nums()
             assert f.get("cg") == pytest.approx(colour, abs=1e-6)
     assert any("AC3D" in p.message and p.line > 0 for p in report.problems)
+
+
+def test_a_missing_texture_is_located_at_its_bitmap_row_alike_in_log_and_json(tmp_path, capsys):
+    import json
+
+    from sceneconv.cli import main
+
+    src = DATA / "face_materials.ase"
+    main(["convert", str(src), "-o", str(tmp_path / "a.ma"), "--json"])
+    captured = capsys.readouterr()
+    problems = [p for p in json.loads(captured.out)["files"][0]["problems"]
+                if p["code"] == "material.texture-not-found"]
+    lines = src.read_text().splitlines()
+    assert problems
+    for p in problems:
+        row = lines[p["line"] - 1]
+        assert row[p["col"] - 1:].startswith("*BITMAP "), (p, row)  # its column, 1-based
+        assert f"{src}:{p['line']}:{p['col']}: {p['message']}" in captured.err

@@ -418,7 +418,7 @@ def _glossiness(f: str, material: str, kind: str, mat: Material, amount: float,
 
 def _emit_file(sh: Shader, tm: TexMap, what: str, colour: bool, writer: MaWriter,
                ctx: ConvertContext) -> str:
-    path = texture_path(tm.bitmap or "", ctx, tm.line)
+    path = texture_path(tm.bitmap or "", ctx, tm.bitmap_at or Position(tm.line, 1))
     f = writer.create_node("file", ctx.names.claim(f"{sh.name}_{what}File"))
     f.set_string(".ftn", path)
     f.set_string(".cs", "sRGB" if colour else "Raw")
@@ -448,10 +448,10 @@ def _emit_file(sh: Shader, tm: TexMap, what: str, colour: bool, writer: MaWriter
 _DRIVE = re.compile(r"^[A-Za-z]:/")
 
 
-def texture_path(raw: str, ctx: ConvertContext, line: int = 0) -> str:
+def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> str:
     """The Maya path of a BITMAP: forward slashes, ``--texture-root`` applied, checked.
 
-    A missing file is reported (once per path), never fatal.
+    A missing file is reported (once per path, at ``at``: the ``*BITMAP`` row), never fatal.
     """
     path = raw.replace("\\", "/")
     lead = "//" if path.startswith("//") else ""  # keep a UNC share's leading pair
@@ -472,6 +472,8 @@ def texture_path(raw: str, ctx: ConvertContext, line: int = 0) -> str:
                 hint = f" ({name} is next to the .ase file: try --texture-root)"
             # A notice: a texture that is not on this machine is normal for a converted
             # scene and must not fail --strict.
-            ctx.problem(f"texture file not found: {path}{hint}", Position(line, 0),
+            # (at the *BITMAP row itself, column included: a column of 0 printed as 1 in
+            # the log and stayed 0 in --json)
+            ctx.problem(f"texture file not found: {path}{hint}", at,
                         notice=True, code="material.texture-not-found")
     return path
