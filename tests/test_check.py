@@ -266,3 +266,14 @@ def test_checking_an_ase_file_says_to_convert_it_first(capsys) -> None:
     assert "convert it first" in err and "//Maya" not in err
     # (any other text still gets Maya's rule)
     assert "must start with '//Maya'" in check_text("createNode transform;\n", "x.ma").problems[0].message
+
+
+def test_check_json_starts_with_the_header_every_document_has(tmp_path, capsys) -> None:
+    from sceneconv.jsonout import header
+
+    out = tmp_path / "s.ma"
+    convert_file(SAMPLE, out)
+    assert main(["check", str(out), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert {k: doc[k] for k in ("schema", "format", "sceneconv", "command")} == header("check")
+    assert list(doc)[:4] == ["schema", "format", "sceneconv", "command"]

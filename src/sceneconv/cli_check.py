@@ -11,9 +11,8 @@ from importlib.util import find_spec
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from sceneconv import __version__
 from sceneconv.core.errors import UsageError
-from sceneconv.jsonout import JSON_VERSION, print_json
+from sceneconv.jsonout import header, print_json
 
 if TYPE_CHECKING:
     from sceneconv.console import Console
@@ -93,7 +92,7 @@ def run(args: argparse.Namespace, err: Console) -> int:
                      f"{result.connections} connections"
                      + (f", {warnings} warning(s)" if warnings else "") + ")")
     if args.json:
-        print_json({"sceneconv": __version__, "format": JSON_VERSION, "command": "check",
-                    "ok": code == 0, "exit_code": code, "strict": args.strict,
+        # (the header every document starts with: schema, format, sceneconv, command)
+        print_json({**header("check"), "ok": code == 0, "exit_code": code, "strict": args.strict,
                     "files": [r.to_dict() for r in results]})
     return code
