@@ -93,3 +93,13 @@ def test_the_readme_picture_is_what_make_preview_draws_now():
     assert "docs/sample_scene.png" in (DOCS.parent / "README.md").read_text()
     assert want.shape == got.shape
     assert (np.abs(want - got) > 8).any(axis=2).mean() < 0.005, "run python3 docs/make_preview.py"
+
+
+def test_the_readme_installs_into_a_virtual_environment_first():
+    """Debian's system Python refuses ``pip install`` (PEP 668): the quick start makes and
+    enters a virtual environment before its two commands, which stay two commands."""
+    text = (DOCS.parent / "README.md").read_text()
+    venv = text.index("```sh\npython3 -m venv .venv && . .venv/bin/activate\n```")
+    first = text.index("```sh\npython3 -m pip install -e . && python3 -m sceneconv convert ")
+    tests = text.index("```sh\npython3 -m pip install -e '.[test]' && python3 -m pytest -q\n```")
+    assert venv < first < tests
