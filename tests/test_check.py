@@ -257,3 +257,23 @@ def test_every_unit_the_converter_writes_passes_check(tmp_path: Path) -> None:
     assert main(["convert", str(src), "-o", str(out), "--check"]) == 0
     assert "currentUnit -l centimeter -a degree -t 20fps;" in out.read_text()
     assert check_file(out, strict=True).ok
+
+
+def test_checking_an_ase_file_says_to_convert_it_first(capsys) -> None:
+    assert main(["check", str(SAMPLE)]) == 1
+    err = capsys.readouterr().err
+    assert f"{SAMPLE}:1: error: this is a 3ds Max ASCII export (.ase)" in err
+    assert "convert it first" in err and "//Maya" not in err
+    # (any other text still gets Maya's rule)
+    assert "must start with '//Maya'" in check_text("createNode transform;\n", "x.ma").problems[0].message
+
+
+def test_check_json_starts_with_the_header_every_document_has(tmp_path, capsys) -> None:
+    from sceneconv.jsonout import header
+
+    out = tmp_path / "s.ma"
+    convert_file(SAMPLE, out)
+    assert main(["check", str(out), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert {k: doc[k] for k in ("schema", "format", "sceneconv", "command")} == header("check")
+    assert list(doc)[:4] == ["schema", "format", "sceneconv", "command"]

@@ -24,7 +24,7 @@ from sceneconv.batch.records import with_suffix
 TEXTURE_MISSING = "material.texture-not-found"
 #: Statistics shown as columns, in this order, when any file has them; the others are in
 #: each row's details (and in the totals).
-COLUMN_STATS = ("nodes", "meshes", "faces", "joints", "animation curves", "materials")
+COLUMN_STATS = ("nodes", "meshes", "faces", "joints", "animation_curves", "materials")
 #: Messages kept per problem code and file: a file with 10 000 bad faces must not make a
 #: page of megabytes; the count stays exact.
 MESSAGES_KEPT = 20
@@ -57,7 +57,7 @@ def _problems(problems: list[dict[str, Any]]) -> list[dict[str, Any]]:
         code = p.get("code") or "(no code)"
         entry = by_code.setdefault(code, {"code": code, "severity": p.get("severity", ""),
                                           "count": 0, "messages": []})
-        entry["count"] += 1
+        entry["count"] += p.get("count", 1)  # (a repeated problem is one entry)
         if len(entry["messages"]) < MESSAGES_KEPT:
             where = f"{p.get('path', '')}:{p['line']}" if p.get("line") else p.get("path", "")
             entry["messages"].append(f"{where}: {p.get('message', '')}")
