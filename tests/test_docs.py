@@ -96,10 +96,13 @@ def test_the_readme_picture_is_what_make_preview_draws_now():
 
 
 def test_the_readme_installs_into_a_virtual_environment_first():
-    """Debian's system Python refuses ``pip install`` (PEP 668): the quick start makes and
-    enters a virtual environment before its two commands, which stay two commands."""
+    """Debian's system Python refuses ``pip install`` (PEP 668): the quick start's first
+    command makes and enters a virtual environment, installs and converts; the second, in
+    the same shell, runs the tests, exactly as .ci/run does."""
     text = (DOCS.parent / "README.md").read_text()
-    venv = text.index("```sh\npython3 -m venv .venv && . .venv/bin/activate\n```")
-    first = text.index("```sh\npython3 -m pip install -e . && python3 -m sceneconv convert ")
-    tests = text.index("```sh\npython3 -m pip install -e '.[test]' && python3 -m pytest -q\n```")
-    assert venv < first < tests
+    first = text.index("```sh\npython3 -m venv .venv && . .venv/bin/activate && python3 -m pip"
+                       " install -e . && python3 -m sceneconv convert ")
+    command = "python3 -m pip install -e '.[test]' && python3 -m pytest -q"
+    tests = text.index(f"```sh\n{command}\n```")
+    assert first < tests
+    assert command in (DOCS.parent / ".ci" / "run").read_text()
