@@ -51,7 +51,8 @@ from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, 
                              Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError, distinct)
 
 from . import extras
-from .parse import Material, TexMap, block_index, parse_material
+from .model import Material, TexMap
+from .parse import block_index, parse_material
 
 PLACE2D_TO_FILE = (("c", "c"), ("tf", "tf"), ("rf", "rf"), ("mu", "mu"), ("mv", "mv"),
                    ("s", "s"), ("wu", "wu"), ("wv", "wv"), ("re", "re"), ("of", "of"),

@@ -35,7 +35,7 @@ from typing import TYPE_CHECKING
 from sceneconv.plugin import AseSyntaxError, Block, ConvertContext
 
 if TYPE_CHECKING:
-    from .parse import Material, TexMap
+    from .model import Material, TexMap
 
 #: BITMAP_FILTER (lower case) -> Maya file.filterType (0 Off, 1 Mipmap, 2 Box, 3 Quadratic...).
 FILTER_TYPES = {"pyramidal": 1, "sat": 2, "none": 0}
