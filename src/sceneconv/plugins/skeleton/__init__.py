@@ -25,7 +25,8 @@ from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, 
 from . import ik, skin
 from .ik import IK_FLAGS
 from .picking import Picking, bone_mesh, inherit_flags, make_joint, picking, reason
-from .state import BoneState, SkinState
+from .skin import Rig, SkinState
+from .state import BoneState
 
 
 @hookimpl
@@ -125,19 +126,6 @@ def sceneconv_scene_built(scene: Scene, ctx: ConvertContext) -> None:
     scene.state(SkinState).rig = rig
     skin.resolve(scene, rig, ctx)
     ik.resolve(joints, ctx)
-
-
-class Rig:
-    """The joints of a file with their bind pose (Maya world matrices at the static frame)."""
-
-    def __init__(self, joints: list[Node], world: dict[int, np.ndarray], radius: list[float],
-                 compensate: list[bool]) -> None:
-        self.joints = joints
-        self.world = world  # id(node) -> Maya world matrix at bind, joints and ancestors
-        self.radius = radius
-        self.compensate = compensate
-        self.skins: list[skin.Skin] = []
-        self.rigid: list[Node] = []  # meshes whose skin was unusable, rest shape written
 
 
 def maya_world(node: Node, ctx: ConvertContext) -> np.ndarray:

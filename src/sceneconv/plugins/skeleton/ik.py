@@ -24,31 +24,18 @@ three flags become boolean custom attributes ``maxIkTerminator``, ``maxIkPosPinn
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
 
 import numpy as np
 
 from sceneconv.plugin import AseSyntaxError, Block, ConvertContext, Node, NodeBlock
 
-from .state import BoneState
+from .state import BoneState, Joint
 
 _AXES = "XYZ"
 #: The IK flags (no arguments) -> the boolean custom attribute each becomes (long, short).
 IK_FLAGS = {"IK_TERMINATOR": ("maxIkTerminator", "mikt"),
             "IK_POS_PINNED": ("maxIkPosPinned", "mikp"),
             "IK_ROT_PINNED": ("maxIkRotPinned", "mikr")}
-
-
-@dataclass
-class Joint:
-    """One ``*IK_JOINT`` block as read."""
-
-    kind: str  # "Position" | "Rotation"
-    active: list[bool] = field(default_factory=lambda: [True] * 3)
-    limited: list[bool] = field(default_factory=lambda: [False] * 3)
-    low: list[float] = field(default_factory=lambda: [0.0] * 3)
-    high: list[float] = field(default_factory=lambda: [0.0] * 3)
-    damping: list[float] = field(default_factory=lambda: [0.0] * 3)
 
 
 def _bit(block: Block, keyword: str, ctx: ConvertContext) -> bool | None:

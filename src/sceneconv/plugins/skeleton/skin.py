@@ -32,7 +32,7 @@ import numpy as np
 from sceneconv.plugin import Block, ConvertContext, MaWriter, Node, Position, Scene
 
 from .picking import make_joint, picking
-from .state import BoneState, SkinState
+from .state import BoneState
 
 _SOFT_TOKEN = re.compile(r'"([^"\n]*)"|(\S+)')
 
@@ -61,6 +61,27 @@ class Skin:
     joints: list[Node]
     weights: np.ndarray  # (vertices, influences), rows sum to 1
     names: dict[str, str] = field(default_factory=dict)
+
+
+@dataclass
+class SkinState:
+    """The skeleton plugin's state of one file: skin weights as read, then the rig."""
+
+    sources: list[SkinSource] = field(default_factory=list)
+    rig: Rig | None = None  # the joints' bind pose, once the file is read
+
+
+class Rig:
+    """The joints of a file with their bind pose (Maya world matrices at the static frame)."""
+
+    def __init__(self, joints: list[Node], world: dict[int, np.ndarray], radius: list[float],
+                 compensate: list[bool]) -> None:
+        self.joints = joints
+        self.world = world  # id(node) -> Maya world matrix at bind, joints and ancestors
+        self.radius = radius
+        self.compensate = compensate
+        self.skins: list[Skin] = []
+        self.rigid: list[Node] = []  # meshes whose skin was unusable, rest shape written
 
 
 def _sources(ctx: ConvertContext) -> list[SkinSource]:

@@ -1,6 +1,8 @@
-"""What the skeleton plugin keeps between its handlers and hooks, typed: per node
-(``node.state(BoneState)``) and per file (``scene.state(SkinState)``, and
-:class:`~.picking.Picking` for the joint rules).
+"""What the skeleton plugin keeps about a node between its handlers and hooks, typed:
+``node.state(BoneState)``, with the ``*IK_JOINT`` blocks read (:class:`Joint`). The file's
+state is :class:`~.skin.SkinState` (weights as read, the rig) and :class:`~.picking.Picking`
+(the joint rules), beside the code that fills them; this module imports none of the plugin's
+others, so nothing here closes a circle.
 
 Nothing here is read by another plugin; what is (``skeleton.source_world`` for the
 animation plugin, ``geometry.orig_shape`` for the geometry plugin) stays in
@@ -14,10 +16,6 @@ from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from sceneconv.plugin import Node
-
-    from . import Rig
-    from .ik import Joint
-    from .skin import SkinSource
 
 
 @dataclass
@@ -38,8 +36,12 @@ class BoneState:
 
 
 @dataclass
-class SkinState:
-    """The skeleton plugin's state of one file: skin weights as read, then the rig."""
+class Joint:
+    """One ``*IK_JOINT`` block as read."""
 
-    sources: list[SkinSource] = field(default_factory=list)
-    rig: Rig | None = None  # the joints' bind pose, once the file is read
+    kind: str  # "Position" | "Rotation"
+    active: list[bool] = field(default_factory=lambda: [True] * 3)
+    limited: list[bool] = field(default_factory=lambda: [False] * 3)
+    low: list[float] = field(default_factory=lambda: [0.0] * 3)
+    high: list[float] = field(default_factory=lambda: [0.0] * 3)
+    damping: list[float] = field(default_factory=lambda: [0.0] * 3)
