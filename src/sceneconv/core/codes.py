@@ -80,6 +80,7 @@ PROBLEM_CODES: frozenset[str] = frozenset({
     "material.submaterial-count",
     "material.submaterial-missing",
     "material.texture-not-found",
+    "material.texture-other-extension",
     "material.unknown-filter",
     "mesh.bad-vertex-index",
     "mesh.degenerate-face",

@@ -50,7 +50,7 @@ import numpy as np
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, Position, Scene,
                              Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError, distinct)
 
-from . import extras
+from . import extras, search
 from .model import Material, TexMap
 from .parse import block_index, parse_material
 
@@ -88,7 +88,14 @@ class MaterialScene:
 def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
     group.add_argument("--texture-root", dest="texture_root", default=None, metavar="DIR",
                        help="look for every texture in DIR (by file name) instead of the path "
-                            "written in the .ase")
+                            "written in the .ase (the older single-folder form of "
+                            "--texture-path; a relative DIR is taken from the .ase's folder)")
+    group.add_argument("--texture-path", dest="texture_paths", action="append", default=None,
+                       type=search.absolute, metavar="DIR",
+                       help="search DIR and its subfolders for each texture by file name "
+                            "(any case; failing that the same name with another image "
+                            "extension); repeatable, searched in the order given; a relative "
+                            "DIR is taken from the current folder")
 
 
 @hookimpl
@@ -450,10 +457,24 @@ _DRIVE = re.compile(r"^[A-Za-z]:/")
 
 
 def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> str:
-    """The Maya path of a BITMAP: forward slashes, ``--texture-root`` applied, checked.
+    """The Maya path of a BITMAP: forward slashes, ``--texture-path`` searched (the found
+    file's absolute path), else ``--texture-root`` applied, checked.
 
-    A missing file is reported (once per path, at ``at``: the ``*BITMAP`` row), never fatal.
+    A missing file is reported (once per path, at ``at``: the ``*BITMAP`` row), never fatal;
+    so is a file found only under another extension.
     """
+    folders = ctx.options.get("texture_paths")
+    if folders:
+        found = search.find(raw, [search.absolute(str(f)) for f in folders])
+        if found is not None:
+            if found.rule == search.OTHER_EXTENSION:
+                seen = ctx.scene.state(MaterialScene).missing
+                if raw not in seen:
+                    seen.add(raw)
+                    ctx.problem(f"texture {search.file_name(raw)} not found; using "
+                                f"{found.path} (the same name with another extension)", at,
+                                notice=True, code="material.texture-other-extension")
+            return found.path
     path = raw.replace("\\", "/")
     lead = "//" if path.startswith("//") else ""  # keep a UNC share's leading pair
     path = lead + re.sub(r"/{2,}", "/", path[len(lead):])
@@ -469,8 +490,10 @@ def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> s
         if path not in seen:
             seen.add(path)
             hint = ""
-            if os.path.exists(os.path.join(here, name)):
-                hint = f" ({name} is next to the .ase file: try --texture-root)"
+            if folders:
+                hint = f" (nor {search.file_name(raw)} in the {len(folders)} --texture-path folder(s))"
+            elif os.path.exists(os.path.join(here, name)):
+                hint = f" ({name} is next to the .ase file: try --texture-path)"
             # A notice: a texture that is not on this machine is normal for a converted
             # scene and must not fail --strict.
             # (at the *BITMAP row itself, column included: a column of 0 printed as 1 in
