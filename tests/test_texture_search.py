@@ -3,6 +3,7 @@ the old absolute path, the case or the image extension (docs/plugins/materials-u
 
 from __future__ import annotations
 
+import json
 import re
 import struct
 import zlib
@@ -86,21 +87,39 @@ def test_every_corpus_texture_is_found_in_two_search_folders(tmp_path):
         codes = [q.code for q in report.problems]
         assert "material.texture-not-found" not in codes, (p, [q.message for q in report.problems
                                                               if q.code == "material.texture-not-found"])
+        rules = {}
         for node, path in ftns(after).items():
             want, rule = expected[search.file_name(raw_of[node]).lower()]
             assert path == want, (p, node, raw_of[node])
-            if rule == search.OTHER_EXTENSION:
-                assert any(q.code == "material.texture-other-extension" and want in q.message
-                           for q in report.problems), (p, node)
+            rules[raw_of[node]] = rule
+            code = {search.CASE: "material.texture-case",
+                    search.OTHER_EXTENSION: "material.texture-other-extension"}.get(rule)
+            if code is not None:  # listed, with where the file was found
+                assert any(q.code == code and want in q.message for q in report.problems), (p, node)
+        # counted once per BITMAP path, by rule
+        stats = {k: v for k, v in report.stats.items() if k.startswith("textures_")}
+        want_stats = {}
+        for rule in rules.values():
+            key = "textures_found_" + rule.replace(" ", "_")
+            want_stats[key] = want_stats.get(key, 0) + 1
+        assert stats == want_stats, p
 
 
-def test_a_relative_texture_path_is_taken_from_the_current_folder(tmp_path, monkeypatch):
+def test_a_relative_texture_path_is_taken_from_the_current_folder(tmp_path, monkeypatch, capsys):
     src = DATA / "face_materials.ase"
     monkeypatch.chdir(tmp_path)
     image(tmp_path / "tex" / "deep" / "BRICKS.TGA")
     out = tmp_path / "a.ma"
-    assert main(["convert", str(src), "-o", str(out), "--texture-path", "tex"]) in (0, 1)
-    assert f'"{(tmp_path / "tex" / "deep" / "BRICKS.TGA").as_posix()}"' in out.read_text()
+    assert main(["convert", str(src), "-o", str(out), "--texture-path", "tex", "--json"]) == 0
+    found = (tmp_path / "tex" / "deep" / "BRICKS.TGA").as_posix()
+    assert f'"{found}"' in out.read_text()
+    # --json lists the texture found (in another case) and the ones found nowhere
+    doc = json.loads(capsys.readouterr().out)["files"][0]
+    case = [p for p in doc["problems"] if p["code"] == "material.texture-case"]
+    assert len(case) == 1 and found in case[0]["message"] and "bricks.tga" in case[0]["message"]
+    missing = [p for p in doc["problems"] if p["code"] == "material.texture-not-found"]
+    assert len(missing) == 5 and all("--texture-path" in p["message"] for p in missing)
+    assert doc["stats"]["textures_found_case"] == 1 and doc["stats"]["textures_not_found"] == 5
 
 
 def test_the_choice_among_several_matches_is_deterministic(tmp_path):

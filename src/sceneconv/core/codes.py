@@ -79,6 +79,7 @@ PROBLEM_CODES: frozenset[str] = frozenset({
     "material.specular-map-dropped",
     "material.submaterial-count",
     "material.submaterial-missing",
+    "material.texture-case",
     "material.texture-not-found",
     "material.texture-other-extension",
     "material.unknown-filter",

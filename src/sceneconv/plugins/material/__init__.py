@@ -80,6 +80,7 @@ class MaterialScene:
 
     shaders: dict[str, Shader] = field(default_factory=dict)  # by Maya shader name
     missing: set[str] = field(default_factory=set)  # texture paths reported missing
+    searched: set[str] = field(default_factory=set)  # BITMAP paths --texture-path looked up
 
 
 
@@ -454,6 +455,9 @@ def _emit_file(sh: Shader, tm: TexMap, what: str, colour: bool, writer: MaWriter
 
 
 _DRIVE = re.compile(r"^[A-Za-z]:/")
+#: The statistic of each --texture-path rule (counted per distinct BITMAP path of a file).
+_FOUND_STAT = {search.EXACT: "textures_found_exact_name", search.CASE: "textures_found_case",
+               search.OTHER_EXTENSION: "textures_found_other_extension"}
 
 
 def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> str:
@@ -466,14 +470,19 @@ def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> s
     folders = ctx.options.get("texture_paths")
     if folders:
         found = search.find(raw, [search.absolute(str(f)) for f in folders])
+        searched = ctx.scene.state(MaterialScene).searched
+        first = raw not in searched
+        searched.add(raw)
         if found is not None:
-            if found.rule == search.OTHER_EXTENSION:
-                seen = ctx.scene.state(MaterialScene).missing
-                if raw not in seen:
-                    seen.add(raw)
-                    ctx.problem(f"texture {search.file_name(raw)} not found; using "
-                                f"{found.path} (the same name with another extension)", at,
-                                notice=True, code="material.texture-other-extension")
+            if first:  # counted, and listed unless the name matched exactly
+                ctx.report.count(_FOUND_STAT[found.rule])
+                if found.rule == search.CASE:
+                    ctx.problem(f"texture {raw} found as {found.path} (the name in another "
+                                "case)", at, notice=True, code="material.texture-case")
+                elif found.rule == search.OTHER_EXTENSION:
+                    ctx.problem(f"texture {raw} found as {found.path} (the same name with "
+                                "another extension)", at, notice=True,
+                                code="material.texture-other-extension")
             return found.path
     path = raw.replace("\\", "/")
     lead = "//" if path.startswith("//") else ""  # keep a UNC share's leading pair
@@ -491,6 +500,7 @@ def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> s
             seen.add(path)
             hint = ""
             if folders:
+                ctx.report.count("textures_not_found")
                 hint = f" (nor {search.file_name(raw)} in the {len(folders)} --texture-path folder(s))"
             elif os.path.exists(os.path.join(here, name)):
                 hint = f" ({name} is next to the .ase file: try --texture-path)"
