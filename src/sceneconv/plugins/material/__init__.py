@@ -50,7 +50,7 @@ import numpy as np
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, Position, Scene,
                              Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError, distinct)
 
-from . import extras
+from . import extras, search
 from .model import Material, TexMap
 from .parse import block_index, parse_material
 
@@ -80,6 +80,7 @@ class MaterialScene:
 
     shaders: dict[str, Shader] = field(default_factory=dict)  # by Maya shader name
     missing: set[str] = field(default_factory=set)  # texture paths reported missing
+    searched: set[str] = field(default_factory=set)  # BITMAP paths --texture-path looked up
 
 
 
@@ -88,7 +89,14 @@ class MaterialScene:
 def sceneconv_add_options(group: argparse._ArgumentGroup) -> None:
     group.add_argument("--texture-root", dest="texture_root", default=None, metavar="DIR",
                        help="look for every texture in DIR (by file name) instead of the path "
-                            "written in the .ase")
+                            "written in the .ase (the older single-folder form of "
+                            "--texture-path; a relative DIR is taken from the .ase's folder)")
+    group.add_argument("--texture-path", dest="texture_paths", action="append", default=None,
+                       type=search.absolute, metavar="DIR",
+                       help="search DIR and its subfolders for each texture by file name "
+                            "(any case; failing that the same name with another image "
+                            "extension); repeatable, searched in the order given; a relative "
+                            "DIR is taken from the current folder")
 
 
 @hookimpl
@@ -447,13 +455,35 @@ def _emit_file(sh: Shader, tm: TexMap, what: str, colour: bool, writer: MaWriter
 
 
 _DRIVE = re.compile(r"^[A-Za-z]:/")
+#: The statistic of each --texture-path rule (counted per distinct BITMAP path of a file).
+_FOUND_STAT = {search.EXACT: "textures_found_exact_name", search.CASE: "textures_found_case",
+               search.OTHER_EXTENSION: "textures_found_other_extension"}
 
 
 def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> str:
-    """The Maya path of a BITMAP: forward slashes, ``--texture-root`` applied, checked.
+    """The Maya path of a BITMAP: forward slashes, ``--texture-path`` searched (the found
+    file's absolute path), else ``--texture-root`` applied, checked.
 
-    A missing file is reported (once per path, at ``at``: the ``*BITMAP`` row), never fatal.
+    A missing file is reported (once per path, at ``at``: the ``*BITMAP`` row), never fatal;
+    so is a file found only under another extension.
     """
+    folders = ctx.options.get("texture_paths")
+    if folders:
+        found = search.find(raw, [search.absolute(str(f)) for f in folders])
+        searched = ctx.scene.state(MaterialScene).searched
+        first = raw not in searched
+        searched.add(raw)
+        if found is not None:
+            if first:  # counted, and listed unless the name matched exactly
+                ctx.report.count(_FOUND_STAT[found.rule])
+                if found.rule == search.CASE:
+                    ctx.problem(f"texture {raw} found as {found.path} (the name in another "
+                                "case)", at, notice=True, code="material.texture-case")
+                elif found.rule == search.OTHER_EXTENSION:
+                    ctx.problem(f"texture {raw} found as {found.path} (the same name with "
+                                "another extension)", at, notice=True,
+                                code="material.texture-other-extension")
+            return found.path
     path = raw.replace("\\", "/")
     lead = "//" if path.startswith("//") else ""  # keep a UNC share's leading pair
     path = lead + re.sub(r"/{2,}", "/", path[len(lead):])
@@ -469,8 +499,11 @@ def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> s
         if path not in seen:
             seen.add(path)
             hint = ""
-            if os.path.exists(os.path.join(here, name)):
-                hint = f" ({name} is next to the .ase file: try --texture-root)"
+            if folders:
+                ctx.report.count("textures_not_found")
+                hint = f" (nor {search.file_name(raw)} in the {len(folders)} --texture-path folder(s))"
+            elif os.path.exists(os.path.join(here, name)):
+                hint = f" ({name} is next to the .ase file: try --texture-path)"
             # A notice: a texture that is not on this machine is normal for a converted
             # scene and must not fail --strict.
             # (at the *BITMAP row itself, column included: a column of 0 printed as 1 in
