@@ -180,6 +180,13 @@ def test_one_small_file_on_a_terminal_starts_no_live_display(tmp_path):
 def test_animated_and_multi_material_files_do_not_import_numpy_ma(tmp_path):
     """numpy 2.4's np.unique imports numpy.ma on its first call (15-40 ms); the plugins use
     sceneconv.plugin.distinct, so neither animation nor sub-materials pay it."""
+    import pytest
+
+    probe = "import sys, numpy; print('numpy.ma' in sys.modules)"
+    alone = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                           check=True).stdout.strip()
+    if alone == "True":
+        pytest.skip("this numpy imports numpy.ma on its own start (numpy 1.x)")
     data = Path(__file__).parent / "data"
     for src in (data / "animation" / "tcb.ase", data / "animation" / "linear.ase",
                 data / "materials" / "face_materials.ase"):
