@@ -62,7 +62,7 @@ def _object_done(block: Block, ctx: ConvertContext) -> None:
         return  # only read: everything stays for sceneconv_emit
     stream = ctx.scene.state(_Stream)
     if stream.work >= SPILL_BATCH_FACES:  # a batch is full and another mesh follows
-        _emit_meshes(stream.pending, stream.work, True, ctx.writer, ctx, shading=False)
+        _emit_meshes(stream.pending, True, ctx.writer, ctx, shading=False)
         stream.spilled.update(id(n) for n in stream.pending)
         stream.pending, stream.work = [], 0
     stream.pending.append(node)
@@ -321,13 +321,13 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
         last = i == len(nodes) - 1
         if last or work >= SPILL_BATCH_FACES:
             spill = spilled or not last  # more meshes follow, or earlier ones went out
-            _emit_meshes(batch, work, spill, writer, ctx)
+            _emit_meshes(batch, spill, writer, ctx)
             spilled |= spill
             batch, work = [], 0
 
 
-def _emit_meshes(nodes: list[Node], work: int, spill: bool, writer: MaWriter,
-                 ctx: ConvertContext, shading: bool = True) -> None:
+def _emit_meshes(nodes: list[Node], spill: bool, writer: MaWriter, ctx: ConvertContext,
+                 shading: bool = True) -> None:
     shapes = [_data_shape(node, writer) for node in nodes]
     # The edges of the whole batch in one pass (per-mesh calls cost more than the work on
     # small meshes); then a shape's attributes depend on nothing but its own node and
