@@ -2,7 +2,8 @@
 
     python3 docs/make_report_screenshot.py
 
-It converts a copy of the corpus (``../shared/corpus/ase`` beside the checkout) with
+It converts a copy of the test corpus (where tests/support/corpus.py finds it; a clone without
+it gets a clear message) with
 ``sceneconv convert COPY --out-dir OUT --report`` into a temporary folder and takes a
 screenshot of ``OUT/report.html`` in the system's headless Chromium (Playwright, as
 tests/test_report_browser.py does; ``.ci/run`` installs both). The page's own header (the

@@ -1,6 +1,6 @@
 """A geometry object's render flags and a mesh's comment -> the Maya mesh shape.
 
-Facts this relies on (docs/plugins/objectprops.md; /work/shared/reference/ase-format.md §5):
+Facts this relies on (docs/plugins/objectprops.md; docs/format-notes.md, ASE):
 * EXP writes ``*PROP_MOTIONBLUR n`` (``INode::MotBlur()``: 0 none, 1 object, 2 image),
   ``*PROP_CASTSHADOW 0|1`` and ``*PROP_RECVSHADOW 0|1`` in every ``*GEOMOBJECT``.
 * Maya's mesh (geometryShape) has ``castsShadows`` (``.csh``), ``receiveShadows``
