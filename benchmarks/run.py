@@ -1,12 +1,17 @@
 #!/usr/bin/env python3
 """Benchmark `sceneconv convert` against `assimp export ... -f obj` on large .ASE files.
 
-For each generated file (see generate.py) both tools are run --repeat times in the same
-run; the best wall time and the peak RSS of the child process (os.wait4 rusage,
-ru_maxrss in KiB on Linux) are reported, plus user+sys CPU of the best run.
+Without --files: every row of the speed table in one run (table.py: the synthetic shapes,
+the corpus characters, a 12-triangle file against `import numpy`, a library of 200 corpus
+files with -j 2, the streaming pair), as a Markdown table.
 
-    python benchmarks/run.py                 # big_mesh many_objects many_animated character
-    python benchmarks/run.py --scale 0.1     # quick run
+With --files NAME...: for each generated file (see generate.py) both tools are run --repeat
+times in the same run; the best wall time and the peak RSS of the child process (os.wait4
+rusage, ru_maxrss in KiB on Linux) are reported, plus user+sys CPU of the best run.
+
+    python benchmarks/run.py                 # the whole table (about 10 minutes at scale 1)
+    python benchmarks/run.py --scale 0.1 --no-streaming    # quick run
+    python benchmarks/run.py --files big_mesh many_objects many_animated character
     python benchmarks/run.py --json results.json
     python benchmarks/run.py --files objects10 objects100 --repeat 1   # the memory pair
     python benchmarks/run.py --files many_animated character --assimp-format assjson
@@ -281,9 +286,12 @@ def main(argv=None) -> int:
                     help="input size multiplier (1.0 = ~70 MB per file; 0.1 for a quick run)")
     ap.add_argument("--seed", type=int, default=DEFAULT_SEED)
     ap.add_argument("--repeat", type=int, default=3, help="runs per tool and file (best is kept)")
-    ap.add_argument("--files", nargs="+", choices=ALL_FILES, default=list(FILES), metavar="NAME",
-                    help=f"inputs to run (default: {' '.join(FILES)}; the memory pair "
-                         f"{' '.join(ON_REQUEST)}, ~70 MB and ~700 MB, only when named)")
+    ap.add_argument("--files", nargs="+", choices=ALL_FILES, default=None, metavar="NAME",
+                    help=f"time only these generated inputs, one table row each (any of "
+                         f"{' '.join(ALL_FILES)}); without it, every row of the speed table")
+    ap.add_argument("--no-streaming", action="store_true",
+                    help="the whole table without its streaming pair (objects10 / objects100, "
+                         "~70 MB and ~700 MB)")
     ap.add_argument("--tools", default=",".join(TOOLS),
                     help="comma-separated subset of: sceneconv,assimp (default: both)")
     ap.add_argument("--timeout", type=float, default=900.0,
@@ -302,7 +310,8 @@ def main(argv=None) -> int:
     unknown = sorted(set(tools) - set(TOOLS))
     if unknown or not tools:
         ap.error(f"--tools: unknown tool(s) {unknown}; choose from {list(TOOLS)}")
-    args.files = list(dict.fromkeys(args.files))  # in order, without repeats
+    table = args.files is None
+    args.files = list(dict.fromkeys(args.files or FILES))  # in order, without repeats
     if args.repeat < 1:
         ap.error("--repeat must be >= 1")
     if args.scale <= 0:
@@ -325,6 +334,15 @@ def main(argv=None) -> int:
                         str(Path(importlib.util.find_spec("sceneconv").origin).parent)],
                        check=False)
     work = Path(args.work_dir)
+    if table:
+        if tools != list(TOOLS) or check_assimp():
+            ap.error("the whole table needs both tools (assimp-utils installed); "
+                     "--files NAME... times one tool")
+        sys.path.insert(0, str(HERE))
+        import table as speed_table
+
+        return speed_table.main(work, args.scale, args.seed, args.repeat,
+                                not args.no_streaming, args.json)
     out_dir = work / "out"
     out_dir.mkdir(parents=True, exist_ok=True)
     stale = [f for f in args.files

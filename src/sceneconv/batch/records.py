@@ -73,7 +73,9 @@ class RecordStore:
         fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".record.", suffix=".tmp")
         try:
             with os.fdopen(fd, "w", encoding="utf-8") as f:
-                json.dump(rec, f, sort_keys=True)
+                # (dumps, not dump: json.dump streams through the pure-Python encoder, 1 ms
+                # a record, most of the main process's time in a -j batch; the same text)
+                f.write(json.dumps(rec, sort_keys=True))
             os.replace(tmp, target)
         except BaseException:
             with contextlib.suppress(FileNotFoundError):
