@@ -281,3 +281,38 @@ def test_random_normals_soup_reads_as_the_float_parse_reads_it(monkeypatch):
         assert np.array_equal(kind, ref_kind), trial
         assert _identical(values, ref_values), trial
     assert 30 < fast_answers < 150  # both the fast path and the fallback really ran
+
+
+def test_long_normals_lists_read_in_pieces_give_what_one_piece_gives(monkeypatch):
+    """``tagged_rows`` replaces its keywords a piece of whole lines at a time (the replaced
+    text of a huge mesh's normals never exists whole beside the body): the same kinds and
+    values as in one piece, and a damaged row in a later piece still gets its position."""
+    rng = random.Random(8)
+    lines = []
+    for f in range(400):
+        lines.append(f"\t\t\t*MESH_FACENORMAL {f}\t" + "\t".join(
+            f"{rng.uniform(-1, 1):.4f}" for _ in range(3)))
+        for c in range(3):
+            lines.append(f"\t\t\t\t*MESH_VERTEXNORMAL {3 * f + c}\t" + "\t".join(
+                f"{rng.uniform(-1, 1):.4f}" for _ in range(3)))
+    kinds = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
+
+    def read(body: str) -> tuple:
+        problems: list = []
+        block = Block("MESH_NORMALS", "", 1, 1, "x.ase", children=[], raw=body, raw_line=2)
+        kind, values = numeric.tagged_rows(block, kinds, 4, lambda *p: problems.append(p))
+        return kind, values, problems
+
+    body = "\n" + "\n".join(lines) + "\n\t\t"
+    whole = read(body)
+    monkeypatch.setattr(numeric, "LIST_PIECE_CHARS", 2000)  # about 40 rows a piece
+    assert len(list(numeric.line_pieces(body))) > 20
+    pieced = read(body)
+    assert pieced[2] == whole[2] == []
+    assert pieced[0].dtype == whole[0].dtype and np.array_equal(pieced[0], whole[0])
+    assert _identical(pieced[1], whole[1])
+    damaged = lines.copy()
+    damaged[1500] = damaged[1500].rsplit("\t", 1)[0] + "\tbad"
+    kind, values, problems = read("\n" + "\n".join(damaged) + "\n\t\t")
+    assert len(problems) == 1 and problems[0][1].line == 2 + 1 + 1500
+    assert len(kind) == 1599 and _identical(values[:1500], whole[1][:1500])

@@ -150,3 +150,55 @@ def test_a_batch_into_one_folder_reads_the_folder_once_not_once_per_file(
     atomic.write_atomic(tmp_path / "out5.ma", "//Maya ASCII 2018 scene\n")
     assert scans == [str(tmp_path)] * 2
     assert not stale.exists()
+
+
+def test_the_reader_holds_one_copy_of_a_huge_block_while_it_is_handled(monkeypatch) -> None:
+    """Once a top-level block is parsed, its segment's text is let go: while the block is
+    handled only its lists' own text is alive (a 72 MB GEOMOBJECT held twice was most of
+    a huge mesh's peak memory)."""
+    import io
+    import tracemalloc
+
+    from sceneconv.core import reader
+
+    monkeypatch.setattr(reader, "READ_CHUNK_CHARS", 1 << 16)
+    rows = "".join(f"\t\t\t*MESH_VERTEX {i}\t{i % 97}.2500\t-{i % 89}.5000\t{i % 83}.0625\n"
+                   for i in range(160_000))
+    text = ("*3DSMAX_ASCIIEXPORT\t200\n*GEOMOBJECT {\n\t*NODE_NAME \"Big\"\n\t*MESH {\n"
+            f"\t\t*MESH_VERTEX_LIST {{\n{rows}\t\t}}\n\t}}\n}}\n")
+    grammar = reader.Grammar(bulk=frozenset({"MESH_VERTEX_LIST"}),
+                             objects=frozenset({"GEOMOBJECT"}), containers=frozenset())
+    stream = io.StringIO(text)
+    tracemalloc.start()
+    try:
+        for block in reader.read_stream(stream, "big.ase", grammar=grammar):
+            if block.keyword == "GEOMOBJECT":
+                held = tracemalloc.get_traced_memory()[0]
+                raw = block.children[1].children[0].raw
+                assert raw is not None and len(raw) > 5_000_000
+                assert held < 1.3 * len(raw), (held, len(raw))
+    finally:
+        tracemalloc.stop()
+
+
+def test_a_huge_block_written_a_line_at_a_time_gives_the_same_bytes(
+        tmp_path: Path, monkeypatch) -> None:
+    """Blocks of ``STREAM_BLOCK_VALUES`` numbers or more are written a line at a time,
+    their tables formatted as written (never their whole text at once, nor twice): the
+    file is the one the joined text gives, spilled or not."""
+    from sceneconv.core import writer
+
+    for src in (SAMPLE, CORPUS / "kgca/object/Turret.ASE"):
+        if not src.is_file():
+            continue
+        outs = []
+        for values in (10**12, 0):  # every block joined; every block streamed
+            monkeypatch.setattr(writer, "STREAM_BLOCK_VALUES", values)
+            for spill in (None, 1):
+                if spill:
+                    monkeypatch.setattr(geometry, "SPILL_BATCH_FACES", spill)
+                out = tmp_path / f"{values}-{spill}.ma"
+                convert_file(src, out, None)
+                outs.append(_statements(out))
+            monkeypatch.undo()
+        assert outs[0] == outs[2] and outs[1] == outs[3], src.name

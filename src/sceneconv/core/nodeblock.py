@@ -7,6 +7,7 @@ import functools
 import math
 import re
 from collections.abc import Iterable, Sequence
+from typing import TextIO
 
 import numpy as np
 
@@ -274,4 +275,20 @@ class NodeBlock:
 
     def render(self) -> str:
         return "\n".join([self.head, *map(str, self.lines)])
+
+    def write_to(self, out: TextIO) -> None:
+        """``out.write(self.render() + "\n")``, a line at a time, each table's numbers
+        formatted as they are written and not kept: the text of a block of millions of
+        numbers (one huge mesh) then never exists whole, nor twice."""
+        out.write(self.head)
+        for line in self.lines:
+            out.write("\n")
+            if type(line) is Table:
+                out.write(line.head)
+                out.write(line.text if line.text is not None
+                          else mel.table(line.values, integer=line.integer))
+                out.write(";")
+            else:
+                out.write(str(line))
+        out.write("\n")
 

@@ -66,13 +66,26 @@ def tagged_rows(
     Returns (kind, values): ``kind[i]`` is the index in ``keywords`` of row i.
     """
     body = block.raw or ""
-    # One C-level pass: each keyword becomes its own number, so the body reads as rows of
-    # ``kind c0 c1 ...``. No keyword may be the prefix of another (MESH_VERTEX /
-    # MESH_VERTEXNORMAL would be read wrongly), and then no two can overlap, so each
-    # replacement's change of length counts that keyword's rows.
+    # No keyword may be the prefix of another (MESH_VERTEX / MESH_VERTEXNORMAL would be
+    # read wrongly), and then no two can overlap.
     if len(set(keywords)) == len(keywords) and not any(
             k != o and o.startswith(k) for k in keywords for o in keywords):
-        text = body
+        found = _tagged_pieces(body, keywords, width)
+        if found is not None:
+            return found
+    return _rows_slow(block, keywords, width, problem)
+
+
+def _tagged_pieces(body: str, keywords: tuple[str, ...],
+                   width: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """The fast path of :func:`tagged_rows`, in pieces of whole lines: the body with its
+    keywords replaced then exists a piece at a time, not twice whole beside the body (a
+    huge mesh's normals are half its file). None: the slow path must read it."""
+    kinds, values = [], []
+    for piece in list(line_pieces(body)) or [body]:
+        # One C-level pass: each keyword becomes its own number, so the rows read as
+        # ``kind c0 c1 ...``; each replacement's change of length counts its rows.
+        text = piece
         counts = []
         for i, k in enumerate(keywords):
             marker, tag = "*" + k, f" {i} "
@@ -80,12 +93,16 @@ def tagged_rows(
             counts.append((len(text) - len(replaced)) // (len(marker) - len(tag))
                           if len(marker) != len(tag) else text.count(marker))
             text = replaced
-        n = sum(counts)
-        if "*" not in text:  # (else a star belongs to no keyword: the slow path says where)
-            found = _tagged_table(text, n, width + 1, counts)
-            if found is not None:
-                return found
-    return _rows_slow(block, keywords, width, problem)
+        if "*" in text:  # (a star that belongs to no keyword: the slow path says where)
+            return None
+        found = _tagged_table(text, sum(counts), width + 1, counts)
+        if found is None:
+            return None
+        kinds.append(found[0])
+        values.append(found[1])
+    if len(kinds) == 1:
+        return kinds[0], values[0]
+    return np.concatenate(kinds), np.concatenate(values)
 
 
 def _tagged_table(text: str, n: int, width: int,

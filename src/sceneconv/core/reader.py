@@ -106,8 +106,12 @@ def read_stream(stream: TextIO, path: str, problem: ProblemSink = _ignore,
     ``position`` follows the bytes read from its byte buffer (a stream without one, such
     as a ``StringIO``, leaves it at 0)."""
     first = True
-    for text, line in _segments(stream, position):
-        for block in parse_segment(text, line, path, problem, grammar):
+    for held, line in _segments(stream, position):
+        # The segment's text is dropped as soon as it is parsed (nothing else refers to
+        # it: the blocks' lists are copies), not kept while its blocks are handled: one
+        # huge GEOMOBJECT's whole text less at the peak (72 MB for big_mesh).
+        blocks = parse_segment(held.pop(), line, path, problem, grammar)
+        for block in blocks:
             if first:
                 first = False
                 if block.keyword != HEADER[1:]:
@@ -153,8 +157,12 @@ def _specials(data: str, start: int, stop: int) -> Iterator[tuple[int, str]]:
 
 
 def _segments(stream: TextIO,
-              position: ReadPosition | None = None) -> Iterator[tuple[str, int]]:
-    """Cut the stream after each ``}`` that closes a top-level block: (text, first line).
+              position: ReadPosition | None = None) -> Iterator[tuple[list[str], int]]:
+    """Cut the stream after each ``}`` that closes a top-level block: ([text], first line).
+
+    The text comes in a one-item list that the caller empties: a generator suspended at
+    ``yield`` keeps its locals alive, so a plain ``text`` here would hold every segment
+    until the next one is cut.
 
     With ``position``: the byte buffer's offset is taken before and after each read (one
     ``tell`` a chunk, no more), and a segment's end is placed between the two in
@@ -184,14 +192,15 @@ def _segments(stream: TextIO,
                 if depth <= 0:
                     depth = 0
                     pieces.append(data[start : pos + 1])
-                    text = "".join(pieces)
+                    held = ["".join(pieces)]
                     pieces = []
+                    newlines = held[0].count("\n")
                     if tell:  # (the carry from the last read counts as read already)
                         ahead = max(pos + 1 - (len(data) - len(chunk)), 0)
                         position.bytes = (  # type: ignore[union-attr]
                             before + (after - before) * ahead // len(chunk) if chunk else after)
-                    yield text, line
-                    line += text.count("\n")
+                    yield held, line
+                    line += newlines
                     start = pos + 1
         pieces.append(data[start:cut])
         if eof:
@@ -200,7 +209,7 @@ def _segments(stream: TextIO,
         position.bytes = after  # type: ignore[union-attr]  # everything, at the end
     text = "".join(pieces)
     if text.strip():
-        yield text, line
+        yield [text], line
 
 
 def parse_segment(text: str, first_line: int, path: str, problem: ProblemSink,

@@ -30,6 +30,23 @@ MAYA_VERSION = "2018"
 #: The writer formats and writes the output about this many numbers at a time: this
 #: bounds the text held at once.
 WRITE_CHUNK_VALUES = 4_000_000
+#: A block of at least this many numbers is written a line at a time, its tables formatted
+#: as written (``NodeBlock.write_to``); smaller ones are joined and written together (one
+#: write per block would cost more than the formatting in a scene of thousands of objects).
+STREAM_BLOCK_VALUES = 250_000
+
+
+def _write_joined(out: TextIO, blocks: Sequence[NodeBlock]) -> None:
+    """``out.write`` of the blocks' text, each big block streamed."""
+    small: list[str] = []
+    for b in blocks:
+        if sum(t.values.size for t in b.tables()) < STREAM_BLOCK_VALUES:
+            small.append(b.render() + "\n")
+            continue
+        out.write("".join(small))
+        small = []
+        b.write_to(out)
+    out.write("".join(small))
 
 
 @functools.lru_cache(maxsize=256)
@@ -144,7 +161,7 @@ class MaWriter:
             if self._dag.get(b.name) is not b:
                 raise ValueError(f"only DAG blocks of this writer can be spilled ({b.name!r})")
         format_together([t for b in blocks for t in b.tables()])
-        self._spill.write("".join(b.render() + "\n" for b in blocks))
+        _write_joined(self._spill, blocks)
         for b in blocks:
             del self._dag[b.name]
             self._spilled[b.name] = b.type
@@ -254,7 +271,7 @@ class MaWriter:
                 stop += 1
             chunk: list[NodeBlock] = blocks[start:stop]  # type: ignore[assignment]
             format_together([t for b in chunk for t in b.tables()])
-            out.write("".join(b.render() + "\n" for b in chunk))
+            _write_joined(out, chunk)
             blocks[start:stop] = [None] * (stop - start)  # let go
             start = stop
 
