@@ -27,7 +27,7 @@ from sceneconv.core.model import ColorSet, FaceGroup, Mesh, Node, Scene, SceneIn
 from sceneconv.core.numeric import by_index, counting, distinct, finite_or_zero
 from sceneconv.core.numeric import rows as parse_rows
 from sceneconv.core.numeric import tagged_rows as parse_tagged_rows
-from sceneconv.core.report import Located, Position, ProblemSink
+from sceneconv.core.report import Located, Position, ProblemSink, TextureRecord
 from sceneconv.core.sampled import Snapshots, emit_linear_curve, in_animation, varies
 from sceneconv.core.transform import (TRS, compose, decompose, decompose_arrays,
                                       decompose_stack, euler_xyz, rotation_xyz)
@@ -39,6 +39,8 @@ __all__ = [
     "hookimpl", "HandlerRegistry",
     # what handlers receive
     "Block", "ConvertContext", "Options", "Located", "Position", "ProblemSink",
+    # what the report records of each texture a scene names (ctx.report.note_texture)
+    "TextureRecord",
     # bulk-list parses: ctx.parse(block, parse_rows, "MESH_VERTEX", 4) and the like
     "parse_rows", "parse_tagged_rows", "parse_faces", "FaceTable", "by_index",
     "finite_or_zero", "distinct", "counting", "declared_count",

@@ -11,7 +11,8 @@ no longer matches).
 The temporary file's name is short whatever the target's (``.sceneconv-PID-XXXXXXXX.tmp``,
 so that a long output name does not pass the OS's name limit) and carries the writer's
 process id: one left behind by a process that was killed is removed by the next process
-that writes into the folder (:func:`remove_stale_temporaries`).
+that writes into the folder (:func:`remove_stale_temporaries`). :func:`copy_atomic` copies
+a file the same way (a texture into a Maya project).
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ from __future__ import annotations
 import errno
 import os
 import re
+import shutil
 import stat
 import tempfile
 import time
@@ -82,10 +84,7 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
     if read_only and not replace_read_only:
         raise ReadOnlyTarget(errno.EACCES, "the file is read-only (checked in? give"
                              " --replace-read-only to replace it)", str(target))
-    target.parent.mkdir(parents=True, exist_ok=True)
-    _clean_folder(target.parent)
-    fd, tmp = tempfile.mkstemp(suffix=".tmp", prefix=f".sceneconv-{os.getpid()}-",
-                               dir=target.parent)
+    fd, tmp = _temporary(target)
     try:
         mode = plain_mode(target)
         os.chmod(tmp, mode | stat.S_IWUSR)  # (read-only only once in place: see below)
@@ -107,6 +106,35 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
         except FileNotFoundError:
             pass
         raise
+
+
+def copy_atomic(src: str | Path, path: str | Path) -> None:
+    """Copy the bytes of ``src`` to ``path`` as :func:`write_atomic` writes: through a
+    temporary file beside it, moved over it whole, so that a reader (another worker
+    process placing the same file, Maya) never sees a partial file. The copy gets a
+    plain file's mode (:func:`plain_mode`), not ``src``'s."""
+    target = Path(path)
+    fd, tmp = _temporary(target)
+    try:
+        os.chmod(tmp, plain_mode(target))
+        with os.fdopen(fd, "wb") as out, open(src, "rb") as f:
+            shutil.copyfileobj(f, out, 1 << 20)
+        os.replace(tmp, target)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except FileNotFoundError:
+            pass
+        raise
+
+
+def _temporary(target: Path) -> tuple[int, str]:
+    """A new temporary file for ``target`` (its folder made if need be, and cleared of
+    killed runs' temporaries): its descriptor and path."""
+    target.parent.mkdir(parents=True, exist_ok=True)
+    _clean_folder(target.parent)
+    return tempfile.mkstemp(suffix=".tmp", prefix=f".sceneconv-{os.getpid()}-",
+                            dir=target.parent)
 
 
 def _clean_folder(folder: Path) -> None:

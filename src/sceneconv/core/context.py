@@ -21,6 +21,7 @@ from sceneconv.core.blocks import Block
 from sceneconv.core.errors import HandlerError, StrictModeError
 from sceneconv.core.mel import NameRegistry
 from sceneconv.core.model import Node, Scene
+from sceneconv.core.projectfiles import Placed, ProjectFiles
 from sceneconv.core.report import ConversionReport, Located, Problem
 
 if TYPE_CHECKING:
@@ -44,6 +45,9 @@ class Options:
     #: Replace an output file that is read-only (``--replace-read-only``); by default such
     #: a file (a Perforce file not checked out) is left alone and the write fails.
     replace_read_only: bool = False
+    #: The project the outputs are part of (``--maya-project``): where
+    #: :meth:`ConvertContext.project_file` copies the files a scene names; None: none.
+    project: ProjectFiles | None = None
 
     def get(self, name: str, default: Any = None) -> Any:
         """A plugin option by its argparse ``dest`` name (``default`` when not given)."""
@@ -154,6 +158,25 @@ class ConvertContext:
             parts = (self.keyword_path, within.strip("/"), child.keyword)
             path = "/".join(p for p in parts if p)
         self.report.note_unconvertible(path, child.line, code, reason)
+
+    # -- files beside the output ----------------------------------------------------
+    def project_file(self, path: str, owner: str | None = None) -> Placed | None:
+        """Copy ``path`` (a file the scene names, absolute: a texture found) into the
+        project the output is part of (``--maya-project``) and return where it is (its
+        :attr:`~sceneconv.core.projectfiles.Placed.path` is what the .ma should name);
+        None when the run writes no project. ``owner`` is the file that, by the
+        plugin's own rules, has the first claim on ``path``'s file name (the one its
+        search gives for that name; None: none): the project's naming rule needs it so
+        that one name never holds two contents, whatever order files are converted in
+        (the rule: :mod:`sceneconv.batch.project`). Raises OSError when the file cannot
+        be read or copied."""
+        project = self.options.project
+        if project is None:
+            return None
+        placed = project.place(path, owner)
+        if placed.copied:
+            self.report.count("project_files_copied")
+        return placed
 
     # -- bulk lists --------------------------------------------------------------------
     def parse(self, block: Block, parse: Callable[..., T], *args: Any) -> T:

@@ -1,4 +1,5 @@
-"""What one conversion did: problems repaired or skipped, keywords nobody handled, counts."""
+"""What one conversion did: problems repaired or skipped, keywords nobody handled, counts,
+the textures it named and where they were found."""
 
 from __future__ import annotations
 
@@ -112,6 +113,29 @@ class Unconvertible:
 
 
 @dataclass(slots=True)
+class TextureRecord:
+    """One texture path of the input as it was resolved (one record per distinct path
+    per file): what the file said, where it is, how it was found, what the .ma names."""
+
+    path: str  # as the input wrote it (``F:\\Maps\\T_Base1.bmp``)
+    line: int  # where the input names it first (its ``*BITMAP`` row)
+    col: int
+    #: The file found, absolute, with forward slashes; None when not found.
+    found: str | None
+    #: How it was found, a snake_case word of the plugin's (the material plugin's:
+    #: ``exact_name``, ``case``, ``other_extension``, ``texture_root``, ``as_written``,
+    #: ``not_found``; docs/plugins/materials-uv.md). Summaries group by it.
+    rule: str
+    #: In a Maya project (``--maya-project``): the path the .ma names, relative to the
+    #: project (``sourceimages/T_Base1.bmp``); None otherwise, or when not copied.
+    project_path: str | None = None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"path": self.path, "line": self.line, "col": self.col, "found": self.found,
+                "rule": self.rule, "project_path": self.project_path}
+
+
+@dataclass(slots=True)
 class ConversionReport:
     """What one conversion did: output, problems, unhandled keywords, counts, time."""
 
@@ -124,6 +148,8 @@ class ConversionReport:
     unconvertible: dict[str, Unconvertible] = field(default_factory=dict)
     stats: dict[str, int] = field(default_factory=dict)
     plugins: list[str] = field(default_factory=list)
+    #: Every texture path the input names, as it was resolved (:meth:`note_texture`).
+    textures: list[TextureRecord] = field(default_factory=list)
     error: Problem | None = None
     seconds: float = 0.0
 
@@ -143,6 +169,15 @@ class ConversionReport:
             self.unconvertible[path] = Unconvertible(path, 1, line, code, reason)
         else:
             entry.count += 1
+
+    def note_texture(self, record: TextureRecord) -> bool:
+        """Add ``record`` unless a record of its path is there already (one per distinct
+        path: a texture named by ten materials is one record, at its first place);
+        whether it was added."""
+        if any(t.path == record.path for t in self.textures):
+            return False
+        self.textures.append(record)
+        return True
 
     def unhandled_roots(self) -> list[Unhandled]:
         """Unhandled paths whose parent path was handled: the summary a person reads."""
@@ -167,4 +202,5 @@ class ConversionReport:
             ],
             "stats": dict(sorted(self.stats.items())),
             "plugins": self.plugins,
+            "textures": [t.to_dict() for t in self.textures],
         }
