@@ -4,81 +4,28 @@ the old absolute path, the case or the image extension (docs/plugins/materials-u
 from __future__ import annotations
 
 import json
-import re
-import struct
-import zlib
 from pathlib import Path
 
 import pytest
 
 from sceneconv.cli import main
 from sceneconv.plugins.material import search
-from support.corpus import CORPUS, convert, corpus_files
+from support.corpus import CORPUS, convert
+from support.textures import corpus_names, image, texture_library, textured_corpus
 
 DATA = Path(__file__).parent / "data" / "materials"
-BITMAP = re.compile(r'\*BITMAP\s+"([^"]*)"')
-
-
-def png() -> bytes:
-    """A 1x1 grey PNG."""
-    def chunk(kind: bytes, data: bytes) -> bytes:
-        return (struct.pack(">I", len(data)) + kind + data
-                + struct.pack(">I", zlib.crc32(kind + data) & 0xFFFFFFFF))
-    return (b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", 1, 1, 8, 0, 0, 0, 0))
-            + chunk(b"IDAT", zlib.compress(b"\x00\x80")) + chunk(b"IEND", b""))
-
-
-def bmp() -> bytes:
-    """A 1x1 24-bit BMP."""
-    pixels = b"\x80\x80\x80\x00"
-    return (b"BM" + struct.pack("<IHHI", 54 + len(pixels), 0, 0, 54)
-            + struct.pack("<IiiHHIIiiII", 40, 1, 1, 1, 24, 0, len(pixels), 2835, 2835, 0, 0)
-            + pixels)
-
-
-def tga() -> bytes:
-    """A 1x1 24-bit uncompressed TGA."""
-    return struct.pack("<BBBHHBHHHHBB", 0, 0, 2, 0, 0, 0, 0, 0, 1, 1, 24, 0) + b"\x80\x80\x80"
-
-
-IMAGE = {".png": png, ".bmp": bmp, ".tga": tga}
-
-
-def image(path: Path) -> None:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_bytes(IMAGE.get(path.suffix.lower(), png)())
 
 
 def ftns(ma) -> dict[str, str]:
     return {n.name: n.get("ftn") for n in ma.nodes_of_type("file")}
 
 
-def textured_corpus() -> list[Path]:
-    return [p for p in corpus_files() if BITMAP.search(p.read_text(encoding="latin-1"))]
-
-
 def test_every_corpus_texture_is_found_in_two_search_folders(tmp_path):
     files = textured_corpus()
     if not files:
         pytest.skip(f"ASE corpus not found: {CORPUS} (expected ../shared/corpus next to the project)")
-    names = sorted({search.file_name(raw).lower(): search.file_name(raw)
-                    for p in files for raw in BITMAP.findall(p.read_text(encoding="latin-1"))
-                    if search.file_name(raw)}.values())
     folders = [tmp_path / "tex_a", tmp_path / "tex_b"]
-    expected: dict[str, tuple[str, str]] = {}  # lower name -> (found path, rule)
-    for i, name in enumerate(names):
-        stem, ext = Path(name).stem, Path(name).suffix
-        kind = i % 3
-        if kind == 0:  # the name itself, in a subfolder
-            rel, rule = f"maps/{name}", search.EXACT
-        elif kind == 1:  # another case
-            rel, rule = name.swapcase(), search.CASE if name.swapcase() != name else search.EXACT
-        else:  # another image extension (a converted .bmp saved as .tga, ...)
-            other = ".tga" if ext.lower() != ".tga" else ".png"
-            rel, rule = stem.upper() + other if "." in name else name + other, search.OTHER_EXTENSION
-        target = folders[i % 2] / rel
-        image(target)
-        expected[name.lower()] = (target.as_posix(), rule)
+    expected = texture_library(corpus_names(files), folders)  # lower name -> (path, rule)
     for p in files:
         before, _ = convert(p, tmp_path / "plain")
         after, report = convert(p, tmp_path / "searched", texture_paths=[str(f) for f in folders])
@@ -100,9 +47,14 @@ def test_every_corpus_texture_is_found_in_two_search_folders(tmp_path):
         stats = {k: v for k, v in report.stats.items() if k.startswith("textures_")}
         want_stats = {}
         for rule in rules.values():
-            key = "textures_found_" + rule.replace(" ", "_")
+            key = "textures_found_" + rule
             want_stats[key] = want_stats.get(key, 0) + 1
         assert stats == want_stats, p
+        # and listed, one record per BITMAP path: as written, where found, by which rule
+        assert len(report.textures) == len(rules) == len({t.path for t in report.textures}), p
+        for t in report.textures:
+            assert (t.found, t.rule) == expected[search.file_name(t.path).lower()], (p, t)
+            assert t.project_path is None and t.line > 0
 
 
 def test_a_relative_texture_path_is_taken_from_the_current_folder(tmp_path, monkeypatch, capsys):

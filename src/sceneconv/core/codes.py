@@ -80,6 +80,8 @@ PROBLEM_CODES: frozenset[str] = frozenset({
     "material.submaterial-count",
     "material.submaterial-missing",
     "material.texture-case",
+    "material.texture-copy-differs",
+    "material.texture-not-copied",
     "material.texture-not-found",
     "material.texture-other-extension",
     "material.unknown-filter",

@@ -48,7 +48,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, Position, Scene,
-                             Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError, distinct)
+                             Node, FaceGroup, MaWriter, NodeBlock, AseSyntaxError, distinct,
+                             TextureRecord)
 
 from . import extras, search
 from .model import Material, TexMap
@@ -80,7 +81,9 @@ class MaterialScene:
 
     shaders: dict[str, Shader] = field(default_factory=dict)  # by Maya shader name
     missing: set[str] = field(default_factory=set)  # texture paths reported missing
-    searched: set[str] = field(default_factory=set)  # BITMAP paths --texture-path looked up
+    #: BITMAP path as written -> the path the .ma names (each resolved, reported, recorded
+    #: and copied once per file)
+    resolved: dict[str, str] = field(default_factory=dict)
 
 
 
@@ -458,32 +461,53 @@ _DRIVE = re.compile(r"^[A-Za-z]:/")
 #: The statistic of each --texture-path rule (counted per distinct BITMAP path of a file).
 _FOUND_STAT = {search.EXACT: "textures_found_exact_name", search.CASE: "textures_found_case",
                search.OTHER_EXTENSION: "textures_found_other_extension"}
+#: The rules of a texture found without the search folders, and of one found nowhere
+#: (those of the search: search.EXACT, CASE, OTHER_EXTENSION).
+TEXTURE_ROOT, AS_WRITTEN, NOT_FOUND = "texture_root", "as_written", "not_found"
 
 
 def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> str:
-    """The Maya path of a BITMAP: forward slashes, ``--texture-path`` searched (the found
-    file's absolute path), else ``--texture-root`` applied, checked.
+    """The Maya path of a BITMAP: ``--texture-path`` searched (the found file's absolute
+    path), else ``--texture-root`` applied, else the path as written, with forward
+    slashes; in a Maya project (``--maya-project``) the found file's copy there
+    (``sourceimages/NAME``).
 
-    A missing file is reported (once per path, at ``at``: the ``*BITMAP`` row), never fatal;
-    so is a file found only under another extension.
+    Each distinct ``raw`` of a file is resolved once: recorded in the report (where it was
+    found, by which rule), copied into the project, and a missing file reported (once
+    per path, at ``at``: the ``*BITMAP`` row), never fatal; so is a file found only under
+    another extension or in another case.
     """
+    known = ctx.scene.state(MaterialScene).resolved
+    if raw in known:
+        return known[raw]
+    at = at or Position(0, 0)
+    found, rule, path = _find(raw, ctx, at)
+    record = TextureRecord(raw, at.line, at.col, found, rule)
+    if found is not None:
+        placed = _place(found, raw, ctx, at)
+        if placed is not None:
+            record.project_path = path = placed
+    ctx.report.note_texture(record)
+    known[raw] = path
+    return path
+
+
+def _find(raw: str, ctx: ConvertContext, at: Position) -> tuple[str | None, str, str]:
+    """(the file found, absolute with ``/``, or None; the rule; the path the .ma names
+    outside a project), each problem reported and counted."""
     folders = ctx.options.get("texture_paths")
     if folders:
         found = search.find(raw, [search.absolute(str(f)) for f in folders])
-        searched = ctx.scene.state(MaterialScene).searched
-        first = raw not in searched
-        searched.add(raw)
-        if found is not None:
-            if first:  # counted, and listed unless the name matched exactly
-                ctx.report.count(_FOUND_STAT[found.rule])
-                if found.rule == search.CASE:
-                    ctx.problem(f"texture {raw} found as {found.path} (the name in another "
-                                "case)", at, notice=True, code="material.texture-case")
-                elif found.rule == search.OTHER_EXTENSION:
-                    ctx.problem(f"texture {raw} found as {found.path} (the same name with "
-                                "another extension)", at, notice=True,
-                                code="material.texture-other-extension")
-            return found.path
+        if found is not None:  # counted, and listed unless the name matched exactly
+            ctx.report.count(_FOUND_STAT[found.rule])
+            if found.rule == search.CASE:
+                ctx.problem(f"texture {raw} found as {found.path} (the name in another "
+                            "case)", at, notice=True, code="material.texture-case")
+            elif found.rule == search.OTHER_EXTENSION:
+                ctx.problem(f"texture {raw} found as {found.path} (the same name with "
+                            "another extension)", at, notice=True,
+                            code="material.texture-other-extension")
+            return found.path, found.rule, found.path
     path = raw.replace("\\", "/")
     lead = "//" if path.startswith("//") else ""  # keep a UNC share's leading pair
     path = lead + re.sub(r"/{2,}", "/", path[len(lead):])
@@ -494,20 +518,46 @@ def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> s
     here = os.path.dirname(os.path.abspath(ctx.path))
     absolute = path.startswith("/") or bool(_DRIVE.match(path))
     check = path if absolute else os.path.join(here, path)
-    if not os.path.exists(check):
-        seen = ctx.scene.state(MaterialScene).missing
-        if path not in seen:
-            seen.add(path)
-            hint = ""
-            if folders:
-                ctx.report.count("textures_not_found")
-                hint = f" (nor {search.file_name(raw)} in the {len(folders)} --texture-path folder(s))"
-            elif os.path.exists(os.path.join(here, name)):
-                hint = f" ({name} is next to the .ase file: try --texture-path)"
-            # A notice: a texture that is not on this machine is normal for a converted
-            # scene and must not fail --strict.
-            # (at the *BITMAP row itself, column included: a column of 0 printed as 1 in
-            # the log and stayed 0 in --json)
-            ctx.problem(f"texture file not found: {path}{hint}", at,
-                        notice=True, code="material.texture-not-found")
-    return path
+    if os.path.isfile(check):
+        return (os.path.abspath(check).replace("\\", "/"), TEXTURE_ROOT if root else AS_WRITTEN,
+                path)
+    seen = ctx.scene.state(MaterialScene).missing
+    if path not in seen:
+        seen.add(path)
+        hint = ""
+        if folders:
+            ctx.report.count("textures_not_found")
+            hint = f" (nor {search.file_name(raw)} in the {len(folders)} --texture-path folder(s))"
+        elif os.path.exists(os.path.join(here, name)):
+            hint = f" ({name} is next to the .ase file: try --texture-path)"
+        # A notice: a texture that is not on this machine is normal for a converted
+        # scene and must not fail --strict.
+        # (at the *BITMAP row itself, column included: a column of 0 printed as 1 in
+        # the log and stayed 0 in --json)
+        ctx.problem(f"texture file not found: {path}{hint}", at,
+                    notice=True, code="material.texture-not-found")
+    return None, NOT_FOUND, path
+
+
+def _place(found: str, raw: str, ctx: ConvertContext, at: Position) -> str | None:
+    """The path of ``found``'s copy in the Maya project, relative to it; None without a
+    project, or when it cannot be copied (reported: the .ma names the file found)."""
+    folders = ctx.options.get("texture_paths")
+    owner = (search.owner(search.file_name(found), [search.absolute(str(f)) for f in folders])
+             if folders else None)
+    try:
+        placed = ctx.project_file(found, owner)
+    except OSError as exc:
+        # A notice, as a texture not found: a fact of this machine (a file it may not
+        # read, a project folder it may not write), not of the scene.
+        ctx.problem(f"texture {raw} found as {found} but not copied into the project: "
+                    f"{exc.strerror or exc}; the .ma names the file found", at, notice=True,
+                    code="material.texture-not-copied")
+        return None
+    if placed is None:
+        return None
+    if placed.differs:
+        ctx.problem(f"texture {raw}: the project's {placed.path} is not {found} (edited in "
+                    "the project?); kept as it is: delete it to copy the texture again", at,
+                    notice=True, code="material.texture-copy-differs")
+    return placed.path

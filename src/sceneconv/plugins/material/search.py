@@ -21,8 +21,9 @@ from dataclasses import dataclass
 #: The image extensions tried, in this order, when the file name itself is not found.
 IMAGE_EXTENSIONS = (".bmp", ".tga", ".png", ".dds", ".jpg", ".jpeg", ".tif", ".tiff")
 
-#: How a texture was found: its name exactly, its name in another case, another extension.
-EXACT, CASE, OTHER_EXTENSION = "exact name", "case", "other extension"
+#: How a texture was found: its name exactly, its name in another case, another extension
+#: (the ``rule`` of its report record, a snake_case word as JSON values are).
+EXACT, CASE, OTHER_EXTENSION = "exact_name", "case", "other_extension"
 
 _INDEX: dict[str, dict[str, list[str]]] = {}
 
@@ -86,6 +87,21 @@ def find(raw: str, folders: list[str]) -> Found | None:
             paths = idx.get(stem + e)
             if paths:
                 return Found(_forward(paths[0]), OTHER_EXTENSION)
+    return None
+
+
+def owner(name: str, folders: list[str]) -> str | None:
+    """The file with the first claim on the file name ``name`` (any case) in ``folders``:
+    in the first folder holding a file of that name, the first of them in sorted order;
+    None when no folder holds one. Every file :func:`find` gives is the owner of its own
+    name, but for a name that also lies elsewhere in another case (``x/wood.bmp`` and
+    ``y/Wood.bmp``: ``Wood.bmp`` finds the second, the first owns the name): the rule a
+    Maya project's names follow (sceneconv.batch.project)."""
+    key = name.lower()
+    for folder in folders:
+        paths = index(folder).get(key)
+        if paths:
+            return _forward(paths[0])
     return None
 
 
