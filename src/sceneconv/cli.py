@@ -166,6 +166,10 @@ def _build_parser(pm: SceneconvPluginManager | None, lazy: bool = False) -> argp
                       help=".ase files, folders (searched recursively) or glob patterns")
     conv.add_argument("-o", "--output", metavar="FILE.ma", help="output file (one input only)")
     conv.add_argument("--out-dir", metavar="DIR", help="write outputs here (folder trees mirrored)")
+    conv.add_argument("--maya-project", action="store_true",
+                      help="with --out-dir: make DIR a Maya project: DIR/workspace.mel, the .ma "
+                           "files in DIR/scenes, the textures found copied into "
+                           "DIR/sourceimages and named by that relative path")
     conv.add_argument("--up-axis", choices=("y", "z"), default="y",
                       help="y (default): rotate Max's Z-up scene to Maya's Y-up; z: keep Max axes")
     conv.add_argument("--strict", action="store_true",

@@ -155,17 +155,25 @@ class Manifest:
                 and rec.get("output_mtime_ns") == ost.st_mtime_ns) \
                 and file_hash(dst) != rec.get("output_hash"):
             return Decision("output edited", input_hash)
+        for rel in rec.get("project_files") or ():
+            if not (self.root / rel).is_file():  # (a texture copy the .ma names, deleted)
+                return Decision(f"project file missing ({rel})", input_hash)
         return Decision(None, input_hash)
 
     def record(self, src: Path, dst: Path, input_hash: str, settings_digest: str,
-               settings: dict[str, Any]) -> dict[str, Any]:
-        """Append the record of a conversion just finished; returns it."""
+               settings: dict[str, Any], project_files: list[str] | None = None
+               ) -> dict[str, Any]:
+        """Append the record of a conversion just finished; returns it. ``project_files``:
+        the files beside it the output names, relative to the folder (a Maya project's
+        texture copies): one of them missing converts the input again."""
         ist, ost = src.stat(), dst.stat()
         rec = {"manifest": MANIFEST_VERSION, "output": self.key(dst), "input": str(src),
                "input_hash": input_hash, "input_size": ist.st_size,
                "input_mtime_ns": ist.st_mtime_ns, "output_hash": file_hash(dst),
                "output_size": ost.st_size, "output_mtime_ns": ost.st_mtime_ns,
                "settings_hash": settings_digest, "settings": settings}
+        if project_files:  # (only then: a record without is as before)
+            rec["project_files"] = list(project_files)
         line = (json.dumps(rec, sort_keys=True) + "\n").encode()
         with self.locked():
             fd = os.open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT, 0o666)

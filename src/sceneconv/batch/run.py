@@ -3,7 +3,9 @@ record it in the manifest, report.
 
 With ``--out-dir OUT`` the folder keeps a manifest (:mod:`sceneconv.batch.manifest`): a
 re-run converts only the inputs that are new, whose bytes or conversion settings changed,
-or whose output is missing or was edited; the others are reported ``unchanged``.
+or whose output is missing or was edited; the others are reported ``unchanged``. With
+``--maya-project`` too, OUT is a Maya project (:mod:`sceneconv.batch.project`): the outputs
+go to OUT/scenes, the textures they name to OUT/sourceimages.
 """
 
 from __future__ import annotations
@@ -18,6 +20,7 @@ from sceneconv import __version__
 from sceneconv.batch import farm as dask_farm
 from sceneconv.batch import inputs, runner
 from sceneconv.batch.manifest import Manifest, file_hash, settings_hash
+from sceneconv.batch.project import MayaProject, maya_project
 from sceneconv.batch.records import RecordStore
 from sceneconv.core.codes import check_ignored
 from sceneconv.core.context import Options
@@ -69,6 +72,10 @@ class Batch:
     #: Hash inputs and outputs (for the manifest, for --json); a plain run has no use for
     #: the hashes and reads no file twice for them.
     hashes: bool = False
+    #: With ``--maya-project``: the project, and what became of its workspace.mel
+    #: ("written", "kept", or "planned" by --dry-run; "" before the batch got to it).
+    project: MayaProject | None = None
+    workspace: str = ""
 
 
 def settings(pm: SceneconvPluginManager, options: Options) -> dict[str, Any]:
@@ -90,12 +97,17 @@ def settings(pm: SceneconvPluginManager, options: Options) -> dict[str, Any]:
             "plugin_options": {k: v for k, v in sorted(options.plugin.items())}}
     if options.encoding is not None:  # (only then: the manifests of runs without it hold)
         conf["encoding"] = options.encoding
+    if options.project is not None:  # (the .ma names the project's copies: other bytes)
+        conf["maya_project"] = True
     return conf
 
 
 def plan(args: argparse.Namespace) -> list[Item]:
-    """The batch's (input, output) pairs; UsageError for anything wrong with them."""
-    pairs = inputs.plan_outputs(inputs.expand_inputs(args.inputs), args.output, args.out_dir)
+    """The batch's (input, output) pairs; UsageError for anything wrong with them. In a
+    Maya project the outputs are the tree --out-dir writes, under its scenes folder."""
+    project = maya_project(args)
+    out_dir = str(project.scenes) if project is not None else args.out_dir
+    pairs = inputs.plan_outputs(inputs.expand_inputs(args.inputs), args.output, out_dir)
     pairs = inputs.shard(pairs, getattr(args, "shard", None))
     if not pairs:
         raise UsageError(f"--shard {args.shard}: this shard has no input")
@@ -109,7 +121,8 @@ def options_of(args: argparse.Namespace) -> Options:
     return Options(up_axis=args.up_axis, strict=args.strict,
                    ignore=frozenset(c for group in args.ignore or () for c in group),
                    plugin=plugin_opts, encoding=getattr(args, "encoding", None),
-                   replace_read_only=getattr(args, "replace_read_only", False))
+                   replace_read_only=getattr(args, "replace_read_only", False),
+                   project=maya_project(args))
 
 
 def decide(batch: Batch, args: argparse.Namespace, conf: dict[str, Any]) -> None:
@@ -154,7 +167,8 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
             raise UsageError("-j/--jobs and --scheduler contradict each other: the Dask "
                              "cluster has its own workers")
     items = plan(args)
-    batch = Batch(items, dry_run=args.dry_run, hashes=bool(args.out_dir or args.json))
+    batch = Batch(items, dry_run=args.dry_run, hashes=bool(args.out_dir or args.json),
+                  project=maya_project(args))
     conf: dict[str, Any] = {}
     if args.out_dir:
         batch.manifest = Manifest(Path(args.out_dir))
@@ -165,10 +179,16 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     todo = [item for item in items if item.status == "planned"]
     jobs = max(1, min(args.jobs or 1, len(todo) or 1))
     options = options_of(args)
-    steps = Steps(check=getattr(args, "check", False), preview=getattr(args, "preview", False))
+    steps = Steps(check=getattr(args, "check", False), preview=getattr(args, "preview", False),
+                  pictures=None if batch.project is None else (batch.project.scenes,
+                                                                batch.project.images))
     if args.dry_run:
+        if batch.project is not None:
+            batch.workspace = "kept" if batch.project.workspace.is_file() else "planned"
         batch.seconds = time.perf_counter() - started
         return batch
+    if batch.project is not None:
+        batch.workspace = batch.project.prepare()
     if batch.hashes:
         digest = settings_hash(conf)
 
@@ -193,7 +213,9 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
         if item.outcome == "ok":
             item.status = "converted"
             if batch.manifest is not None and item.input_hash is not None:
-                rec = batch.manifest.record(item.src, item.dst, item.input_hash, digest, conf)
+                placed = sorted({t.project_path for t in item.report.textures if t.project_path})
+                rec = batch.manifest.record(item.src, item.dst, item.input_hash, digest, conf,
+                                            placed)
                 item.output_hash = rec["output_hash"]
             elif batch.hashes:
                 item.output_hash = file_hash(item.dst)
