@@ -43,7 +43,13 @@ def test_converted_unchanged_failed_and_error_documents_validate(tmp_path, capsy
             _run(capsys, str(src), "--out-dir", str(out), "--force",  # "ignored": true
                  "--ignore", "uv.duplicate-channel"),
             _run(capsys, str(tmp_path / "nothing")),        # error document
-            _run(capsys, str(src), "-j", "0")]
+            _run(capsys, str(src), "-j", "0"),
+            # textures found and not, copied into a Maya project ("textures", "project")
+            _run(capsys, str(DATA / "materials" / "face_materials.ase"), "--out-dir",
+                 str(tmp_path / "project"), "--maya-project", "--texture-path",
+                 str(DATA / "materials")),
+            _run(capsys, str(src), "--out-dir", str(tmp_path / "project"), "--maya-project",
+                 "--dry-run")]
     for doc in docs:
         errors = sorted(validator.iter_errors(doc), key=str)
         assert not errors, [e.message for e in errors]
@@ -53,12 +59,20 @@ def test_converted_unchanged_failed_and_error_documents_validate(tmp_path, capsy
     assert docs[0]["files"][0]["error"]["code"] == "input.not-ase"
     assert any(p.get("ignored") for f in docs[4]["files"] for p in f["problems"])
     assert all(f["output_hash"] for f in docs[1]["files"] if f["status"] == "unchanged")
+    textures = docs[7]["files"][0]["textures"]
+    assert len(textures) == 6 and {t["rule"] for t in textures} == {"not_found"}
+    assert docs[7]["project"]["workspace_status"] == "written"
+    assert docs[8]["project"]["workspace_status"] == "kept" and docs[8]["dry_run"]
 
 
 def test_the_schema_rejects_a_document_that_breaks_it(tmp_path, capsys):
     doc = _run(capsys, str(DATA / "golden" / "group.ase"), "-o", str(tmp_path / "o.ma"))
     assert _validator().is_valid(doc)
     doc["files"][0]["status"] = "done"
+    assert not _validator().is_valid(doc)
+    doc["files"][0]["status"] = "converted"
+    doc["files"][0]["textures"] = [{"path": "a.bmp", "line": 1, "col": 1, "found": None,
+                                    "rule": "Not Found", "project_path": None}]
     assert not _validator().is_valid(doc)
 
 

@@ -1,10 +1,12 @@
 """What a batch tells its user: a line per file as it finishes, then (for more than one
-file) a summary table and the keywords no plugin handled, aggregated; or the ``--json``
-document (schema in ``sceneconv/batch/convert.schema.json``)."""
+file) a summary table, the textures by how they were found and the keywords no plugin
+handled, aggregated; or the ``--json`` document (schema in
+``sceneconv/batch/convert.schema.json``)."""
 
 from __future__ import annotations
 
 import signal
+from collections.abc import Iterable
 from typing import TYPE_CHECKING, Any
 
 from sceneconv.jsonout import header
@@ -12,6 +14,7 @@ from sceneconv.jsonout import header
 if TYPE_CHECKING:
     from sceneconv.batch.run import Batch, Item
     from sceneconv.console import Console
+    from sceneconv.core.report import ConversionReport
 
 _WARNINGS_SHOWN = 20
 _RED, _GREEN, _YELLOW = "red", "green", "yellow"
@@ -49,6 +52,9 @@ def print_item(item: Item, err: Console, quiet: bool, batch: bool, debug_hint: s
         err.line("  ", ("warning", _YELLOW), f" {p} ({p.code})")
     if len(shown) > _WARNINGS_SHOWN:
         err.line(f"  ... and {len(shown) - _WARNINGS_SHOWN} more warnings (see --json)")
+    if report.textures and not batch:
+        in_project = any(t.project_path for t in report.textures)
+        err.line("  " + texture_line(textures([report]), "the project" if in_project else None))
     roots = report.unhandled_roots()
     if roots and not batch:
         err.line(f"  {len(report.unhandled)} keyword path(s) no plugin handled:")
@@ -102,6 +108,43 @@ def unconvertible(batch: Batch) -> list[dict[str, Any]]:
     return sorted(agg.values(), key=lambda d: (-d["files"], d["path"]))
 
 
+def textures(reports: Iterable[ConversionReport]) -> dict[str, Any]:
+    """The texture records of ``reports`` grouped: how many were found by each rule (the
+    most common first), how many were not found, in how many files, and how many files
+    were copied into the project (``--maya-project``). A record is one texture path of
+    one file: a texture ten files name counts ten times."""
+    found: dict[str, int] = {}
+    not_found = files = copied = 0
+    for report in reports:
+        copied += report.stats.get("project_files_copied", 0)
+        if not report.textures:
+            continue
+        files += 1
+        for t in report.textures:
+            if t.found is None:
+                not_found += 1
+            else:
+                found[t.rule] = found.get(t.rule, 0) + 1
+    return {"found": dict(sorted(found.items(), key=lambda kv: (-kv[1], kv[0]))),
+            "not_found": not_found, "files": files, "copied": copied}
+
+
+def texture_line(groups: dict[str, Any], project: str | None = None) -> str:
+    """``textures: 52 found (19 exact name, 18 other extension, 15 case), 4 not found,
+    in 23 file(s)``, and the copies into the project's ``project`` folder."""
+    found = groups["found"]
+    rules = ", ".join(f"{n} {rule.replace('_', ' ')}" for rule, n in found.items())
+    line = (f"textures: {sum(found.values())} found" + (f" ({rules})" if rules else "")
+            + f", {groups['not_found']} not found, in {groups['files']} file(s)")
+    if project is not None:
+        line += f"; {groups['copied']} copied into {project}"
+    return line
+
+
+def _reports(batch: Batch) -> list[ConversionReport]:
+    return [i.report for i in batch.items if i.report is not None]
+
+
 def print_summary(batch: Batch, err: Console) -> None:
     """The table after a batch of more than one file, then the unhandled keywords."""
     from rich.table import Table  # (rich: only for a batch's table, see sceneconv.console)
@@ -118,6 +161,10 @@ def print_summary(batch: Batch, err: Console) -> None:
     if slow:
         err.line("slowest: " + ", ".join(f"{i.src} ({i.report.seconds:.2f} s)"
                                          for i in slow if i.report))
+    groups = textures(_reports(batch))
+    if groups["files"] or batch.project is not None:
+        where = None if batch.project is None else str(batch.project.sourceimages)
+        err.line(texture_line(groups, where))
     agg = unhandled(batch)
     if agg:
         err.line(f"{len(agg)} keyword path(s) no plugin handled:")
@@ -136,6 +183,13 @@ def print_summary(batch: Batch, err: Console) -> None:
 
 def print_plan(batch: Batch, out: Console) -> None:
     """``--dry-run``: what would be converted and why, on stdout."""
+    project = batch.project
+    if project is not None:
+        if batch.workspace == "kept":
+            out.line(f"keep {project.workspace}  (it exists)")
+        else:
+            out.line(f"write {project.workspace}")
+        out.line(f"copy the textures found into {project.sourceimages}")
     for item in batch.items:
         if item.status == "planned":
             out.line(f"convert {item.src} -> {item.dst}  ({item.reason})")
@@ -148,6 +202,18 @@ def document(batch: Batch, code: int) -> dict[str, Any]:
     return {**header("convert"), "ok": code == 0, "exit_code": code,
             "dry_run": batch.dry_run,
             "stopped": signal.Signals(batch.stopped).name if batch.stopped else None,
-            "summary": {**counts(batch), "seconds": round(batch.seconds, 4)},
+            "summary": {**counts(batch), "seconds": round(batch.seconds, 4),
+                        "textures": textures(_reports(batch))},
             "files": [i.to_dict() for i in batch.items], "unhandled": unhandled(batch),
-            "unconvertible": unconvertible(batch)}
+            "unconvertible": unconvertible(batch), "project": project(batch)}
+
+
+def project(batch: Batch) -> dict[str, Any] | None:
+    """The ``--json`` document's ``project``: the Maya project's folders and what became
+    of its workspace.mel; None without ``--maya-project``."""
+    p = batch.project
+    if p is None:
+        return None
+    return {"root": str(p.root), "workspace": str(p.workspace),
+            "workspace_status": batch.workspace, "scenes": str(p.scenes),
+            "sourceimages": str(p.sourceimages)}
