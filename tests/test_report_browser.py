@@ -1,7 +1,8 @@
 """The HTML report in a real headless browser (Chromium through Playwright): a copy of the
-corpus converted with --report, plus a file that fails and one named
-``<script>alert(1)</script>.ase``; the page loads without console errors, has a row per
-file, filters by status, problem code and folder, sorts, pages, and its images load."""
+corpus converted with --report (one of its textures in a --texture-path folder), plus a
+file that fails and one named ``<script>alert(1)</script>.ase``; the page loads without
+console errors, has a row per file, filters by status, problem code and folder, sorts,
+pages, its images load, and a file's details list its textures found and missing."""
 
 from __future__ import annotations
 
@@ -26,6 +27,8 @@ if sys.platform == "win32":
     pytest.skip("the test's file names (<, >) are not allowed on Windows", allow_module_level=True)
 
 EVIL = "<script>alert(1)</script>.ase"  # (a folder "<script>alert(1)<", a file "script>.ase")
+TEXTURE = "t_base1.bmp"
+TURRET = "kgca/object/Turret.ma"
 
 
 @pytest.fixture(scope="module")
@@ -41,8 +44,13 @@ def report(tmp_path_factory) -> tuple[Path, int]:
     evil.parent.mkdir()
     shutil.copy(Path(__file__).parent / "data" / "golden" / "group.ase", evil)
     files = sum(1 for p in lib.rglob("*") if p.suffix.lower() == ".ase")
+    # Turret.ASE's F:\Turret\Turret\Maps\T_Base1.bmp, found in another case
+    textures = root / "textures"
+    textures.mkdir()
+    (textures / TEXTURE).write_bytes(b"BM")
     out = root / "out"
-    main(["convert", str(lib), "--out-dir", str(out), "--report", "-j", "2", "-q"])
+    main(["convert", str(lib), "--out-dir", str(out), "--report", "-j", "2", "-q",
+          "--texture-path", str(textures)])
     assert (out / "report.html").is_file()
     return out / "report.html", files
 
@@ -141,4 +149,18 @@ def test_the_report_in_a_browser(report):
         _choose(pg, "#f-code", "material.texture-not-found")
         pg.locator("#files tr.file-row .toggle").first.click()
         assert "material.texture-not-found" in pg.text_content("#files tr.details")
+        assert pg.locator("#files tr.details tr.texture-missing").count() > 0
+
+        # ... and every texture the file names: the one found, how, and where.
+        _choose(pg, "#f-code", "")
+        pg.fill("#f-text", "Turret")
+        pg.locator(f'#files tr.file-row[data-key="{TURRET}"] .toggle').click()
+        found = pg.locator(f'#files tr.details[data-key="{TURRET}"] tr.texture-found')
+        assert found.count() == 1
+        assert found.locator(".t-path").text_content() == r"F:\Turret\Turret\Maps\T_Base1.bmp"
+        assert found.locator(".t-rule").text_content() == "case"
+        assert found.locator(".t-found").text_content().endswith("/textures/" + TEXTURE)
+        missing = pg.locator(f'#files tr.details[data-key="{TURRET}"] tr.texture-missing')
+        assert missing.count() == 11
+        assert set(missing.locator(".t-rule").all_text_contents()) == {"not found"}
         assert errors == []

@@ -186,6 +186,29 @@ def test_a_batch_that_only_fails_leaves_a_new_folder_empty_unless_reported(tmp_p
     assert _page_rows((out / "report.html").read_text())[0]["key"] == "bad.ma"
 
 
+def test_sceneconv_report_rebuilds_each_file_s_textures_from_the_records(tmp_path):
+    """A Maya project's records keep every texture a file names (as written, where found,
+    by which rule, its copy); ``sceneconv report OUT`` rebuilds the page's list of them
+    without converting anything."""
+    from support.textures import image
+
+    tex = tmp_path / "tex"
+    bricks = image(tex / "BRICKS.TGA")
+    out = tmp_path / "out"
+    src = Path(__file__).parent / "data" / "materials" / "face_materials.ase"
+    assert _convert(str(src), "--out-dir", str(out), "--maya-project", "--texture-path",
+                    str(tex)) == 0
+    (rec,) = RecordStore(out).read_all()
+    assert rec["key"] == "scenes/face_materials.ma" and len(rec["textures"]) == 6
+    assert main(["report", str(out), "-q"]) == 0
+    (row,) = _page_rows((out / "report.html").read_text())
+    found = [t for t in row["texture_list"] if t["found"] is not None]
+    assert found == [{"path": r"C:\Textures\Walls\bricks.tga", "rule": "case",
+                      "found": bricks.as_posix(), "project_path": "sourceimages/BRICKS.TGA"}]
+    assert len(row["texture_list"]) == 6 and row["texture_count"] == 5
+    assert totals([row])["textures_found"] == 1
+
+
 def test_report_needs_out_dir(library, tmp_path, capsys):
     assert main(["convert", str(library / "d0" / "f0.ase"), "--report"]) == 2
     assert "--report needs --out-dir" in capsys.readouterr().err

@@ -90,6 +90,29 @@
     return f;
   }
 
+  // A file's textures: the path the .ase wrote, how it was found (or "not found"), the
+  // file found and, in a Maya project, the path the .ma names.
+  function textureTable(textures) {
+    var f = document.createDocumentFragment();
+    if (!textures.length) return f;
+    var found = textures.filter(function (t) { return t.found !== null; }).length;
+    f.appendChild(el("h3", null, "textures: " + found + " found, " + (textures.length - found) + " not found"));
+    var table = el("table", { "class": "small textures" });
+    var head = el("tr");
+    ["path in the .ase", "found by", "file found", "in the project"].forEach(function (h) { head.appendChild(el("th", null, h)); });
+    table.appendChild(head);
+    textures.forEach(function (t) {
+      var tr = el("tr", { "class": "texture " + (t.found === null ? "texture-missing" : "texture-found"), "data-rule": t.rule });
+      tr.appendChild(el("td", { "class": "t-path" }, t.path));
+      tr.appendChild(el("td", { "class": "t-rule" }, t.found === null ? "not found" : t.rule.replace(/_/g, " ")));
+      tr.appendChild(el("td", { "class": "t-found" }, t.found === null ? "" : t.found));
+      tr.appendChild(el("td", { "class": "t-project" }, t.project_path || ""));
+      table.appendChild(tr);
+    });
+    f.appendChild(table);
+    return f;
+  }
+
   function details(row, span) {
     var tr = el("tr", { "class": "details", "data-key": row.key });
     var td = el("td", { colspan: String(span) });
@@ -101,6 +124,7 @@
       var more = p.count > p.messages.length ? " (first " + p.messages.length + ")" : "";
       td.appendChild(list(p.code + ": " + p.count + " " + p.severity + (p.count > 1 ? "s" : "") + more, p.messages));
     });
+    td.appendChild(textureTable(row.texture_list));
     td.appendChild(list("keyword paths no plugin handled", row.unhandled.map(function (u) {
       return u.path + "  x" + u.count + "  (first " + u.first + ")";
     })));

@@ -58,6 +58,8 @@ def totals_html(data: PageData) -> str:
     # (statistics are snake_case keys, as JSON keys go; a person reads them with spaces)
     cards += [_card(t["stats"][c], c.replace("_", " ")) for c in data.columns]
     cards.append(_card(t["textures"], f"missing textures in {t['texture_files']} files"))
+    if t["textures_found"]:
+        cards.append(_card(t["textures_found"], "textures found"))
     out = [f'<div class="cards">{"".join(cards)}</div>', '<div class="side">']
     codes = sorted(t["codes"].items(), key=lambda kv: (-kv[1]["problems"], kv[0]))
     rows = "".join(

@@ -64,6 +64,15 @@ def _problems(problems: list[dict[str, Any]]) -> list[dict[str, Any]]:
     return sorted(by_code.values(), key=lambda e: (-e["count"], e["code"]))
 
 
+def _textures(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """A file's texture records as the page lists them: found ones first (by rule, then
+    path), then the ones not found."""
+    out = [{"path": str(t.get("path", "")), "rule": str(t.get("rule", "")),
+            "found": t.get("found"), "project_path": t.get("project_path")}
+           for t in records if isinstance(t, dict)]
+    return sorted(out, key=lambda t: (t["found"] is None, t["rule"], t["path"]))
+
+
 def make_row(root: Path, key: str, rec: dict[str, Any], picture_error: str | None,
              has_pictures: bool) -> dict[str, Any]:
     """One output's row. ``rec`` is its report record (or the little the manifest knows);
@@ -91,6 +100,9 @@ def make_row(root: Path, key: str, rec: dict[str, Any], picture_error: str | Non
         "codes": [p["code"] for p in problems],
         "textures": textures["messages"] if textures else [],
         "texture_count": textures["count"] if textures else 0,
+        # (every texture path the file names, where it was found and how; a record of a
+        # sceneconv that kept none has none: the missing ones are still counted above)
+        "texture_list": _textures(rec.get("textures") or []),
         "unhandled": unhandled_roots(rec.get("unhandled") or []),
         "error": (f"{error.get('path', '')}:{error.get('line', 0)}: {error.get('message', '')}"
                   if isinstance(error, dict) else None),
@@ -115,9 +127,11 @@ class PageData:
 
 def totals(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
     """Files by status, the sum of every statistic, problems by code (problems and files),
-    missing textures, unhandled keyword paths (count and files), conversion time."""
+    missing textures, textures found, unhandled keyword paths (count and files),
+    conversion time."""
     out: dict[str, Any] = {"files": 0, "status": {}, "stats": {}, "codes": {},
-                           "textures": 0, "texture_files": 0, "unhandled": {}, "seconds": 0.0}
+                           "textures": 0, "texture_files": 0, "textures_found": 0,
+                           "unhandled": {}, "seconds": 0.0}
     for row in rows:
         out["files"] += 1
         out["status"][row["status"]] = out["status"].get(row["status"], 0) + 1
@@ -131,6 +145,7 @@ def totals(rows: Iterable[dict[str, Any]]) -> dict[str, Any]:
         if row["texture_count"]:
             out["textures"] += row["texture_count"]
             out["texture_files"] += 1
+        out["textures_found"] += sum(1 for t in row["texture_list"] if t["found"] is not None)
         for u in row["unhandled"]:
             entry = out["unhandled"].setdefault(u["path"], {"count": 0, "files": 0})
             entry["count"] += u["count"]
