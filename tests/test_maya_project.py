@@ -177,6 +177,10 @@ def test_maya_project_without_out_dir_is_a_usage_error(tmp_path, capsys):
         err = capsys.readouterr().err
         assert "--maya-project needs --out-dir" in err and "Traceback" not in err
     assert not (tmp_path / "a.ma").exists()
+    (tmp_path / "file").write_text("")
+    assert main(["convert", str(FACE_MATERIALS), "--out-dir", str(tmp_path / "file"),
+                 "--maya-project"]) == 2
+    assert "exists and is not a folder" in capsys.readouterr().err
 
 
 def test_same_name_different_content_gets_deterministic_distinct_names(tmp_path, capsys):
@@ -246,6 +250,29 @@ def test_a_texture_that_cannot_be_copied_is_a_problem_not_a_traceback(tmp_path, 
     assert code == 0
 
 
+def test_a_texture_the_copy_is_refused_is_a_problem_and_leaves_no_temporary(
+        tmp_path, capsys, monkeypatch):
+    """A permission refused while copying (simulated: the suite runs as root, which any
+    mode lets through) is the same notice, with the OS's reason; nothing half-copied stays."""
+    import sceneconv.core.atomic as atomic
+
+    def refused(*_args, **_kwargs):
+        raise PermissionError(13, "Permission denied")
+
+    tex = tmp_path / "tex"
+    image(tex / "bricks.tga")
+    monkeypatch.setattr(atomic.shutil, "copyfileobj", refused)
+    out = tmp_path / "out"
+    code, doc, err = _run(capsys, str(FACE_MATERIALS), "--out-dir", str(out), "--maya-project",
+                          "--texture-path", str(tex))
+    assert code == 0 and "Traceback" not in err
+    (problem,) = [p for p in doc["files"][0]["problems"]
+                  if p["code"] == "material.texture-not-copied"]
+    assert problem["message"].endswith("not copied into the project: Permission denied; "
+                                       "the .ma names the file found")
+    assert list((out / SOURCEIMAGES).iterdir()) == []
+
+
 def test_dry_run_lists_what_a_maya_project_would_write_and_writes_nothing(tmp_path, capsys):
     out = tmp_path / "out"
     assert main(["convert", str(FACE_MATERIALS), "--out-dir", str(out), "--maya-project",
@@ -300,3 +327,18 @@ def test_previews_of_a_maya_project_go_to_its_images_folder(tmp_path, capsys):
                  "-q"]) == 0
     assert (out / "images" / "sub" / "a.png").is_file()
     assert not (out / "scenes" / "sub" / "a.png").exists()
+
+
+def test_a_texture_name_with_mel_syntax_is_written_quoted(tmp_path, capsys):
+    name = "tex $x;`ls` 'z.tga"  # (a BITMAP string cannot hold a double quote)
+    tex = tmp_path / "tex"
+    image(tex / name)
+    src = _ase_with(tmp_path / "lib", "a.ase", "C:\\maps\\" + name)
+    out = tmp_path / "out"
+    code, doc, _ = _run(capsys, str(src), "--out-dir", str(out), "--maya-project",
+                        "--texture-path", str(tex))
+    assert code == 0
+    ma = out / "scenes" / "a.ma"
+    assert f"{SOURCEIMAGES}/{name}" in _ftns(ma)
+    assert (out / SOURCEIMAGES / name).is_file()
+    assert main(["check", str(ma), "--strict", "-q"]) == 0

@@ -197,4 +197,7 @@ def maya_project(args: argparse.Namespace) -> MayaProject | None:
         raise UsageError("--maya-project needs --out-dir: the project is that folder "
                          f"(OUT/{WORKSPACE}, the .ma files in OUT/{SCENES}/, the textures in "
                          f"OUT/{SOURCEIMAGES}/)")
-    return MayaProject(Path(args.out_dir))
+    root = Path(args.out_dir)
+    if root.exists() and not root.is_dir():  # (its scenes/ would not say so)
+        raise UsageError(f"--out-dir {args.out_dir} exists and is not a folder")
+    return MayaProject(root)
