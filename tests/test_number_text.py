@@ -71,6 +71,21 @@ def test_poly_faces_text_is_the_same_with_and_without_lookups(monkeypatch) -> No
         "\n\t\t" + "f 3 %d %d %d\n\t\t" * 200 % tuple(signed.ravel().tolist())).rstrip()
 
 
+def test_poly_faces_formatted_in_pieces_give_the_text_of_one_piece(monkeypatch) -> None:
+    """The ``%`` path (edge numbers past the look-up table) formats a piece of faces at a
+    time: the same text for every piece size, an exact multiple and an empty mesh too."""
+    rng = np.random.default_rng(11)
+    signed = rng.integers(-90_000, 90_000, (100, 3))
+    uv = [(0, rng.integers(0, 70_000, (100, 3)))]
+    whole = geometry._poly_faces(signed, uv, [])
+    assert whole == "".join(f"\n\t\tf 3 {a} {b} {c}\n\t\tmu 0 3 {d} {e} {f}" for (a, b, c), (
+        d, e, f) in zip(signed.tolist(), uv[0][1].tolist()))
+    for piece in (1, 7, 50, 99, 100):
+        monkeypatch.setattr(geometry, "POLY_FACES_PIECE", piece)
+        assert geometry._poly_faces(signed, uv, []) == whole, piece
+    assert geometry._poly_faces(signed[:0], [(0, uv[0][1][:0])], []) == ""
+
+
 def test_many_uv_sets_do_not_grow_the_kept_tables_without_bound() -> None:
     rng = np.random.default_rng(10)
     signed = rng.integers(-900, 900, (100, 3))

@@ -241,6 +241,10 @@ _NEXT_CORNER = np.array([1, 2, 0])
 _SWAPPED = np.array([0, 2, 1])  # corners A, C, B: the winding of a mirrored node
 
 
+#: Faces formatted at once by the polyFaces text's ``%`` path (see :func:`_poly_faces`).
+POLY_FACES_PIECE = 16384
+
+
 def _poly_faces(signed: np.ndarray, uv_faces: list[tuple[int, np.ndarray]],
                 color_faces: list[tuple[int, np.ndarray]]) -> str:
     """The polyFaces body: ``f 3 e0 e1 e2`` then ``mu``/``mc`` lines per face.
@@ -266,9 +270,13 @@ def _poly_faces(signed: np.ndarray, uv_faces: list[tuple[int, np.ndarray]],
                 after += [" ", " ", f"\n\t\t{nxt} 3 "]
             return "\n\t\tf 3 " + mel.joined_cells(cells, table.shape[1], after)[
                 : -len("\n\t\tf 3 ")]
-        template = "f 3 %d %d %d" + "".join(f"\n\t\t{head} 3 %d %d %d" for head in heads)
-        flat = table.ravel().tolist()
-        return ("\n\t\t" + (template + "\n\t\t") * n % tuple(flat)).rstrip()
+        # A face's lines, formatted POLY_FACES_PIECE faces at a time: the numbers as
+        # Python ints (36 bytes each) and the template then exist for a piece, not for
+        # all of a huge mesh's faces at once (80 MB of a 180 000-face mesh's peak).
+        template = "\n\t\tf 3 %d %d %d" + "".join(f"\n\t\t{head} 3 %d %d %d"
+                                                  for head in heads)
+        return "".join(template * len(piece) % tuple(piece.ravel().tolist())
+                       for piece in np.split(table, range(POLY_FACES_PIECE, n, POLY_FACES_PIECE)))
     patterns, group = np.unique(has, axis=0, return_inverse=True)
     rows: list[str] = [""] * n
     for g, pattern in enumerate(patterns):
