@@ -146,6 +146,31 @@ def test_sigkill_mid_batch_then_a_rerun_finishes_with_cleanoutputs(library, tmp_
     assert all(json.loads(line) for line in lines)  # compacted: the torn line is gone
 
 
+def test_a_record_write_killed_midway_leaves_nothing_after_the_next_batch(
+        library, tmp_path, capsys):
+    """A writer killed while writing a report record leaves its temporary file in the
+    records' folder; the next batch removes it, even when it writes no record there (every
+    file unchanged). The record is written before the manifest line, so a file whose line
+    is there has its record."""
+    out = tmp_path / "out"
+    first = _batch(capsys, str(library), "--out-dir", str(out))
+    assert first["summary"]["converted"] == 8
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"],
+                          capture_output=True, text=True, check=True).stdout.strip()
+    records = out / ".sceneconv" / "reports"
+    folders = sorted({p.parent for p in records.rglob("*.json")})
+    stale = [f / f".sceneconv-{dead}-abc123xy.tmp" for f in folders]
+    for p in stale:
+        p.write_text('{"torn')
+    again = _batch(capsys, str(library), "--out-dir", str(out))
+    assert again["summary"]["unchanged"] == 8
+    assert not [p for p in stale if p.exists()]
+    keys = {json.loads(line)["output"] for line in
+            (out / ".sceneconv" / "manifest.jsonl").read_text().splitlines()}
+    assert {p.relative_to(records).with_suffix(".ma").as_posix()
+            for p in records.rglob("*.json")} == keys
+
+
 @posix.signals
 @pytest.mark.parametrize("sig, code, jobs", [(signal.SIGTERM, 143, "1"), (signal.SIGINT, 130, "2")])
 def test_a_signal_stops_cleanly_with_a_summary(sig, code, jobs, library, tmp_path):

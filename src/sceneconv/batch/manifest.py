@@ -161,15 +161,17 @@ class Manifest:
         return Decision(None, input_hash)
 
     def record(self, src: Path, dst: Path, input_hash: str, settings_digest: str,
-               settings: dict[str, Any], project_files: list[str] | None = None
-               ) -> dict[str, Any]:
+               settings: dict[str, Any], project_files: list[str] | None = None,
+               output_hash: str | None = None) -> dict[str, Any]:
         """Append the record of a conversion just finished; returns it. ``project_files``:
         the files beside it the output names, relative to the folder (a Maya project's
-        texture copies): one of them missing converts the input again."""
+        texture copies): one of them missing converts the input again. ``output_hash``:
+        the output's, if known (else it is read and hashed here)."""
         ist, ost = src.stat(), dst.stat()
         rec = {"manifest": MANIFEST_VERSION, "output": self.key(dst), "input": str(src),
                "input_hash": input_hash, "input_size": ist.st_size,
-               "input_mtime_ns": ist.st_mtime_ns, "output_hash": file_hash(dst),
+               "input_mtime_ns": ist.st_mtime_ns,
+               "output_hash": output_hash or file_hash(dst),
                "output_size": ost.st_size, "output_mtime_ns": ost.st_mtime_ns,
                "settings_hash": settings_digest, "settings": settings}
         if project_files:  # (only then: a record without is as before)

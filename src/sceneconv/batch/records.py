@@ -16,16 +16,15 @@ batch leaves alone (unchanged, skipped, cancelled) keeps its record.
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import tempfile
 import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from sceneconv.batch.manifest import DIRNAME
+from sceneconv.core.atomic import remove_stale_temporaries, write_atomic
 
 RECORD_VERSION = 1
 #: The folder of the records, under ``OUT/.sceneconv``.
@@ -68,20 +67,19 @@ class RecordStore:
             rec["output_size"], rec["output_mtime_ns"] = st.st_size, st.st_mtime_ns
         except FileNotFoundError:  # (a failed file without an earlier output)
             rec["output_size"] = rec["output_mtime_ns"] = None
-        target = self.path(key)
-        target.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=".record.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                # (dumps, not dump: json.dump streams through the pure-Python encoder, 1 ms
-                # a record, most of the main process's time in a -j batch; the same text)
-                f.write(json.dumps(rec, sort_keys=True))
-            os.replace(tmp, target)
-        except BaseException:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(tmp)
-            raise
+        # (dumps, not dump: json.dump streams through the pure-Python encoder; the same
+        # text) Through write_atomic: a temporary file named after this process, which
+        # the next batch removes if this one was killed meanwhile (sweep).
+        write_atomic(self.path(key), json.dumps(rec, sort_keys=True))
         return rec
+
+    def sweep(self) -> None:
+        """Remove what writers killed mid-record left in the records' folders (a batch
+        does this as it starts: a folder it writes no record into would keep them)."""
+        if not self.dir.is_dir():
+            return
+        for folder, _, _ in os.walk(self.dir):
+            remove_stale_temporaries(Path(folder))
 
     def read_all(self) -> Iterator[dict[str, Any]]:
         """Every readable record, in no particular order (a torn or foreign file is left

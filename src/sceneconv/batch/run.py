@@ -174,6 +174,8 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
         batch.manifest = Manifest(Path(args.out_dir))
         batch.manifest.load(compact=not args.dry_run)
         batch.records = RecordStore(Path(args.out_dir))
+        if not args.dry_run:
+            batch.records.sweep()
         conf = settings(pm, options_of(args))
     decide(batch, args, conf)
     todo = [item for item in items if item.status == "planned"]
@@ -210,23 +212,26 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     def record(i: int, result: runner.Result) -> None:
         item = todo[i]
         item.report, item.outcome, item.message = result
+        journal = batch.manifest is not None and item.input_hash is not None
         if item.outcome == "ok":
             item.status = "converted"
-            if batch.manifest is not None and item.input_hash is not None:
-                placed = sorted({t.project_path for t in item.report.textures if t.project_path})
-                rec = batch.manifest.record(item.src, item.dst, item.input_hash, digest, conf,
-                                            placed)
-                item.output_hash = rec["output_hash"]
-            elif batch.hashes:
+            if journal or batch.hashes:
                 item.output_hash = file_hash(item.dst)
-                item.input_hash = file_hash(item.src)
+                item.input_hash = item.input_hash or file_hash(item.src)
         else:
             item.status = "failed"
+        # The report record first, then the manifest line, which is what makes the file
+        # done: a run killed between the two converts the file again (and writes its
+        # record again) instead of leaving it done without a record.
         if batch.records is not None and (item.status == "converted" or report
                                           or batch.records.dir.parent.is_dir()):
             # (a failure is recorded where the folder has records, or a report wants it:
             # a batch all of whose files fail leaves a new folder as empty as it was)
             batch.records.write(item.dst, item.to_dict())
+        if item.status == "converted" and journal:
+            placed = sorted({t.project_path for t in item.report.textures if t.project_path})
+            batch.manifest.record(item.src, item.dst, item.input_hash, digest, conf,  # type: ignore[union-attr]
+                                  placed, output_hash=item.output_hash)
         show()
 
     if on_start is not None:

@@ -12,10 +12,8 @@ cannot be drawn is remembered too, with its error, and tried again only once it 
 
 from __future__ import annotations
 
-import contextlib
 import json
 import os
-import tempfile
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
@@ -25,6 +23,7 @@ from typing import Any
 from sceneconv.batch.manifest import DIRNAME, file_hash
 from sceneconv.batch.records import with_suffix
 from sceneconv.batch.runner import worker_context
+from sceneconv.core.atomic import write_atomic
 
 #: Side of a thumbnail and of a large preview, in pixels.
 THUMB_SIZE = 128
@@ -73,18 +72,9 @@ class Index:
             self.files = {}
 
     def save(self) -> None:
-        self.path.parent.mkdir(parents=True, exist_ok=True)
         doc = {"index": INDEX_VERSION,
                "files": {k: d.to_dict() for k, d in sorted(self.files.items())}}
-        fd, tmp = tempfile.mkstemp(dir=self.path.parent, prefix=".index.", suffix=".tmp")
-        try:
-            with os.fdopen(fd, "w", encoding="utf-8") as f:
-                f.write(json.dumps(doc))  # (the C encoder: see batch/records.py)
-            os.replace(tmp, self.path)
-        except BaseException:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(tmp)
-            raise
+        write_atomic(self.path, json.dumps(doc))
 
 
 @dataclass(slots=True)
