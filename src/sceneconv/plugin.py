@@ -11,7 +11,7 @@ Hooks (:mod:`sceneconv.core.hookspecs`): ``sceneconv_add_options``,
 
 from __future__ import annotations
 
-from sceneconv.core import mel, trig
+from sceneconv.core import mel, smallmat, trig
 from sceneconv.core.aim import aim_drives_rotation, emit_aim
 from sceneconv.core.axes import Axes
 from sceneconv.core.blocks import Block
@@ -49,8 +49,9 @@ __all__ = [
     "euler_xyz", "rotation_xyz",
     # writing
     "MaWriter", "NodeBlock", "mel",
-    # sin, cos, arcsin, arccos, arctan2 that give the same bits on every numpy version
-    "trig",
+    # sin, cos, arcsin, arccos, arctan2, and small-matrix algebra (products, inverses, the
+    # nearest rotation...), that give the same bits on every numpy version
+    "trig", "smallmat",
     # what the camera and light plugins share: a target's aim constraint, sampled settings
     "emit_aim", "aim_drives_rotation", "in_animation", "Snapshots", "varies",
     "emit_linear_curve",

@@ -19,6 +19,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from sceneconv.core import smallmat
 from sceneconv.core.context import ConvertContext
 from sceneconv.core.model import Node
 from sceneconv.core.transform import euler_xyz
@@ -27,7 +28,7 @@ from sceneconv.core.writer import MaWriter
 
 def _unit_rows(m: np.ndarray) -> np.ndarray | None:
     rows = np.array(m[:3, :3], dtype=np.float64)
-    norms = np.linalg.norm(rows, axis=1, keepdims=True)
+    norms = smallmat.norm(rows, keepdims=True)
     if (norms < 1e-12).any():
         return None
     return rows / norms
@@ -45,21 +46,21 @@ def aim_offset(node: Node, ctx: ConvertContext) -> tuple[float, float, float]:
     target = ctx.axes.world(node.target.world, node.target.native_axes)
     w = _unit_rows(world)
     aim = target[3, :3] - world[3, :3]
-    length = float(np.linalg.norm(aim))
+    length = float(smallmat.norm(aim))
     if w is None or length < 1e-9:
         return (0.0, 0.0, 0.0)
     z = -aim / length
     up = world_up(ctx)
     x = np.cross(up, z)
-    if np.linalg.norm(x) < 1e-6:  # looking straight along the world up: Max's roll is arbitrary
+    x_length = float(smallmat.norm(x))
+    if x_length < 1e-6:  # looking straight along the world up: Max's roll is arbitrary
         return (0.0, 0.0, 0.0)
-    x /= np.linalg.norm(x)
+    x /= x_length
     y = np.cross(z, x)
     a = np.array([x, y, z])
     # Orthonormalise W first (NODE_TM rows are rounded to 4 decimals).
-    u, _, vt = np.linalg.svd(w)
-    w = u @ vt
-    o = w @ a.T
+    w = smallmat.nearest_orthogonal(w)
+    o = smallmat.mul(w, a.T)
     angles = euler_xyz(o)
     angles = np.where(np.abs(angles) < 1e-9, 0.0, angles)
     return (float(angles[0]), float(angles[1]), float(angles[2]))

@@ -16,6 +16,8 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from sceneconv.core import smallmat
+
 _State = TypeVar("_State")
 
 
@@ -194,7 +196,7 @@ class Node:
         """Parent-relative Max matrix: world @ parent_world^-1 (row vectors)."""
         if self.parent is None:
             return self.world
-        return self.world @ np.linalg.inv(self.parent.world)
+        return smallmat.mul(self.world, smallmat.inv_affine(self.parent.world))
 
 
 @dataclass(slots=True, eq=False)

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from sceneconv.core import trig
+from sceneconv.core import smallmat, trig
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,7 +34,7 @@ def rotation_xyz(rx: float, ry: float, rz: float) -> np.ndarray:
     mx = np.array([[1, 0, 0], [0, cx, sx], [0, -sx, cx]])
     my = np.array([[cy, 0, -sy], [0, 1, 0], [sy, 0, cy]])
     mz = np.array([[cz, sz, 0], [-sz, cz, 0], [0, 0, 1]])
-    return mx @ my @ mz
+    return smallmat.mul(mx, my, mz)
 
 
 def euler_xyz(rot: np.ndarray) -> np.ndarray:
@@ -61,7 +61,7 @@ def compose(trs: TRS) -> np.ndarray:
     xy, xz, yz = trs.shear
     sh = np.array([[1.0, 0, 0], [xy, 1, 0], [xz, yz, 1]])
     m = np.eye(4)
-    m[:3, :3] = s @ sh @ rotation_xyz(*trs.rotate)
+    m[:3, :3] = smallmat.mul(s, sh, rotation_xyz(*trs.rotate))
     m[3, :3] = trs.translate
     return m
 
@@ -70,20 +70,13 @@ def decompose_stack(m: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, 
     """(K, 4, 4) row-vector affine matrices -> translate, rotation (K, 3, 3), scale, shear
     (each (K, 3)), exact for any invertible matrix, vectorised over K.
 
-    ``lin = L @ R`` with ``L`` lower triangular (``S @ SH``) is an LQ decomposition, i.e. a
-    QR of ``lin^T``; a mirror (negative determinant) goes into scale X.
+    ``lin = L @ R`` with ``L`` lower triangular (``S @ SH``) is an LQ decomposition
+    (:func:`sceneconv.core.smallmat.lq3`); a mirror (negative determinant) goes into scale X.
     """
-    lin = m[:, :3, :3]
-    q, u = np.linalg.qr(np.swapaxes(lin, 1, 2))
-    signs = np.sign(np.diagonal(u, axis1=1, axis2=2)).copy()
-    signs[signs == 0] = 1.0
-    q = q * signs[:, None, :]  # make the diagonal of u positive
-    u = u * signs[:, :, None]
-    neg = np.linalg.det(q) < 0
-    q[neg, :, 0] *= -1
-    u[neg, 0, :] *= -1
-    lower = np.swapaxes(u, 1, 2)
-    rot = np.swapaxes(q, 1, 2)
+    lower, rot, det = smallmat.lq3(m[:, :3, :3])  # (diagonal of lower >= 0)
+    neg = det < 0
+    rot[neg, 0, :] *= -1
+    lower[neg, :, 0] *= -1
     sx, sy, sz = lower[:, 0, 0], lower[:, 1, 1], lower[:, 2, 2]
     with np.errstate(divide="ignore", invalid="ignore"):
         shear = np.stack([np.where(sy != 0, lower[:, 1, 0] / sy, 0.0),

@@ -22,7 +22,7 @@ import numpy as np
 
 from sceneconv.plugin import (Axes, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Mesh, Node, NodeBlock, Scene, by_index, counting, finite_or_zero,
-                              hookimpl, mel, parse_faces, parse_rows)
+                              hookimpl, mel, parse_faces, parse_rows, smallmat)
 from sceneconv.plugin import declared_count
 
 #: Meshes are written in batches of about this many faces, each spilled out of memory
@@ -392,8 +392,8 @@ class _Placement:
 def _placement(node: Node, axes: Axes) -> _Placement:
     mesh = node.mesh
     assert mesh is not None
-    to_local = np.linalg.inv(node.world) @ axes.frame_inv(node.native_axes)
-    swap = bool(np.linalg.det(to_local[:3, :3]) < 0)  # node.mirrored, from the inverse
+    to_local = smallmat.mul(smallmat.inv_affine(node.world), axes.frame_inv(node.native_axes))
+    swap = bool(smallmat.det3(to_local[:3, :3]) < 0)  # node.mirrored, from the inverse
     return _Placement(to_local, mesh.face_valid, swap, mesh.faces, mesh.smoothing)
 
 
@@ -405,7 +405,7 @@ def _fill_shape(shape: NodeBlock, node: Node, placed: _Placement,
     mesh = node.mesh
     assert mesh is not None
     to_local, tris, per_face = placed.to_local, placed.tris, placed.per_face
-    points = mesh.points @ to_local[:3, :3] + to_local[3, :3]
+    points = smallmat.points(mesh.points, to_local)
     edges, signed, soft = edge_info or edge_table(tris, len(points), placed.smoothing)
 
     shape.set(".v", keyable=False)
@@ -434,7 +434,7 @@ def _fill_shape(shape: NodeBlock, node: Node, placed: _Placement,
     if mesh.normals is not None:
         normals = axes.vectors_to_local(per_face(mesh.normals).reshape(-1, 3),
                                         node.native_axes)
-        length = np.linalg.norm(normals, axis=1, keepdims=True)
+        length = smallmat.norm(normals, keepdims=True)
         # NaN (no file normal for that corner) or zero length -> Maya's "no user normal".
         ok = np.isfinite(length) & (length > 1e-12)
         # Unit length to the file's precision: written as the file has them (exact file

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, Scene, Node,
-                             decompose_arrays, MaWriter, NodeBlock, InputError)
+                             decompose_arrays, MaWriter, NodeBlock, InputError, smallmat)
 
 OBJECTS = ("GEOMOBJECT", "HELPEROBJECT", "CAMERAOBJECT", "LIGHTOBJECT", "SHAPEOBJECT")
 NODE_KEYWORDS = ("NODE_NAME", "NODE_PARENT", "NODE_TM")
@@ -185,7 +185,7 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
     worlds = np.stack([n.world for n in nodes])
     parent_of = np.array([index[id(n.parent)] if n.parent is not None else -1 for n in nodes])
     parent_worlds = np.where((parent_of >= 0)[:, None, None], worlds[parent_of], np.eye(4))
-    max_local = worlds @ np.linalg.inv(parent_worlds)
+    max_local = smallmat.mul(worlds, smallmat.inv_affine(parent_worlds))
     native = np.array([n.native_axes for n in nodes])
     parent_native = np.where(parent_of >= 0, native[parent_of].astype(int), -1)
     t, r, s, sh = decompose_arrays(ctx.axes.local_many(max_local, native, parent_native))
@@ -221,12 +221,12 @@ def _emit_locator(node: Node, writer: MaWriter, ctx: ConvertContext) -> None:
     bbox = node.extras.get("hierarchy.bbox")
     if bbox is not None:
         # The box is in world space; the locator draws in the node's local space.
-        inv = np.linalg.inv(ctx.axes.world(node.world, node.native_axes))
+        inv = smallmat.inv_affine(ctx.axes.world(node.world, node.native_axes))
         corners = np.array([[x, y, z] for x in (0, 1) for y in (0, 1) for z in (0, 1)])
         lo, hi = bbox
         pts = ctx.axes.points(lo + corners * (hi - lo))
-        local = np.c_[pts, np.ones(8)] @ inv
-        lmin, lmax = local[:, :3].min(axis=0), local[:, :3].max(axis=0)
+        local = smallmat.points(pts, inv)
+        lmin, lmax = local.min(axis=0), local.max(axis=0)
         half = np.maximum((lmax - lmin) / 2, 1e-3)
         shape.set(".lp", *((lmax + lmin) / 2), type="double3")
         shape.set(".los", *half, type="double3")

@@ -32,7 +32,7 @@ import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Mesh, Node, Position, Scene, by_index, declared_count,
-                              finite_or_zero, hookimpl, mel, parse_faces, parse_rows)
+                              finite_or_zero, hookimpl, mel, parse_faces, parse_rows, smallmat)
 
 #: What a frame's *MESH holds that this plugin reads; the rest (UVs, normals...) is the
 #: base's and is listed in the unhandled report.
@@ -185,7 +185,7 @@ def _add_target(node: Node, state: _Frames, points: np.ndarray, ctx: ConvertCont
     """Write one frame's deltas into the blendShape now; its index, or -1 if it is the base."""
     base = node.mesh
     assert base is not None
-    delta = (points - base.points) @ _to_local(node, ctx)[:3, :3]
+    delta = smallmat.mul(points - base.points, _to_local(node, ctx)[:3, :3])
     moving = np.flatnonzero((np.abs(points - base.points) > _EPS).any(axis=1))
     if not len(moving):
         return -1
@@ -207,7 +207,7 @@ def _add_target(node: Node, state: _Frames, points: np.ndarray, ctx: ConvertCont
 
 def _to_local(node: Node, ctx: ConvertContext) -> np.ndarray:
     """Max world -> the node's Maya local space (the geometry plugin's map for points)."""
-    return np.linalg.inv(node.world) @ ctx.axes.frame_inv(node.native_axes)
+    return smallmat.mul(smallmat.inv_affine(node.world), ctx.axes.frame_inv(node.native_axes))
 
 
 def _vertex_ranges(indices: np.ndarray) -> list[str]:

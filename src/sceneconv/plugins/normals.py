@@ -34,11 +34,12 @@ normal" (1e20), so Maya computes them from the edge hardness (smoothing groups).
 from __future__ import annotations
 
 import argparse
+import math
 
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_tagged_rows,
-                             by_index, counting, distinct, trig, Mesh, Scene)
+                             by_index, counting, distinct, smallmat, trig, Mesh, Scene)
 
 KINDS = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
 _LAYOUT = np.array([0, 1, 1, 1], dtype=np.int8)
@@ -88,18 +89,15 @@ def _follow_world(mesh: Mesh, world: np.ndarray, frames: _Frames) -> None:
         return
     tm = entry[1]
     lin = np.asarray(world, dtype=np.float64)[:3, :3]
-    try:
-        change = lin @ np.linalg.inv(tm)
-    except np.linalg.LinAlgError:
+    change = smallmat.mul(lin, smallmat.inv3(tm))  # (a singular tm: inf, NaN)
+    det = float(smallmat.det3(change))
+    if not np.isfinite(change).all() or not abs(det) >= 1e-12:
         return
-    det = np.linalg.det(change)
-    if not np.isfinite(change).all() or abs(det) < 1e-12:
+    if np.abs(change / abs(det) ** (1 / 3) - np.eye(3)).max() <= _FOLLOW:
         return
-    if np.abs(change / np.cbrt(abs(det)) - np.eye(3)).max() <= _FOLLOW:
-        return
-    normals = mesh.normals @ change.T
+    normals = smallmat.mul(mesh.normals, change.T)
     with np.errstate(invalid="ignore", divide="ignore"):
-        normals /= np.linalg.norm(normals, axis=2, keepdims=True)
+        normals /= smallmat.norm(normals, keepdims=True)
     mesh.normals = normals
     frames.by_mesh[id(mesh)] = (mesh, lin.copy())
 
@@ -147,9 +145,9 @@ def _mesh_normals(block: Block, ctx: ConvertContext) -> None:
         fix = offset_map(face_rows, mesh.points, mesh.faces, mesh.face_valid,
                          node.world[:3, :3])
         if fix is not None:
-            normals = normals @ fix
+            normals = smallmat.mul(normals, fix)
             with np.errstate(invalid="ignore", divide="ignore"):
-                normals /= np.linalg.norm(normals, axis=2, keepdims=True)
+                normals /= smallmat.norm(normals, keepdims=True)
             ctx.report.count("meshes_with_object_offset_normals")
         mesh.normals = normals
         frames = ctx.scene.state(_Frames)
@@ -183,9 +181,8 @@ def offset_map(face_rows: np.ndarray, points: np.ndarray, faces: np.ndarray,
         return None
     if _fits_at_a_glance(face_rows, points, faces, face_valid, node_tm):
         return None
-    try:
-        inv_t = np.linalg.inv(node_tm).T
-    except np.linalg.LinAlgError:
+    inv_t = smallmat.transpose(smallmat.inv3(node_tm))
+    if not np.isfinite(inv_t).all():  # (singular)
         return None
     idx = face_rows[:, 0]
     ok = np.isfinite(face_rows).all(axis=1) & (idx >= 0) & (idx < len(faces)) & (
@@ -200,14 +197,14 @@ def offset_map(face_rows: np.ndarray, points: np.ndarray, faces: np.ndarray,
         return None
     tri = points[faces[fidx]]
     g = np.cross(tri[:, 1] - tri[:, 0], tri[:, 2] - tri[:, 0])
-    area = np.linalg.norm(g, axis=1)
-    length = np.linalg.norm(n, axis=1)
+    area = smallmat.norm(g)
+    length = smallmat.norm(n)
     keep = (area > 1e-12 * area.max()) & (length > 1e-6)
     if keep.sum() < _MIN_FACES:
         return None
     g = g[keep] / area[keep, None]
     n = n[keep] / length[keep, None]
-    default = _median_angle(n @ inv_t, g)
+    default = _median_angle(smallmat.mul(n, inv_t), g)
     if default <= _FITS_DEG:
         return None
     # y = n @ A as K @ vec(A) with vec(A)[3i + j] = A[i, j]: K[:, j, 3i + j] = n[:, i].
@@ -216,16 +213,16 @@ def offset_map(face_rows: np.ndarray, points: np.ndarray, faces: np.ndarray,
         for j in range(3):
             k[:, j, 3 * i + j] = n[:, i]
     project = np.eye(3)[None] - g[:, :, None] * g[:, None, :]
-    rows = (project @ k).reshape(-1, 9)
-    a = np.linalg.eigh(rows.T @ rows)[1][:, 0].reshape(3, 3)  # smallest singular vector
-    if ((n @ a) * g).sum() < 0:
+    rows = smallmat.mul(project, k).reshape(-1, 9)
+    a = smallmat.smallest_eigenvector(smallmat.gram(rows)).reshape(3, 3)
+    if (smallmat.mul(n, a) * g).sum() < 0:
         a = -a
-    if abs(np.linalg.det(a)) < 1e-9 or _median_angle(n @ a, g) > default / 4:
+    if abs(smallmat.det3(a)) < 1e-9 or _median_angle(smallmat.mul(n, a), g) > default / 4:
         return None
-    return a @ node_tm.T
+    return smallmat.mul(a, smallmat.transpose(node_tm))
 
 
-_COS2_FITS = float(np.cos(np.radians(_FITS_DEG))) ** 2
+_COS2_FITS = math.cos(math.radians(_FITS_DEG)) ** 2
 _GLANCE = 5
 
 
@@ -271,7 +268,7 @@ def _fits_at_a_glance(face_rows: np.ndarray, points: np.ndarray, faces: np.ndarr
 def _median_angle(a: np.ndarray, unit_b: np.ndarray) -> float:
     """Median angle (degrees) between the rows of ``a`` and the unit rows of ``unit_b``."""
     with np.errstate(invalid="ignore", divide="ignore"):
-        cos = (a * unit_b).sum(axis=1) / np.linalg.norm(a, axis=1)
+        cos = smallmat.dot(a, unit_b) / smallmat.norm(a)
     return float(np.degrees(np.median(trig.arccos(np.clip(np.nan_to_num(cos, nan=-1.0), -1, 1)))))
 
 

@@ -40,7 +40,7 @@ import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Node, NodeBlock, Scene, decompose_arrays, decompose_stack, euler_xyz,
-                              distinct, hookimpl, parse_rows)
+                              distinct, hookimpl, parse_rows, smallmat)
 
 from . import controllers as am
 from . import evaluate as ae
@@ -431,7 +431,7 @@ def _relative_to_orient(joint: np.ndarray, counts: np.ndarray, static: np.ndarra
     for the joints' rows of ``rot``; returns the static rotations with the joints' at 0."""
     orient = decompose_stack(static[joint])[1]
     rows = np.repeat(joint, counts)
-    rot[rows] = rot[rows] @ np.swapaxes(np.repeat(orient, counts[joint], axis=0), 1, 2)
+    rot[rows] = smallmat.mul(rot[rows], np.swapaxes(np.repeat(orient, counts[joint], axis=0), 1, 2))
     return np.where(joint[:, None], 0.0, st_r)
 
 

@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sceneconv.plugin import trig
+from sceneconv.plugin import smallmat, trig
 
 # -- rotations ---------------------------------------------------------------------------
 
@@ -36,7 +36,7 @@ def axis_angle_matrix(axis: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """(K, 3) axes, (K,) angles -> (K, 3, 3) row-vector matrices = standard R(axis, angle)."""
     axis = np.asarray(axis, dtype=np.float64).reshape(-1, 3)
     angle = np.asarray(angle, dtype=np.float64).reshape(-1)
-    norm = np.linalg.norm(axis, axis=1)
+    norm = smallmat.norm(axis)
     unit = np.where(norm[:, None] > 1e-12, axis / np.maximum(norm, 1e-12)[:, None], [0, 0, 1.0])
     angle = np.where(norm > 1e-12, angle, 0.0)
     x, y, z = unit.T
@@ -69,7 +69,7 @@ def accumulate(increments: np.ndarray, starts: np.ndarray | None = None) -> np.n
         if not reach.any():
             break
         # one product over the whole stack (cheaper than gathering the rows that reach)
-        product = out[:-step] @ out[step:]
+        product = smallmat.mul(out[:-step], out[step:])
         out[step:][reach] = product[reach]
         step *= 2
     return out
@@ -97,7 +97,7 @@ def quat_from_matrix(m: np.ndarray, starts: np.ndarray | None = None) -> np.ndar
         np.stack([(yx - xy) / s, (xz + zx) / s, (yz + zy) / s, 0.25 * s], 1),
     ], 1)
     out = q[np.arange(len(q)), which]
-    out /= np.linalg.norm(out, axis=1, keepdims=True)
+    out /= smallmat.norm(out, keepdims=True)
     # Shortest path between neighbours: flip where the running sign says so.
     if len(out) > 1:
         turn = np.ones(len(out))
@@ -115,7 +115,7 @@ def quat_from_matrix(m: np.ndarray, starts: np.ndarray | None = None) -> np.ndar
 def matrix_from_quat(q: np.ndarray) -> np.ndarray:
     """(K, 4) quaternions -> (K, 3, 3) row-vector rotations (inverse of quat_from_matrix)."""
     q = np.asarray(q, dtype=np.float64)
-    q = q / np.linalg.norm(q, axis=1, keepdims=True)
+    q = q / smallmat.norm(q, keepdims=True)
     w, x, y, z = q.T
     col = np.stack([
         np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
@@ -138,14 +138,14 @@ def _qconj(a: np.ndarray) -> np.ndarray:
 
 def _qlog(a: np.ndarray) -> np.ndarray:
     v = a[1:]
-    n = np.linalg.norm(v)
+    n = float(smallmat.norm(v))
     if n < 1e-12:
         return np.zeros(3)
     return v / n * trig.arctan2(n, a[0])
 
 
 def _qexp(v: np.ndarray) -> np.ndarray:
-    n = np.linalg.norm(v)
+    n = float(smallmat.norm(v))
     if n < 1e-12:
         return np.array([1.0, 0, 0, 0])
     return np.concatenate([[trig.cos(n)], trig.sin(n) * v / n])
@@ -162,7 +162,7 @@ def slerp(a: np.ndarray, b: np.ndarray, u: np.ndarray) -> np.ndarray:
     d = np.abs(d)
     near = (d > 1 - 1e-12)[:, None]
     lerp = a + u * (b - a)
-    lerp = lerp / np.linalg.norm(lerp, axis=1, keepdims=True)
+    lerp = lerp / smallmat.norm(lerp, keepdims=True)
     th = trig.arccos(np.minimum(d, 1.0))[:, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         arc = (trig.sin((1 - u) * th) * a + trig.sin(u * th) * b) / trig.sin(th)
@@ -348,7 +348,7 @@ def eval_rotation(track: Track, quats: np.ndarray, t: np.ndarray) -> np.ndarray:
         u = _ease(u, tcb[i, 4], tcb[i + 1, 3])
     a, b = inner[i, 1], inner[i + 1, 0]
     q = slerp(slerp(quats[i], quats[i + 1], u), slerp(a, b, u), 2 * u * (1 - u))
-    out[mid] = q / np.linalg.norm(q, axis=1, keepdims=True)
+    out[mid] = q / smallmat.norm(q, keepdims=True)
     return out
 
 
@@ -377,7 +377,7 @@ def _squad_inner(times: np.ndarray, q: np.ndarray, tcb: np.ndarray) -> np.ndarra
 def scale_matrix(factors: np.ndarray, axis_rot: np.ndarray) -> np.ndarray:
     """Scale ``factors`` (..., 3) along the axes of row-vector rotations ``axis_rot``
     (..., 3, 3): ``U^T diag(s) U``."""
-    return (np.swapaxes(axis_rot, -1, -2) * factors[..., None, :]) @ axis_rot
+    return smallmat.mul(np.swapaxes(axis_rot, -1, -2) * factors[..., None, :], axis_rot)
 
 
 # -- matrices -> Maya channels -------------------------------------------------------------

@@ -15,7 +15,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from sceneconv.plugin import Node
+from sceneconv.plugin import Node, smallmat, trig
 from . import controllers as am
 
 
@@ -35,7 +35,7 @@ def finish_tracks(tracks: Sequence[am.Track]) -> None:
         mats = am.axis_angle_matrix(rows[:, :3], rows[:, 3])
         # Unequal factors along a turned axis stretch with shear (``track.dense``).
         stretch = (np.ptp(np.concatenate([t.values for t in scl]), axis=1) > 1e-12) & (
-            np.abs(np.sin(rows[:, 3])) * np.linalg.norm(rows[:, :3], axis=1) > 1e-12)
+            np.abs(trig.sin(rows[:, 3])) * smallmat.norm(rows[:, :3]) > 1e-12)
         starts = _starts([len(t.pending) for t in scl])
         sheared = np.logical_or.reduceat(stretch, starts).tolist()
         for t, part, shears in zip(scl, np.split(mats, starts[1:]), sheared):
@@ -53,11 +53,10 @@ def _static_parts(local: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray
     rotation Q, position, and the mirror sign (Max's decomp_affine keeps it out of the
     scale factors)."""
     lin = local[:, :3, :3]
-    u, _, vt = np.linalg.svd(lin)
-    q = u @ vt
-    sign = np.where(np.linalg.det(q) < 0, -1.0, 1.0)
+    q = smallmat.nearest_orthogonal(lin)
+    sign = np.where(smallmat.det3(q) < 0, -1.0, 1.0)
     q = q * sign[:, None, None]
-    return lin @ np.swapaxes(q, 1, 2), q, local[:, 3, :3].copy(), sign
+    return smallmat.mul(lin, np.swapaxes(q, 1, 2)), q, local[:, 3, :3].copy(), sign
 
 
 def _lead(track: am.Track, t: np.ndarray, start: float) -> np.ndarray | None:
@@ -235,7 +234,7 @@ def local_matrices(nodes: Sequence[Node], times: Sequence[np.ndarray], start: fl
             :, None, None] * (first - p_static[k]))
 
     out = np.zeros((rows.n, 4, 4))
-    out[:, :3, :3] = stretch @ rot
+    out[:, :3, :3] = smallmat.mul(stretch, rot)
     out[:, 3, :3] = pos
     out[:, 3, 3] = 1.0
     return out

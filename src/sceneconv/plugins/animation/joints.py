@@ -21,7 +21,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from sceneconv.plugin import ConvertContext, Node, distinct
+from sceneconv.plugin import ConvertContext, Node, distinct, smallmat
 
 
 def source_world(node: Node) -> np.ndarray:
@@ -33,7 +33,7 @@ def source_world(node: Node) -> np.ndarray:
 def source_local(node: Node) -> np.ndarray:
     if node.parent is None:
         return source_world(node)
-    return source_world(node) @ np.linalg.inv(source_world(node.parent))
+    return smallmat.mul(source_world(node), smallmat.inv_affine(source_world(node.parent)))
 
 
 def joint_times(animated: list[Node], times: list[np.ndarray], scene_nodes: Sequence[Node]
@@ -146,7 +146,7 @@ def exact_translates(nodes: Sequence[Node], offsets: np.ndarray, times: Sequence
     joint = np.array([n.dag_type == "joint" for n in nodes])[owner] & ~moved[owner]
     w_src = np.empty_like(source)
     w_out = np.empty_like(source)
-    lin = scale[:, :, None] * _shear_matrix(shear) @ rot
+    lin = smallmat.mul(scale[:, :, None] * _shear_matrix(shear), rot)
     by_depth = np.argsort(depth[owner], kind="stable")  # each level's rows, in row order
     levels = np.searchsorted(depth[owner][by_depth], np.arange(int(depth.max()) + 2)) \
         if len(nodes) else np.zeros(1, dtype=np.int64)
@@ -158,7 +158,7 @@ def exact_translates(nodes: Sequence[Node], offsets: np.ndarray, times: Sequence
         p_src[keyed] = w_src[up[keyed]]
         p_out = static_out[owner[rows]]
         p_out[keyed] = w_out[up[keyed]]
-        w_src[rows] = source[rows] @ p_src
+        w_src[rows] = smallmat.mul(source[rows], p_src)
         j = joint[rows]
         if j.any():
             want = ctx.axes.points(w_src[rows[j], 3, :3])
@@ -169,14 +169,13 @@ def exact_translates(nodes: Sequence[Node], offsets: np.ndarray, times: Sequence
             # A parent frame with a zero (or overflowing) scale at some key has no inverse:
             # the joint keeps its own translate there (reported, the rest converts).
             size = np.abs(frames).max(axis=(1, 2))
-            det = np.linalg.det(frames)
-            usable = np.isfinite(det) & np.isfinite(size) & (np.abs(det) > 1e-12 * size ** 3)
-            inverse = np.zeros_like(frames)
-            inverse[usable] = np.linalg.inv(frames[usable])
+            inverse, det = smallmat.inv3_det(frames)
+            usable = np.isfinite(det) & np.isfinite(size) & (
+                np.abs(det) > 1e-12 * (size * size * size))  # (numpy's ** 3 is pow: SIMD)
+            inverse[~usable] = 0.0
             ok = usable[back.ravel()]
             solve = rows[j][ok]
-            t[solve] = np.einsum("ki,kij->kj", (want - p_out[j, 3, :3])[ok],
-                                 inverse[back.ravel()][ok])
+            t[solve] = smallmat.vecmat((want - p_out[j, 3, :3])[ok], inverse[back.ravel()][ok])
             for k in distinct(owner[rows[j][~ok]]).tolist():
                 ctx.problem(f"the parent of joint {nodes[k].name!r} has a singular or"
                             " non-finite matrix (a zero or huge scale) at some key; the"
@@ -186,7 +185,7 @@ def exact_translates(nodes: Sequence[Node], offsets: np.ndarray, times: Sequence
         local[:, :3, :3] = lin[rows]
         local[:, 3, :3] = t[rows]
         local[:, 3, 3] = 1.0
-        w_out[rows] = local @ p_out
+        w_out[rows] = smallmat.mul(local, p_out)
 
 
 def _keyed_above(node: Node, index: dict[int, int]) -> bool:

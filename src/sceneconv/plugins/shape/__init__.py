@@ -24,7 +24,7 @@ import numpy as np
 
 from sceneconv.plugin import (AseSyntaxError, Block, ConvertContext, HandlerRegistry, MaWriter,
                               Position, Scene, by_index, declared_count, finite_or_zero,
-                              hookimpl, mel)
+                              hookimpl, mel, smallmat)
 
 from . import nurbs as fit
 from .nurbs import Curve
@@ -140,9 +140,10 @@ def sceneconv_emit(scene: Scene, writer: MaWriter, ctx: ConvertContext) -> None:
         state = node.state(ShapeState)
         if not state.names:
             continue
-        to_local = np.linalg.inv(node.world) @ ctx.axes.frame_inv(node.native_axes)
+        to_local = smallmat.mul(smallmat.inv_affine(node.world),
+                                ctx.axes.frame_inv(node.native_axes))
         for name, line in zip(state.names, state.lines):
-            points = line.points @ to_local[:3, :3] + to_local[3, :3]
+            points = smallmat.points(line.points, to_local)
             curve = None
             if cubic:
                 curve = fit.cubic_through(points[line.knots], line.closed)

@@ -20,7 +20,7 @@ import re
 import numpy as np
 
 from sceneconv.plugin import (Block, ConvertContext, HandlerRegistry, MaWriter, Node, Scene,
-                              decompose_arrays, hookimpl)
+                              decompose_arrays, hookimpl, smallmat)
 
 from . import ik, skin
 from .ik import IK_FLAGS
@@ -165,7 +165,7 @@ def _radius(j: Node, world: dict[int, np.ndarray], ctx: ConvertContext) -> float
     here = world[id(j)][3, :3]
     for child in j.children:
         if child.dag_type == "joint":
-            d = float(np.linalg.norm(world[id(child)][3, :3] - here))
+            d = float(smallmat.norm(world[id(child)][3, :3] - here))
             if d > 1e-6:
                 return d / 10
     box = j.extras.get("hierarchy.bbox")
@@ -245,7 +245,7 @@ def _emit_dag_pose(rig: Rig, writer: MaWriter, ctx: ConvertContext) -> str:
     for i, node in enumerate(members):
         world = rig.world[id(node)]
         parent = rig.world.get(id(node.parent)) if node.parent is not None else None
-        local = world if parent is None else world @ np.linalg.inv(parent)
+        local = world if parent is None else smallmat.mul(world, smallmat.inv_affine(parent))
         pose.set(f".xm[{i}]", *local.ravel(), type="matrix")
     pose.set(".m", size=n)
     pose.set(".p", size=n)

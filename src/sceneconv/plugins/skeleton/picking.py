@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sceneconv.plugin import Block, ConvertContext, InputError, Node
+from sceneconv.plugin import Block, ConvertContext, InputError, Node, smallmat
 
 from .state import BoneState
 
@@ -169,12 +169,12 @@ def _representable(node: Node, state: Picking, ctx: ConvertContext) -> None:
     if parent is node or (parent is None and node.parent_name is not None):
         return  # a parent not read yet, or not an object: left as it is
     axes = ctx.axes
-    if parent is None:  # Axes.local's right factor for a scene root, and its inverse
-        rel, right, right_inv = node.world, axes.change, axes.change_inv
+    if parent is None:  # (Axes.local's right factor for a scene root is C: its inverse)
+        rel, right_inv = node.world, axes.change_inv
     else:
-        rel = node.world @ np.linalg.inv(parent.world)
-        right, right_inv = axes.frame_inv(parent.native_axes), axes.frame(parent.native_axes)
-    local = axes.frame(node.native_axes) @ rel @ right
+        rel = smallmat.mul(node.world, smallmat.inv_affine(parent.world))
+        right_inv = axes.frame(parent.native_axes)
+    local = axes.local(rel, node.native_axes, None if parent is None else parent.native_axes)
     clean = _without_shear(local[:3, :3].tolist())
     if clean is None:
         return
@@ -184,10 +184,10 @@ def _representable(node: Node, state: Picking, ctx: ConvertContext) -> None:
     node.state(BoneState).shear = dropped
     node.extras["skeleton.source_world"] = node.world  # the animation plugin's target
     local[:3, :3] = rows
-    local[:3, 3] = 0.0  # affine: inv(parent) leaves ~1e-18 there
+    local[:3, 3] = 0.0  # affine, whatever computed it
     local[3, 3] = 1.0
-    world = axes.frame_inv(node.native_axes) @ local @ right_inv
-    node.world = world if parent is None else world @ parent.world
+    world = smallmat.mul(axes.frame_inv(node.native_axes), local, right_inv)
+    node.world = world if parent is None else smallmat.mul(world, parent.world)
 
 
 def _without_shear(lin: list[list[float]]) -> tuple[list[list[float]], float] | None:

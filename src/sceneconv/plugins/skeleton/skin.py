@@ -29,7 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from sceneconv.plugin import Block, ConvertContext, MaWriter, Node, Position, Scene
+from sceneconv.plugin import Block, ConvertContext, MaWriter, Node, Position, Scene, smallmat
 
 from .picking import make_joint, picking
 from .state import BoneState
@@ -476,7 +476,7 @@ def _emit_skin(s: Skin, rig, pose: str, liw: set[int], writer: MaWriter,
         sc.set(f".wl[0:{nv - 1}].w", *_weight_list(s.weights))
     sc.set(".pm", size=nj)
     for j, joint in enumerate(s.joints):
-        sc.set(f".pm[{j}]", *np.linalg.inv(rig.world[id(joint)]).ravel(), type="matrix")
+        sc.set(f".pm[{j}]", *smallmat.inv_affine(rig.world[id(joint)]).ravel(), type="matrix")
     gm = ctx.axes.world(s.node.world, s.node.native_axes)
     sc.set(".gm", *gm.ravel(), type="matrix")
     sc.set(".ma", size=nj)
