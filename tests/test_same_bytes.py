@@ -1,4 +1,5 @@
-"""The same input gives the same bytes, run after run in one process.
+"""The same input gives the same bytes, run after run in one process, and on every numpy and
+Python the project allows (the second half of this file).
 
 numpy's own SIMD loops for ``sin``, ``arctan2``... give, in some releases (numpy 1.24 on a
 machine with AVX-512), results whose last bit depends on where a value sits in memory; a

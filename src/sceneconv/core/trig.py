@@ -9,8 +9,8 @@ process gave an animation curve whose last digits differed. A last-bit differenc
 10 significant digits a .ma holds where a rotation is built and taken apart again (an angle
 near 0 turns into -0, 180 into -180). These functions take every value through Python's
 ``math`` module instead, which calls the C library whatever numpy is installed; they accept a
-number or an array and return float64 of the broadcast shape. (Matrix work, ``inv``, ``svd``,
-goes through numpy's LAPACK, which is deterministic for one build but may differ between
+number or an array and return float64 of the broadcast shape. (Matrix work goes through
+:mod:`sceneconv.core.smallmat` for the same reason: numpy's BLAS and LAPACK differ between
 numpy releases in the last bit.)
 """
 
