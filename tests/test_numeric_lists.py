@@ -130,15 +130,22 @@ def test_random_token_soup_is_read_exactly_or_declined():
     assert answered > 100  # the fast path really ran
 
 
-def test_normals_lists_use_the_fast_path_and_keep_their_kinds():
-    rng = random.Random(4)
+def _normals_lines(rng: random.Random, faces: int) -> list[str]:
+    """A MESH_NORMALS body's lines as the exporter writes them: per face its normal, then
+    its three corners' normals."""
     lines = []
-    for f in range(300):
+    for f in range(faces):
         lines.append(f"\t\t\t*MESH_FACENORMAL {f}\t" + "\t".join(
             f"{rng.uniform(-1, 1):.4f}" for _ in range(3)))
         for c in range(3):
             lines.append(f"\t\t\t\t*MESH_VERTEXNORMAL {3 * f + c}\t" + "\t".join(
                 f"{rng.uniform(-1, 1):.4f}" for _ in range(3)))
+    return lines
+
+
+def test_normals_lists_use_the_fast_path_and_keep_their_kinds():
+    rng = random.Random(4)
+    lines = _normals_lines(rng, 300)
     body = "\n" + "\n".join(lines) + "\n\t\t"
     block = Block("MESH_NORMALS", "", 1, 1, "x.ase", children=[], raw=body, raw_line=2)
     kind, values = numeric.tagged_rows(block, ("MESH_FACENORMAL", "MESH_VERTEXNORMAL"), 4,
@@ -288,13 +295,7 @@ def test_long_normals_lists_read_in_pieces_give_what_one_piece_gives(monkeypatch
     text of a huge mesh's normals never exists whole beside the body): the same kinds and
     values as in one piece, and a damaged row in a later piece still gets its position."""
     rng = random.Random(8)
-    lines = []
-    for f in range(400):
-        lines.append(f"\t\t\t*MESH_FACENORMAL {f}\t" + "\t".join(
-            f"{rng.uniform(-1, 1):.4f}" for _ in range(3)))
-        for c in range(3):
-            lines.append(f"\t\t\t\t*MESH_VERTEXNORMAL {3 * f + c}\t" + "\t".join(
-                f"{rng.uniform(-1, 1):.4f}" for _ in range(3)))
+    lines = _normals_lines(rng, 400)
     kinds = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
 
     def read(body: str) -> tuple:

@@ -17,6 +17,7 @@ a file the same way (a texture into a Maya project).
 
 from __future__ import annotations
 
+import contextlib
 import errno
 import os
 import re
@@ -24,7 +25,7 @@ import shutil
 import stat
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TextIO
 
@@ -84,8 +85,7 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
     if read_only and not replace_read_only:
         raise ReadOnlyTarget(errno.EACCES, "the file is read-only (checked in? give"
                              " --replace-read-only to replace it)", str(target))
-    fd, tmp = _temporary(target)
-    try:
+    with _beside(target) as (fd, tmp):
         mode = plain_mode(target)
         os.chmod(tmp, mode | stat.S_IWUSR)  # (read-only only once in place: see below)
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
@@ -100,12 +100,6 @@ def write_atomic(path: str | Path, text: str | Callable[[TextIO], None],
         os.replace(tmp, target)
         if not mode & stat.S_IWUSR:  # a read-only file replaced stays read-only
             os.chmod(target, mode)
-    except BaseException:
-        try:
-            os.unlink(tmp)
-        except FileNotFoundError:
-            pass
-        raise
 
 
 def copy_atomic(src: str | Path, path: str | Path) -> None:
@@ -114,17 +108,23 @@ def copy_atomic(src: str | Path, path: str | Path) -> None:
     process placing the same file, Maya) never sees a partial file. The copy gets a
     plain file's mode (:func:`plain_mode`), not ``src``'s."""
     target = Path(path)
-    fd, tmp = _temporary(target)
-    try:
+    with _beside(target) as (fd, tmp):
         os.chmod(tmp, plain_mode(target))
         with os.fdopen(fd, "wb") as out, open(src, "rb") as f:
             shutil.copyfileobj(f, out, 1 << 20)
         os.replace(tmp, target)
+
+
+@contextlib.contextmanager
+def _beside(target: Path) -> Iterator[tuple[int, str]]:
+    """A new temporary file for ``target`` (:func:`_temporary`): its descriptor and path,
+    removed again if the block fails (whatever the failure: a kill aside, nothing is left)."""
+    fd, tmp = _temporary(target)
+    try:
+        yield fd, tmp
     except BaseException:
-        try:
+        with contextlib.suppress(FileNotFoundError):
             os.unlink(tmp)
-        except FileNotFoundError:
-            pass
         raise
 
 
