@@ -196,6 +196,38 @@ def test_animated_and_multi_material_files_do_not_import_numpy_ma(tmp_path):
         assert "numpy.ma" not in after, src.name
 
 
+def test_median_is_np_median_without_nan():
+    import numpy as np
+
+    from sceneconv.plugin import median
+
+    rng = np.random.default_rng(8)
+    for values in (rng.normal(size=41), rng.normal(size=40), rng.uniform(0, 180, (6, 7)),
+                   np.array([3.0]), np.array([1.0, 2.0]), np.array([-0.0, 0.0]),
+                   rng.integers(0, 5, 30).astype(float)):
+        got = median(values)
+        assert isinstance(got, float)
+        assert got == float(np.median(values)) and np.signbit(got) == np.signbit(np.median(values))
+    assert np.isnan(median(np.array([])))
+
+
+def test_normals_checked_against_an_offset_do_not_import_numpy_ma(tmp_path):
+    """np.median's NaN check imports numpy.ma on its first call (13 ms); the normals plugin's
+    check of file normals against the object's offset uses sceneconv.plugin.median."""
+    import pytest
+
+    probe = "import sys, numpy; print('numpy.ma' in sys.modules)"
+    alone = subprocess.run([sys.executable, "-c", probe], capture_output=True, text=True,
+                           check=True).stdout.strip()
+    if alone == "True":
+        pytest.skip("this numpy imports numpy.ma on its own start (numpy 1.x)")
+    src = Path(__file__).parent / "data" / "normals" / "object_offset.ase"
+    code, _, after, err = _run("convert", str(src), "-o", str(tmp_path / "out.ma"))
+    assert code == 0, err
+    assert "sceneconv.plugins.normals" in after
+    assert "numpy.ma" not in after
+
+
 def test_distinct_is_np_unique_without_nan():
     import numpy as np
 

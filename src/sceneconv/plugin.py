@@ -24,7 +24,7 @@ from sceneconv.core.facelist import FaceTable
 from sceneconv.core.facelist import faces as parse_faces
 from sceneconv.core.hookspecs import hookimpl
 from sceneconv.core.model import ColorSet, FaceGroup, Mesh, Node, Scene, SceneInfo, UVSet
-from sceneconv.core.numeric import by_index, counting, distinct, finite_or_zero
+from sceneconv.core.numeric import by_index, counting, distinct, finite_or_zero, median
 from sceneconv.core.numeric import rows as parse_rows
 from sceneconv.core.numeric import tagged_rows as parse_tagged_rows
 from sceneconv.core.report import Located, Position, ProblemSink, TextureRecord
@@ -43,7 +43,7 @@ __all__ = [
     "TextureRecord",
     # bulk-list parses: ctx.parse(block, parse_rows, "MESH_VERTEX", 4) and the like
     "parse_rows", "parse_tagged_rows", "parse_faces", "FaceTable", "by_index",
-    "finite_or_zero", "distinct", "counting", "declared_count",
+    "finite_or_zero", "distinct", "median", "counting", "declared_count",
     # the scene model
     "Scene", "SceneInfo", "Node", "Mesh", "UVSet", "ColorSet", "FaceGroup",
     # geometry helpers

@@ -348,6 +348,21 @@ def distinct(values: np.ndarray) -> np.ndarray:
     return flat[keep]
 
 
+def median(values: np.ndarray) -> float:
+    """``np.median(values)`` (flattened) for arrays without NaN, computed as it computes it:
+    the middle value, or the mean of the two middle ones (NaN for no values).
+
+    Why not ``np.median``: its NaN check imports ``numpy.ma`` on its first call (13 ms on
+    this project's benchmark host), which every conversion whose normals are checked
+    against the object's offset would pay (:func:`distinct` says the same of np.unique)."""
+    flat = np.sort(np.asarray(values, dtype=np.float64).ravel())
+    n = len(flat)
+    if not n:
+        return math.nan
+    mid = n // 2
+    return float(flat[mid]) if n % 2 else float((flat[mid - 1] + flat[mid]) / 2.0)
+
+
 _COUNTING: dict[type, np.ndarray] = {}
 
 

@@ -39,7 +39,7 @@ import math
 import numpy as np
 
 from sceneconv.plugin import (hookimpl, HandlerRegistry, Block, ConvertContext, parse_tagged_rows,
-                             by_index, counting, distinct, smallmat, trig, Mesh, Scene)
+                             by_index, counting, distinct, median, smallmat, trig, Mesh, Scene)
 
 KINDS = ("MESH_FACENORMAL", "MESH_VERTEXNORMAL")
 _LAYOUT = np.array([0, 1, 1, 1], dtype=np.int8)
@@ -269,7 +269,7 @@ def _median_angle(a: np.ndarray, unit_b: np.ndarray) -> float:
     """Median angle (degrees) between the rows of ``a`` and the unit rows of ``unit_b``."""
     with np.errstate(invalid="ignore", divide="ignore"):
         cos = smallmat.dot(a, unit_b) / smallmat.norm(a)
-    return float(np.degrees(np.median(trig.arccos(np.clip(np.nan_to_num(cos, nan=-1.0), -1, 1)))))
+    return float(np.degrees(median(trig.arccos(np.clip(np.nan_to_num(cos, nan=-1.0), -1, 1)))))
 
 
 def _exporter_layout(kind: np.ndarray, values: np.ndarray,
