@@ -141,3 +141,28 @@ def test_biped_fixture_normals_match_the_file(name: str, tmp_path: Path) -> None
     want = _unit(file_corners @ amap @ MAX_TO_MAYA)
     assert np.percentile(_deg(got, want), 99) < 0.05
     assert report.stats.get("meshes_with_object_offset_normals", 0) == 4
+
+
+def test_normals_made_for_the_world_matrix_are_kept_bit_for_bit_on_the_fast_path_and_off_it():
+    """``_follow_world`` returns at once when the matrix is the one the normals were made
+    for; the plain path (the same matrix but for one last bit) keeps them as well."""
+    from sceneconv.core.model import Mesh
+    from sceneconv.plugins import normals as plugin
+
+    rng = np.random.default_rng(3)
+    tm = Rotation.from_rotvec([0.3, -0.5, 0.8]).as_matrix() * [1.0, 2.0, 0.5]
+    world = np.eye(4)
+    world[:3, :3] = tm
+    for lin in (tm, np.nextafter(tm, 2 * tm)):
+        mesh = Mesh(points=np.zeros((3, 3)), faces=np.array([[0, 1, 2]]),
+                    face_valid=np.ones(1, bool), smoothing=np.zeros(1, np.uint64),
+                    material_ids=np.zeros(1, np.int64), normals=rng.normal(size=(1, 3, 3)))
+        before = mesh.normals.copy()
+        frames = plugin._Frames()
+        frames.by_mesh[id(mesh)] = (mesh, np.array(lin))
+        plugin._follow_world(mesh, world, frames)
+        assert mesh.normals.tobytes() == before.tobytes()
+    # and a changed matrix is followed
+    frames.by_mesh[id(mesh)] = (mesh, np.eye(3))
+    plugin._follow_world(mesh, world, frames)
+    assert not np.allclose(mesh.normals, before)
