@@ -152,7 +152,7 @@ def _eliminate(m: np.ndarray, inverse: bool) -> tuple[np.ndarray | None, np.ndar
     if len(flat) <= _FEW:
         invs, dets = [], []
         for rows in flat.tolist():
-            if not all(math.isfinite(v) for row in rows for v in row):
+            if not all(map(math.isfinite, rows[0] + rows[1] + rows[2])):
                 break
             try:
                 inv_rows, det = _gauss_jordan_floats(rows, inverse)
@@ -168,11 +168,14 @@ def _eliminate(m: np.ndarray, inverse: bool) -> tuple[np.ndarray | None, np.ndar
     return (None if inv is None else inv.reshape(m.shape)), det.reshape(m.shape[:-2])
 
 
+_UNIT_ROWS = ((1.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0))
+
+
 def _gauss_jordan_floats(rows: list[list[float]], inverse: bool
                          ) -> tuple[list[list[float]] | None, float]:
     if inverse:
-        for i, row in enumerate(rows):
-            row.extend(1.0 if i == j else 0.0 for j in range(3))
+        for row, unit in zip(rows, _UNIT_ROWS):
+            row.extend(unit)
     width = len(rows[0])
     det = 1.0
     for j in range(3):
@@ -232,7 +235,7 @@ def inv_affine(m: object) -> np.ndarray:
     m = _floats(m)
     if m.shape == (4, 4):  # one matrix: on Python floats, as inv3 takes it
         rows = m.tolist()
-        if all(math.isfinite(v) for row in rows[:3] for v in row[:3]):
+        if all(map(math.isfinite, rows[0][:3] + rows[1][:3] + rows[2][:3])):
             try:
                 lin, _ = _gauss_jordan_floats([row[:3] for row in rows[:3]], True)
             except ZeroDivisionError:
