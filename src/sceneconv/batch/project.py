@@ -10,7 +10,8 @@ Layout (Maya's own folder names, as its Project Window makes them)::
 
 A file node names its texture by the project-relative path ``sourceimages/NAME``: Maya
 resolves a relative ``fileTextureName`` against the project's root (its File Path Editor
-shows it so; Maya's own TextureTest.ma writes ``sourceimages/grid.png``).
+shows it so, and Maya itself writes ``setAttr ".ftn" -type "string" "sourceimages/grid.png";``
+for a texture of its project).
 
 **Names.** A texture goes to ``sourceimages/NAME``, ``NAME`` the file name of the file that
 has the first claim on that name (its *owner*: for the material plugin the file its
