@@ -230,3 +230,21 @@ def test_inv_affine_has_the_same_bits_alone_and_in_a_stack() -> None:
     m = np.concatenate([_affine(50), _affine(3, scale=0.0)])  # (the last three singular)
     alone = np.array([smallmat.inv_affine(x) for x in m])
     assert np.array_equal(smallmat.inv_affine(m), alone, equal_nan=True)
+
+
+@pytest.mark.parametrize("a_shape, b_shape", [
+    ((3000, 3, 3), (3000, 3, 3)), ((2000, 4, 4), (2000, 4, 4)), ((40, 50, 4, 4), (1, 50, 4, 4)),
+    ((1500, 3, 4), (1500, 4, 2)), ((smallmat._STACK_BY_ENTRY, 3, 3), (1, 3, 3))])
+def test_big_stacks_multiplied_entry_by_entry_give_the_broadcast_s_bits(
+        a_shape: tuple[int, ...], b_shape: tuple[int, ...]) -> None:
+    """Stacks of ``_STACK_BY_ENTRY`` products or more take the entry-by-entry path: the same
+    sums in the same order as the broadcast, so the same bits, broadcasting included."""
+    rng = np.random.default_rng(12)
+    a, b = rng.normal(size=a_shape) * 1e3, rng.normal(size=b_shape) * 1e-3
+    broadcast = a[..., :, 0, None] * b[..., None, 0, :]
+    for i in range(1, a.shape[-1]):
+        broadcast = broadcast + a[..., :, i, None] * b[..., None, i, :]
+    got = smallmat.mul(a, b)
+    assert got.shape == broadcast.shape and got.tobytes() == broadcast.tobytes()
+    small = smallmat.mul(a[:7], b[:7] if b.shape[0] > 1 else b)  # (the broadcast path)
+    assert small.tobytes() == got[:7].tobytes()
