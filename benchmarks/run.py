@@ -9,7 +9,7 @@ With --files NAME...: for each generated file (see generate.py) both tools are r
 times in the same run; the best wall time and the peak RSS of the child process (os.wait4
 rusage, ru_maxrss in KiB on Linux) are reported, plus user+sys CPU of the best run.
 
-    python benchmarks/run.py                 # the whole table (about 10 minutes at scale 1)
+    python benchmarks/run.py                 # the whole table (2-3 minutes at scale 1, after generating ~1 GB of inputs once)
     python benchmarks/run.py --scale 0.1 --no-streaming    # quick run
     python benchmarks/run.py --files big_mesh many_objects many_animated character
     python benchmarks/run.py --json results.json
