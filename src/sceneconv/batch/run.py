@@ -102,10 +102,9 @@ def settings(pm: SceneconvPluginManager, options: Options) -> dict[str, Any]:
     return conf
 
 
-def plan(args: argparse.Namespace) -> list[Item]:
+def plan(args: argparse.Namespace, project: MayaProject | None) -> list[Item]:
     """The batch's (input, output) pairs; UsageError for anything wrong with them. In a
     Maya project the outputs are the tree --out-dir writes, under its scenes folder."""
-    project = maya_project(args)
     out_dir = str(project.scenes) if project is not None else args.out_dir
     pairs = inputs.plan_outputs(inputs.expand_inputs(args.inputs), args.output, out_dir)
     pairs = inputs.shard(pairs, getattr(args, "shard", None))
@@ -114,7 +113,7 @@ def plan(args: argparse.Namespace) -> list[Item]:
     return [Item(src, dst) for src, dst in pairs]
 
 
-def options_of(args: argparse.Namespace) -> Options:
+def options_of(args: argparse.Namespace, project: MayaProject | None) -> Options:
     # the options plugins added (the parser lists their dests in ``plugin_dests``)
     plugin_opts = {k: v for k, v in vars(args).items()
                    if k in getattr(args, "plugin_dests", ())}
@@ -122,7 +121,7 @@ def options_of(args: argparse.Namespace) -> Options:
                    ignore=frozenset(c for group in args.ignore or () for c in group),
                    plugin=plugin_opts, encoding=getattr(args, "encoding", None),
                    replace_read_only=getattr(args, "replace_read_only", False),
-                   project=maya_project(args))
+                   project=project)
 
 
 def decide(batch: Batch, args: argparse.Namespace, conf: dict[str, Any]) -> None:
@@ -166,9 +165,11 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
         if args.jobs and args.jobs > 1:
             raise UsageError("-j/--jobs and --scheduler contradict each other: the Dask "
                              "cluster has its own workers")
-    items = plan(args)
+    project = maya_project(args)
+    items = plan(args, project)
     batch = Batch(items, dry_run=args.dry_run, hashes=bool(args.out_dir or args.json),
-                  project=maya_project(args))
+                  project=project)
+    options = options_of(args, project)
     conf: dict[str, Any] = {}
     if args.out_dir:
         batch.manifest = Manifest(Path(args.out_dir))
@@ -176,11 +177,10 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
         batch.records = RecordStore(Path(args.out_dir))
         if not args.dry_run:
             batch.records.sweep()
-        conf = settings(pm, options_of(args))
+        conf = settings(pm, options)
     decide(batch, args, conf)
     todo = [item for item in items if item.status == "planned"]
     jobs = max(1, min(args.jobs or 1, len(todo) or 1))
-    options = options_of(args)
     steps = Steps(check=getattr(args, "check", False), preview=getattr(args, "preview", False),
                   pictures=None if batch.project is None else (batch.project.scenes,
                                                                 batch.project.images))

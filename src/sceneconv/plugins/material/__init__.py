@@ -492,12 +492,17 @@ def texture_path(raw: str, ctx: ConvertContext, at: Position | None = None) -> s
     return path
 
 
+def _search_folders(ctx: ConvertContext) -> list[str]:
+    """The ``--texture-path`` folders, absolute (the library API may pass relative ones)."""
+    return [search.absolute(str(f)) for f in ctx.options.get("texture_paths") or ()]
+
+
 def _find(raw: str, ctx: ConvertContext, at: Position) -> tuple[str | None, str, str]:
     """(the file found, absolute with ``/``, or None; the rule; the path the .ma names
     outside a project), each problem reported and counted."""
-    folders = ctx.options.get("texture_paths")
+    folders = _search_folders(ctx)
     if folders:
-        found = search.find(raw, [search.absolute(str(f)) for f in folders])
+        found = search.find(raw, folders)
         if found is not None:  # counted, and listed unless the name matched exactly
             ctx.report.count(_FOUND_STAT[found.rule])
             if found.rule == search.CASE:
@@ -542,9 +547,8 @@ def _find(raw: str, ctx: ConvertContext, at: Position) -> tuple[str | None, str,
 def _place(found: str, raw: str, ctx: ConvertContext, at: Position) -> str | None:
     """The path of ``found``'s copy in the Maya project, relative to it; None without a
     project, or when it cannot be copied (reported: the .ma names the file found)."""
-    folders = ctx.options.get("texture_paths")
-    owner = (search.owner(search.file_name(found), [search.absolute(str(f)) for f in folders])
-             if folders else None)
+    folders = _search_folders(ctx)
+    owner = search.owner(search.file_name(found), folders) if folders else None
     try:
         placed = ctx.project_file(found, owner)
     except OSError as exc:
