@@ -54,7 +54,8 @@ NOISE_REASON = ("the exporter writes Max's UV noise parameters but not its Noise
                 " is placed without noise")
 
 
-def _number(block: Block, ctx: ConvertContext) -> float | None:
+def number(block: Block, ctx: ConvertContext) -> float | None:
+    """The block's number, or None (reported: ``material.bad-value``)."""
     try:
         return block.number()
     except AseSyntaxError as exc:
@@ -74,7 +75,7 @@ def read_map_keyword(tm: TexMap, child: Block, within: str, ctx: ConvertContext)
                         " filter is kept", child, code="material.unknown-filter")
         tm.filter_type = kind
     else:
-        v = _number(child, ctx)
+        v = number(child, ctx)
         if v is not None:
             if kw == "UVW_BLUR":
                 tm.blur = v
@@ -91,7 +92,7 @@ def report_material(mat: Material, within: str, ctx: ConvertContext) -> None:
         if kw in b:
             ctx.unconvertible(b[kw], reason, code=code, within=within)
 
-    falloff = _number(b["MATERIAL_XP_FALLOFF"], ctx) if "MATERIAL_XP_FALLOFF" in b else None
+    falloff = number(b["MATERIAL_XP_FALLOFF"], ctx) if "MATERIAL_XP_FALLOFF" in b else None
     if falloff:
         for kw in ("MATERIAL_XP_FALLOFF", "MATERIAL_FALLOFF"):
             lost(kw, "Max's transparency falloff (by view angle) has no Maya material"

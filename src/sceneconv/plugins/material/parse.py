@@ -46,14 +46,6 @@ def _color(block: Block, ctx: ConvertContext) -> tuple[float, float, float] | No
     return (r, g, b)
 
 
-def _float(block: Block, ctx: ConvertContext) -> float | None:
-    try:
-        return block.number()
-    except AseSyntaxError as exc:
-        ctx.problem(f"{exc.message}; value ignored", block, code="material.bad-value")
-        return None
-
-
 def parse_material(block: Block, path: str, within: str, ctx: ConvertContext) -> Material:
     """``*MATERIAL i {...}`` or ``*SUBMATERIAL j {...}`` -> :class:`Material`.
 
@@ -84,7 +76,7 @@ def parse_material(block: Block, path: str, within: str, ctx: ConvertContext) ->
             if c is not None:
                 setattr(mat, kw[9:].lower(), c)
         elif kw in ("MATERIAL_SHINE", "MATERIAL_SHINESTRENGTH", "MATERIAL_TRANSPARENCY"):
-            v = _float(child, ctx)
+            v = extras.number(child, ctx)
             if v is not None:
                 setattr(mat, {"MATERIAL_SHINE": "shine", "MATERIAL_SHINESTRENGTH":
                               "shine_strength", "MATERIAL_TRANSPARENCY": "transparency"}[kw], v)
@@ -95,7 +87,7 @@ def parse_material(block: Block, path: str, within: str, ctx: ConvertContext) ->
                 if c is not None:
                     mat.selfillum = c
             else:
-                v = _float(child, ctx)
+                v = extras.number(child, ctx)
                 if v is not None:
                     mat.selfillum = v
         elif kw == "MATERIAL_TWOSIDED":
@@ -160,7 +152,7 @@ def parse_map(block: Block, slot: str, within: str, ctx: ConvertContext) -> TexM
                                "projection not converted; the texture uses the mesh's UVs", child,
                                code="material.projection-not-converted")
         else:
-            v = _float(child, ctx)
+            v = extras.number(child, ctx)
             if v is not None:
                 attr = {"MAP_AMOUNT": "amount", "UVW_U_OFFSET": "u_offset",
                         "UVW_V_OFFSET": "v_offset", "UVW_U_TILING": "u_tiling",
