@@ -116,6 +116,12 @@ cli.run()
 #: (nothing to style or draw).
 NOT_FOR_A_SMALL_FILE = ("concurrent", "multiprocessing", "dask", "distributed", "sceneconv.maya",
                         "sceneconv.preview", "PIL", "rich")
+#: Nor what only --out-dir, --json, --maya-project, --scheduler, a misspelt --ignore code or
+#: SCENECONV_DEBUG use: the manifest's hashes and JSON (hashlib loads OpenSSL), the Maya
+#: project, the farm, difflib's suggestions, tracebacks.
+NOT_FOR_A_PLAIN_RUN = ("hashlib", "json", "difflib", "traceback", "sceneconv.batch.manifest",
+                       "sceneconv.batch.records", "sceneconv.batch.project",
+                       "sceneconv.batch.farm")
 
 
 def test_a_small_conversion_imports_no_dask_helper_process_ma_reader_or_preview(tmp_path):
@@ -123,6 +129,7 @@ def test_a_small_conversion_imports_no_dask_helper_process_ma_reader_or_preview(
     assert code == 0 and err.startswith("wrote ")
     assert (tmp_path / "out.ma").read_text().startswith("//Maya ASCII")
     assert _loaded(after, *NOT_FOR_A_SMALL_FILE) == []
+    assert _loaded(after, *NOT_FOR_A_PLAIN_RUN) == []
 
 
 def test_the_options_that_need_them_import_them(tmp_path):
@@ -132,6 +139,12 @@ def test_the_options_that_need_them_import_them(tmp_path):
     assert code == 0 and "sceneconv.maya.check" in after
     code, _, after, _ = _run("info", str(GOOD))
     assert code == 0 and "rich.table" in after  # a table to draw
+    code, _, after, _ = _run("convert", str(GOOD), "--out-dir", str(tmp_path / "lib"))
+    assert code == 0 and {"hashlib", "json", "sceneconv.batch.manifest",
+                          "sceneconv.batch.records"} <= after
+    code, _, after, _ = _run("convert", str(GOOD), "--out-dir", str(tmp_path / "proj"),
+                             "--maya-project")
+    assert code == 0 and "sceneconv.batch.project" in after
 
 
 def test_preview_imports_the_renderer(tmp_path):

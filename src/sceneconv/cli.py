@@ -19,7 +19,6 @@ import functools
 import gc
 import os
 import sys
-import traceback
 from collections.abc import Sequence
 from typing import TYPE_CHECKING, Any
 
@@ -82,6 +81,8 @@ def _print_error(err: Console, text: str, exc: BaseException | None = None) -> N
     """One error line on stderr; with ``SCENECONV_DEBUG`` set, ``exc``'s traceback after it."""
     err.line(text)
     if exc is not None and _debug():
+        import traceback  # (only with SCENECONV_DEBUG: its imports cost every run ~3 ms)
+
         sys.stderr.write("".join(traceback.format_exception(type(exc), exc, exc.__traceback__)))
         sys.stderr.flush()
 

@@ -8,7 +8,6 @@ The verbs' own documents are made where their data is (``sceneconv.cli``,
 
 from __future__ import annotations
 
-import json
 from typing import Any
 
 from sceneconv import __version__
@@ -33,4 +32,6 @@ def error_document(command: str | None, code: int, message: str) -> dict[str, An
 
 
 def print_json(doc: dict[str, Any]) -> None:
+    import json  # (here: a run without --json has no use for it)
+
     print(json.dumps(doc, indent=2))

@@ -17,18 +17,20 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from sceneconv import __version__
-from sceneconv.batch import farm as dask_farm
 from sceneconv.batch import inputs, runner
-from sceneconv.batch.manifest import Manifest, file_hash, settings_hash
-from sceneconv.batch.project import MayaProject, maya_project
-from sceneconv.batch.records import RecordStore
+from sceneconv.batch.steps import Steps
 from sceneconv.core.codes import check_ignored
 from sceneconv.core.context import Options
-from sceneconv.batch.steps import Steps
 from sceneconv.core.errors import UsageError
 from sceneconv.core.report import ConversionReport
 
+# The manifest and report records (--out-dir, --json: hashlib and json), the Maya project
+# (--maya-project) and the Dask farm (--scheduler) are imported by the runs that use them:
+# a plain `sceneconv convert a.ase` is spared their imports (~6 ms of its start-up).
 if TYPE_CHECKING:
+    from sceneconv.batch.manifest import Manifest
+    from sceneconv.batch.project import MayaProject
+    from sceneconv.batch.records import RecordStore
     from sceneconv.core.manager import SceneconvPluginManager
 
 @dataclass(slots=True)
@@ -82,6 +84,8 @@ def settings(pm: SceneconvPluginManager, options: Options) -> dict[str, Any]:
     """What, besides the input's bytes, decides an output's bytes: the manifest's record
     of a conversion's settings. A plugin loaded from a file (``-p``, ``--plugins-dir``)
     counts by its file's hash, since it may have no version."""
+    from sceneconv.batch.manifest import file_hash
+
     plugins: dict[str, str] = {}
     for name, info in sorted(pm.infos.items()):
         if not info.enabled:
@@ -128,6 +132,8 @@ def decide(batch: Batch, args: argparse.Namespace, conf: dict[str, Any]) -> None
     """Mark what needs no conversion (unchanged, skipped) and why the rest needs one."""
     digest = ""
     if batch.manifest is not None:
+        from sceneconv.batch.manifest import settings_hash
+
         digest = settings_hash(conf)
     for item in batch.items:
         if args.skip_existing and item.dst.exists():
@@ -161,17 +167,28 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
                   (n for n, i in pm.infos.items() if i.source != "built-in"))
     farm = getattr(args, "scheduler", None)
     if farm:
+        from sceneconv.batch import farm as dask_farm
+
         dask_farm.parse(farm)  # (usage errors before anything else)
         if args.jobs and args.jobs > 1:
             raise UsageError("-j/--jobs and --scheduler contradict each other: the Dask "
                              "cluster has its own workers")
-    project = maya_project(args)
+    project = None
+    if getattr(args, "maya_project", False):
+        from sceneconv.batch.project import maya_project
+
+        project = maya_project(args)
     items = plan(args, project)
     batch = Batch(items, dry_run=args.dry_run, hashes=bool(args.out_dir or args.json),
                   project=project)
     options = options_of(args, project)
     conf: dict[str, Any] = {}
+    if batch.hashes:
+        from sceneconv.batch.manifest import file_hash, settings_hash
     if args.out_dir:
+        from sceneconv.batch.manifest import Manifest
+        from sceneconv.batch.records import RecordStore
+
         batch.manifest = Manifest(Path(args.out_dir))
         batch.manifest.load(compact=not args.dry_run)
         batch.records = RecordStore(Path(args.out_dir))

@@ -12,7 +12,6 @@ from __future__ import annotations
 import os
 import signal
 import sys
-import traceback
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from functools import partial
@@ -172,8 +171,11 @@ def convert_one(src: Path, dst: Path, options: Options, steps: Steps = Steps(),
     except PluginError as exc:
         # A traceback cannot cross from a worker process: with SCENECONV_DEBUG it travels
         # as text in the message.
-        message = str(exc) + ("\n" + "".join(traceback.format_exception(exc)).rstrip()
-                              if _debug() else "")
+        message = str(exc)
+        if _debug():
+            import traceback  # (only then: its imports cost every run ~3 ms)
+
+            message += "\n" + "".join(traceback.format_exception(exc)).rstrip()
         return failure_report(src, exc), "plugin", message
     except OSError as exc:
         return failure_report(src, exc), "os", f"{src}: cannot write {dst}: {exc.strerror or exc}"

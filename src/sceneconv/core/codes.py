@@ -9,7 +9,6 @@ the codes the source reports are the same set.
 
 from __future__ import annotations
 
-import difflib
 from collections.abc import Iterable
 
 from sceneconv.core.errors import UsageError
@@ -178,6 +177,8 @@ def check_ignored(codes: Iterable[str], plugin_names: Iterable[str] = ()) -> Non
                       if c not in PROBLEM_CODES and c.partition(".")[0] not in areas})
     if not unknown:
         return
+    import difflib  # (only for a misspelt code)
+
     hints = []
     for code in unknown:
         near = difflib.get_close_matches(code, PROBLEM_CODES, n=1)

@@ -14,7 +14,6 @@ ignore, replace or run twice what they name.
 
 from __future__ import annotations
 
-import hashlib
 import importlib
 import importlib.metadata as md
 import re
@@ -177,6 +176,8 @@ def _import_local(plugin: _LocalPlugin) -> ModuleType:
             raise PluginError(f"plugin {plugin.name!r} (-p {plugin.module}) failed to import: "
                               f"{type(exc).__name__}: {exc}") from exc
     # A module name unique per folder: two folders' plugin.py never replace each other.
+    import hashlib  # (only --plugins-dir needs it: it loads OpenSSL, ~4 ms a run)
+
     folder = str(plugin.path.resolve().parent)
     digest = hashlib.sha1(folder.encode()).hexdigest()[:12]
     stem = re.sub(r"\W", "_", plugin.path.stem)
