@@ -186,7 +186,7 @@ def test_a_huge_block_written_a_line_at_a_time_gives_the_same_bytes(
     """Blocks of ``STREAM_BLOCK_VALUES`` numbers or more are written a line at a time,
     their tables formatted as written (never their whole text at once, nor twice): the
     file is the one the joined text gives, spilled or not."""
-    from sceneconv.core import writer
+    from sceneconv.core import nodeblock, writer
 
     for src in (SAMPLE, CORPUS / "kgca/object/Turret.ASE"):
         if not src.is_file():
@@ -202,3 +202,10 @@ def test_a_huge_block_written_a_line_at_a_time_gives_the_same_bytes(
                 outs.append(_statements(out))
             monkeypatch.undo()
         assert outs[0] == outs[2] and outs[1] == outs[3], src.name
+        # Streamed tables formatted a few rows at a time (write_to's pieces): the same text.
+        monkeypatch.setattr(writer, "STREAM_BLOCK_VALUES", 0)
+        monkeypatch.setattr(nodeblock, "WRITE_PIECE_ROWS", 3)
+        out = tmp_path / "pieces.ma"
+        convert_file(src, out, None)
+        monkeypatch.undo()
+        assert _statements(out) == outs[0], src.name

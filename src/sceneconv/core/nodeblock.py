@@ -16,6 +16,11 @@ from sceneconv.core.report import ProblemSink, coded
 from sceneconv.core.tables import BATCH_FORMAT_MAX_VALUES, Table, column_texts
 
 _DATA_BODY = re.compile(r"[0-9A-Za-z_ \t\n.+\-]*\Z")
+
+#: ``write_to`` formats a table this many rows at a time: a formatting's working copies
+#: (the values, their look-up indices, the list of their texts) are then those of a piece,
+#: not of a huge mesh's 1.6 million normal values (~100 MB beside the mesh at its peak).
+WRITE_PIECE_ROWS = 65536
 Value = float | int | bool | str
 
 
@@ -278,15 +283,23 @@ class NodeBlock:
 
     def write_to(self, out: TextIO) -> None:
         """``out.write(self.render() + "\n")``, a line at a time, each table's numbers
-        formatted as they are written and not kept: the text of a block of millions of
-        numbers (one huge mesh) then never exists whole, nor twice."""
+        formatted as they are written (:data:`WRITE_PIECE_ROWS` rows at a time) and not
+        kept: the text of a block of millions of numbers (one huge mesh) then never exists
+        whole, nor twice. Each row's text depends only on its own values: the same text."""
         out.write(self.head)
         for line in self.lines:
             out.write("\n")
             if type(line) is Table:
                 out.write(line.head)
-                out.write(line.text if line.text is not None
-                          else mel.table(line.values, integer=line.integer))
+                if line.text is not None:
+                    out.write(line.text)
+                else:
+                    values = line.values
+                    for start in range(0, len(values), WRITE_PIECE_ROWS):
+                        if start:
+                            out.write("\n\t\t")  # (mel.table's row separator)
+                        out.write(mel.table(values[start:start + WRITE_PIECE_ROWS],
+                                            integer=line.integer))
                 out.write(";")
             else:
                 out.write(str(line))

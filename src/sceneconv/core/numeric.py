@@ -81,28 +81,41 @@ def _tagged_pieces(body: str, keywords: tuple[str, ...],
     """The fast path of :func:`tagged_rows`, in pieces of whole lines: the body with its
     keywords replaced then exists a piece at a time, not twice whole beside the body (a
     huge mesh's normals are half its file). None: the slow path must read it."""
-    kinds, values = [], []
-    for piece in list(line_pieces(body)) or [body]:
-        # One C-level pass: each keyword becomes its own number, so the rows read as
-        # ``kind c0 c1 ...``; each replacement's change of length counts its rows.
-        text = piece
-        counts = []
-        for i, k in enumerate(keywords):
-            marker, tag = "*" + k, f" {i} "
-            replaced = text.replace(marker, tag)
-            counts.append((len(text) - len(replaced)) // (len(marker) - len(tag))
-                          if len(marker) != len(tag) else text.count(marker))
-            text = replaced
-        if "*" in text:  # (a star that belongs to no keyword: the slow path says where)
-            return None
-        found = _tagged_table(text, sum(counts), width + 1, counts)
+    if len(body) <= LIST_PIECE_CHARS:
+        return _tagged_piece(body, keywords, width)
+    # A long body's pieces one at a time, each piece's rows written into arrays made for
+    # all of them (at most one row a line): neither a list of the pieces (a second body)
+    # nor the pieces' tables beside their concatenation (the result twice) exist at once.
+    # The result is a view of the first n rows.
+    most = body.count("\n") + 1
+    kinds = np.empty(most, dtype=np.int8)
+    values = np.empty((most, width))
+    n = 0
+    for piece in line_pieces(body):
+        found = _tagged_piece(piece, keywords, width)
         if found is None:
             return None
-        kinds.append(found[0])
-        values.append(found[1])
-    if len(kinds) == 1:
-        return kinds[0], values[0]
-    return np.concatenate(kinds), np.concatenate(values)
+        kinds[n:n + len(found[0])] = found[0]
+        values[n:n + len(found[0])] = found[1]
+        n += len(found[0])
+    return kinds[:n], values[:n]
+
+
+def _tagged_piece(text: str, keywords: tuple[str, ...],
+                  width: int) -> tuple[np.ndarray, np.ndarray] | None:
+    """:func:`_tagged_pieces` of one piece of whole lines."""
+    # One C-level pass: each keyword becomes its own number, so the rows read as
+    # ``kind c0 c1 ...``; each replacement's change of length counts its rows.
+    counts = []
+    for i, k in enumerate(keywords):
+        marker, tag = "*" + k, f" {i} "
+        replaced = text.replace(marker, tag)
+        counts.append((len(text) - len(replaced)) // (len(marker) - len(tag))
+                      if len(marker) != len(tag) else text.count(marker))
+        text = replaced
+    if "*" in text:  # (a star that belongs to no keyword: the slow path says where)
+        return None
+    return _tagged_table(text, sum(counts), width + 1, counts)
 
 
 def _tagged_table(text: str, n: int, width: int,

@@ -179,7 +179,9 @@ def _segments(stream: TextIO,
         if tell:
             before, after = after, tell()
         eof = not chunk
+        got = len(chunk)
         data = carry + chunk
+        del chunk  # (data holds its text: one chunk less alive while a segment is parsed)
         # Scan only up to the last newline: a quoted string cannot then straddle two reads.
         cut = len(data) if eof else data.rfind("\n") + 1
         carry = data[cut:]
@@ -196,9 +198,9 @@ def _segments(stream: TextIO,
                     pieces = []
                     newlines = held[0].count("\n")
                     if tell:  # (the carry from the last read counts as read already)
-                        ahead = max(pos + 1 - (len(data) - len(chunk)), 0)
+                        ahead = max(pos + 1 - (len(data) - got), 0)
                         position.bytes = (  # type: ignore[union-attr]
-                            before + (after - before) * ahead // len(chunk) if chunk else after)
+                            before + (after - before) * ahead // got if got else after)
                     yield held, line
                     line += newlines
                     start = pos + 1
