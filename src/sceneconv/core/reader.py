@@ -181,11 +181,15 @@ def _segments(stream: TextIO,
         eof = not chunk
         got = len(chunk)
         data = carry + chunk
-        del chunk  # (data holds its text: one chunk less alive while a segment is parsed)
+        del chunk  # (data holds its text)
         # Scan only up to the last newline: a quoted string cannot then straddle two reads.
         cut = len(data) if eof else data.rfind("\n") + 1
         carry = data[cut:]
         start = 0
+        # The segments this chunk ends, yielded once the chunk itself is let go: a huge
+        # block's pieces, freed by its join, would otherwise stay below the chunk in the
+        # allocator's heap while the block is parsed (~30 MB more at big_mesh's peak).
+        done: list[tuple[list[str], int, int | None]] = []
         for pos, ch in _specials(data, 0, cut):
             if ch == "{":
                 depth += 1
@@ -196,15 +200,19 @@ def _segments(stream: TextIO,
                     pieces.append(data[start : pos + 1])
                     held = ["".join(pieces)]
                     pieces = []
-                    newlines = held[0].count("\n")
+                    at = None
                     if tell:  # (the carry from the last read counts as read already)
                         ahead = max(pos + 1 - (len(data) - got), 0)
-                        position.bytes = (  # type: ignore[union-attr]
-                            before + (after - before) * ahead // got if got else after)
-                    yield held, line
-                    line += newlines
+                        at = before + (after - before) * ahead // got if got else after
+                    done.append((held, line, at))
+                    line += held[0].count("\n")
                     start = pos + 1
         pieces.append(data[start:cut])
+        del data
+        for held, first, at in done:
+            if at is not None:
+                position.bytes = at  # type: ignore[union-attr]
+            yield held, first
         if eof:
             break
     if tell:
