@@ -12,6 +12,7 @@ Per-face and per-corner arrays of a :class:`Mesh` are indexed like the ASE face 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from collections.abc import Sequence
 from typing import Any, TypeVar
 
 import numpy as np
@@ -197,6 +198,22 @@ class Node:
         if self.parent is None:
             return self.world
         return smallmat.mul(self.world, smallmat.inv_affine(self.parent.world))
+
+    @staticmethod
+    def local_max_many(nodes: Sequence[Node]) -> np.ndarray:
+        """``np.stack([n.local_max() for n in nodes])`` (N, 4, 4), the inverses and products
+        of every node with a parent in one call each (the same bits: smallmat's results do
+        not depend on the stack; a root keeps its world, untouched by a product)."""
+        out = np.empty((len(nodes), 4, 4))
+        child = [k for k, n in enumerate(nodes) if n.parent is not None]
+        for k, n in enumerate(nodes):
+            if n.parent is None:
+                out[k] = n.world
+        if child:
+            worlds = np.stack([nodes[k].world for k in child])
+            parents = np.stack([nodes[k].parent.world for k in child])  # type: ignore[union-attr]
+            out[child] = smallmat.mul(worlds, smallmat.inv_affine(parents))
+        return out
 
 
 @dataclass(slots=True, eq=False)

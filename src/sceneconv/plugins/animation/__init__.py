@@ -384,7 +384,7 @@ def _channels(nodes: list[Node], times: list[np.ndarray], ctx: ConvertContext,
     evaluated = ae.Evaluated(nodes, times)  # the tracks at every row, for both poses below
     local = ctx.axes.local_many(ae.local_matrices(nodes, times, start, evaluated=evaluated),
                                 np.repeat(native, counts), np.repeat(parent_native, counts))
-    static = ctx.axes.local_many(np.stack([n.local_max() for n in nodes]), native, parent_native)
+    static = ctx.axes.local_many(Node.local_max_many(nodes), native, parent_native)
     st_t, st_r, st_s, st_sh = decompose_arrays(static)
     t, rot, scale, shear = decompose_stack(local)
     joint = np.array([n.dag_type == "joint" for n in nodes])

@@ -208,7 +208,7 @@ def local_matrices(nodes: Sequence[Node], times: Sequence[np.ndarray], start: fl
     ev = evaluated if evaluated is not None else Evaluated(nodes, times)
     rows, owner = ev.rows, ev.owner
     if static is None:
-        static = np.stack([n.local_max() for n in nodes])
+        static = Node.local_max_many(nodes)
     p_static, q_static, pos_static, sign = _static_parts(static)
     pos = pos_static[owner]
     pos[ev.pos_at] = ev.pos

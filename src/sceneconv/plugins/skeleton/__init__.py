@@ -143,7 +143,7 @@ def _bind_pose(joints: list[Node], ctx: ConvertContext) -> Rig:
     native = np.array([j.native_axes for j in joints])
     parent_native = np.array([-1 if j.parent is None else int(j.parent.native_axes)
                               for j in joints])
-    local = ctx.axes.local_many(np.stack([j.local_max() for j in joints]), native,
+    local = ctx.axes.local_many(Node.local_max_many(joints), native,
                                 parent_native)
     _, _, scale, shear = decompose_arrays(local)
     # the shear dropped as the joint was read, or still there (a joint found later)
