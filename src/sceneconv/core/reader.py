@@ -258,12 +258,13 @@ def parse_segment(text: str, first_line: int, path: str, problem: ProblemSink,
         m = match(text, pos)
         if m is None:  # cannot happen (every character is space, junk or a brace); never crash
             raise AseSyntaxError("unreadable text", path, *locate(pos))
-        kind = m.lastgroup
-        if kind == "end":
-            break
-        star = m.start("kw") - 1
+        # (Groups by number: 1 kw, 2 args, 3 brace. A name costs a look-up per call, and
+        # this runs for every statement of the file.)
+        star = m.start(1) - 1
         if star >= 0:
-            kw = m.group("kw").upper()
+            kw = m.group(1)
+            if not kw.isupper():  # (nearly always upper case already: no copy then)
+                kw = kw.upper()
             # locate(star), inlined: this runs for every statement of the file.
             n = text.count("\n", counted, star)
             if n:
@@ -278,10 +279,10 @@ def parse_segment(text: str, first_line: int, path: str, problem: ProblemSink,
                     depth -= 1
                 if depth < len(stack):
                     close_all_to(depth, f"*{kw} at line {ln} starts a new object")
-            block = Block(kw, m.group("args"), ln, col, path)
+            block = Block(kw, m.group(2), ln, col, path)
             siblings.append(block)
             pos = m.end()
-            if m.start("brace") >= 0:
+            if m.start(3) >= 0:
                 if kw in bulk:
                     # The first '}' after pos, remembered: when lists keep losing their
                     # braces (100 000 "*MESH_VERTEX_LIST {"), every one would otherwise
@@ -320,6 +321,9 @@ def parse_segment(text: str, first_line: int, path: str, problem: ProblemSink,
                 stack.append(block)
                 siblings = block.children
             continue
+        kind = m.lastgroup
+        if kind == "end":
+            break
         pos = m.start(kind)
         if kind == "open":
             ln, col = locate(pos)
