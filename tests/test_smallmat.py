@@ -248,3 +248,27 @@ def test_big_stacks_multiplied_entry_by_entry_give_the_broadcast_s_bits(
     assert got.shape == broadcast.shape and got.tobytes() == broadcast.tobytes()
     small = smallmat.mul(a[:7], b[:7] if b.shape[0] > 1 else b)  # (the broadcast path)
     assert small.tobytes() == got[:7].tobytes()
+
+
+def test_big_stacks_split_entry_by_entry_give_the_broadcast_s_bits(monkeypatch) -> None:
+    """``lq3`` of ``_STACK_BY_ENTRY`` matrices or more works on each entry's contiguous
+    array: the same operations in the same order as the broadcast path, so the same bits,
+    mirrored, singular, zero, signed-zero, NaN and infinite entries included."""
+    rng = np.random.default_rng(21)
+    n = smallmat._STACK_BY_ENTRY
+    lin = rng.normal(size=(2 * n, 3, 3)) * 1e2
+    lin[::7] *= -1.0
+    lin[::5, 0] = 0.0
+    lin[::11] = np.eye(3)
+    lin[::13, :, 1] = -0.0
+    lin[::17, 2] = np.nan
+    lin[::19, 1, 1] = np.inf
+    lin[::23, 2] = lin[::23, 0] * 2.0  # singular
+    lin[::29] = 0.0
+    with np.errstate(invalid="ignore"):
+        got = smallmat.lq3(lin.reshape(2, -1, 3, 3))  # (leading axes kept)
+        monkeypatch.setattr(smallmat, "_STACK_BY_ENTRY", 10**12)  # the broadcast path
+        want = smallmat.lq3(lin)
+    for g, w in zip(got, want):
+        assert g.reshape(w.shape).tobytes() == w.tobytes()
+    assert got[0].shape == got[1].shape == (2, n, 3, 3) and got[2].shape == (2, n)

@@ -348,7 +348,12 @@ def lq3(lin: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     ``Q`` orthogonal, and ``det(Q)`` (+1 or -1, exactly: from how ``Q`` was made), i.e.
     the QR decomposition of ``lin^T`` by two Householder reflections (what LAPACK's
     ``geqrf`` does, written out). Singular input is fine."""
-    a = transpose(_floats(lin)).copy()  # columns of a: the rows of lin
+    lin = _floats(lin)
+    lead = lin.shape[:-2]
+    if math.prod(lead) >= _STACK_BY_ENTRY:
+        lower, q, det = _lq3_by_entry(lin.reshape(-1, 3, 3))
+        return lower.reshape(lin.shape), q.reshape(lin.shape), det.reshape(lead)
+    a = transpose(lin).copy()  # columns of a: the rows of lin
     q = np.broadcast_to(np.eye(3), a.shape).copy()
     det = np.ones(a.shape[:-2])
     for j in (0, 1):
@@ -371,6 +376,44 @@ def lq3(lin: object) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     q = q * sign[..., None, :]
     det = det * sign[..., 0] * sign[..., 1] * sign[..., 2]
     return np.ascontiguousarray(transpose(u)), np.ascontiguousarray(transpose(q)), det
+
+
+def _lq3_by_entry(lin: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`lq3` of a big stack (K, 3, 3), each matrix entry a contiguous (K,) array: the
+    same operations on the same numbers in the same order, so the same bits (the
+    broadcast's strided views and (K, 3, 3) temporaries cost ~3x more)."""
+    k = len(lin)
+    a = [[np.ascontiguousarray(lin[:, c, r]) for c in range(3)] for r in range(3)]  # lin^T
+    zero, one = np.zeros(k), np.ones(k)
+    q = [[one if r == c else zero for c in range(3)] for r in range(3)]
+    det = one
+    for j in (0, 1):
+        x = [a[r][j] for r in range(j, 3)]
+        size = x[0] * x[0]
+        for t in x[1:]:
+            size = size + t * t
+        size = np.sqrt(size)
+        alpha = np.where(x[0] >= 0, -size, size)
+        v = [zero] * j + [x[0] - alpha] + x[1:]
+        vv = v[0] * v[0] + v[1] * v[1] + v[2] * v[2]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            beta = np.where(vv > 0, 2.0 / vv, 0.0)
+        det = np.where(vv > 0, -det, det)
+        w = [v[0] * a[0][c] + v[1] * a[1][c] + v[2] * a[2][c] for c in range(3)]
+        bv = [beta * v[r] for r in range(3)]
+        a = [[a[r][c] - bv[r] * w[c] for c in range(3)] for r in range(3)]
+        u = [q[r][0] * v[0] + q[r][1] * v[1] + q[r][2] * v[2] for r in range(3)]
+        bu = [beta * u[r] for r in range(3)]
+        q = [[q[r][c] - bu[r] * v[c] for c in range(3)] for r in range(3)]
+    sign = [np.where(a[r][r] < 0, -1.0, 1.0) for r in range(3)]
+    lower = np.empty((k, 3, 3))
+    rot = np.empty((k, 3, 3))
+    for r in range(3):
+        for c in range(3):
+            # (below the diagonal: zero up to rounding, made exact, then signed like its row)
+            lower[:, c, r] = (a[r][c] if c >= r else zero) * sign[r]
+            rot[:, c, r] = q[r][c] * sign[c]
+    return lower, rot, det * sign[0] * sign[1] * sign[2]
 
 
 def gram(rows: object) -> np.ndarray:
