@@ -20,6 +20,7 @@ import numpy as np
 from sceneconv.core import smallmat
 
 _State = TypeVar("_State")
+_IDENTITY = np.eye(4)  # (a node's default world is a copy: np.eye costs 8x a copy, per node)
 
 
 @dataclass(slots=True)
@@ -124,7 +125,7 @@ class Node:
     line: int
     path: str = ""
     parent_name: str | None = None
-    world: np.ndarray = field(default_factory=lambda: np.eye(4))  # Max NODE_TM (row vectors)
+    world: np.ndarray = field(default_factory=_IDENTITY.copy)  # Max NODE_TM (row vectors)
     target_world: np.ndarray | None = None  # the "<name>.Target" NODE_TM, if any
     target: Node | None = None  # the node made from it (kind "TARGET", a scene root)
     has_tm: bool = False

@@ -275,8 +275,9 @@ def _poly_faces(signed: np.ndarray, uv_faces: list[tuple[int, np.ndarray]],
         # all of a huge mesh's faces at once (80 MB of a 180 000-face mesh's peak).
         template = "\n\t\tf 3 %d %d %d" + "".join(f"\n\t\t{head} 3 %d %d %d"
                                                   for head in heads)
-        return "".join(template * len(piece) % tuple(piece.ravel().tolist())
-                       for piece in np.split(table, range(POLY_FACES_PIECE, n, POLY_FACES_PIECE)))
+        pieces = [table] if n <= POLY_FACES_PIECE else np.split(
+            table, range(POLY_FACES_PIECE, n, POLY_FACES_PIECE))  # (np.split: ~4 us a mesh)
+        return "".join(template * len(piece) % tuple(piece.ravel().tolist()) for piece in pieces)
     patterns, group = np.unique(has, axis=0, return_inverse=True)
     rows: list[str] = [""] * n
     for g, pattern in enumerate(patterns):
