@@ -80,3 +80,26 @@ def test_batched_local_matches_the_single_node_formula() -> None:
             single = axes.local(mats[k], bool(native[k]),
                                 None if parent[k] < 0 else bool(parent[k]))
             np.testing.assert_allclose(batched[k], single, atol=1e-12)
+
+
+def test_big_stacks_change_axes_line_by_line_with_the_fancy_index_s_bits() -> None:
+    """From ``_BY_LINE`` values on, an axis change moves a stack's rows (columns) one at a
+    time, each multiplied by its sign: the same bits as the fancy index and its product,
+    signed zeros, NaN and infinities included, for points, 3x3 and 4x4 stacks."""
+    from sceneconv.core import axes as ax
+
+    rng = np.random.default_rng(4)
+    for m in (ax._Z_TO_Y, ax._Z_TO_Y.T, ax._Z_TO_Y[:3, :3], np.diag([1.0, -1.0, 1.0, 1.0])):
+        perm = ax._SignedPermutation(m)
+        n = len(m)
+        for shape in ((ax._BY_LINE, n, n), (2, ax._BY_LINE // 4, n, n), (ax._BY_LINE, n)):
+            x = rng.normal(size=shape)
+            x[::7] = -0.0
+            x[::11] = np.nan
+            x[::13] = -np.inf
+            right = x[..., :, perm.cols] * perm.col_signs
+            assert perm.right(x).tobytes() == right.tobytes()
+            if x.ndim > 2:
+                left = x[..., perm.rows, :] * perm.row_signs[:, None]
+                assert perm.left(x).tobytes() == left.tobytes()
+            assert perm.right(x[:3]).tobytes() == right[:3].tobytes()  # (the fancy path)
