@@ -183,8 +183,6 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
                   project=project)
     options = options_of(args, project)
     conf: dict[str, Any] = {}
-    if batch.hashes:
-        from sceneconv.batch.manifest import file_hash, settings_hash
     if args.out_dir:
         from sceneconv.batch.manifest import Manifest
         from sceneconv.batch.records import RecordStore
@@ -209,6 +207,8 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
     if batch.project is not None:
         batch.workspace = batch.project.prepare()
     if batch.hashes:
+        from sceneconv.batch.manifest import settings_hash
+
         digest = settings_hash(conf)
 
     shown = 0  # items[:shown] were passed to on_done: in input order, each once
@@ -233,6 +233,8 @@ def run(args: argparse.Namespace, pm: SceneconvPluginManager,
         if item.outcome == "ok":
             item.status = "converted"
             if journal or batch.hashes:
+                from sceneconv.batch.manifest import file_hash
+
                 item.output_hash = file_hash(item.dst)
                 item.input_hash = item.input_hash or file_hash(item.src)
         else:

@@ -154,7 +154,11 @@ def integers(values: np.ndarray | list[int]) -> str:
     return ("%d " * arr.size % tuple(arr.tolist()))[:-1]
 
 
-def table(values: np.ndarray, integer: bool = False, row_sep: str = "\n\t\t") -> str:
+#: What :func:`table` puts between its rows (one element a line, as Maya writes them).
+ROW_SEP = "\n\t\t"
+
+
+def table(values: np.ndarray, integer: bool = False, row_sep: str = ROW_SEP) -> str:
     """An (N, width) array as N lines of numbers, formatted in one call."""
     arr = np.asarray(values)
     n = arr.shape[0]

@@ -11,8 +11,8 @@ Per-face and per-corner arrays of a :class:`Mesh` are indexed like the ASE face 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from collections.abc import Sequence
+from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 import numpy as np

@@ -297,7 +297,7 @@ class NodeBlock:
                     values = line.values
                     for start in range(0, len(values), WRITE_PIECE_ROWS):
                         if start:
-                            out.write("\n\t\t")  # (mel.table's row separator)
+                            out.write(mel.ROW_SEP)
                         out.write(mel.table(values[start:start + WRITE_PIECE_ROWS],
                                             integer=line.integer))
                 out.write(";")
